@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+add_subdirectory(solver)
+foreach(part serial backend)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

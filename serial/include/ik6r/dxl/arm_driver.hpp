@@ -1,0 +1,83 @@
+#pragma once
+// The arm driver: the only code that talks to the motors. The backend sees joint radians,
+// states and link status; it never sees Dynamixel bytes (DESIGN.md section 6).
+//
+// CONTRACT shared by serial/ (implements it) and backend/ (uses it). Change it only together.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "ik6r/arm_description.hpp"
+
+namespace ik6r::dxl {
+
+enum class LinkState : std::uint8_t { connecting, connected, lost, reconnecting, stopped };
+const char* to_string(LinkState s) noexcept;
+
+struct DriverConfig {
+  std::string port;               // "/dev/ttyACM0", a pty path, or "tcp://host:port"
+  int baud = 1000000;             // ignored for tcp://; 1200 is refused (OpenCR bootloader)
+  double cycle_hz = 100.0;        // sync write + sync read cycle
+  int lost_after_failed_cycles = 3;
+  double max_step_rad = 0.05;     // last line of defence: |goal_k - goal_{k-1}| per cycle
+  int retries = 1;                // per transaction
+  ik6r::ArmDescription arm;       // motor IDs, models, directions, zero offsets, limits
+};
+
+struct MotorState {
+  double position = 0;            // rad, in joint space q
+  double velocity = 0;            // rad/s
+  double current = 0;             // A (or raw units scaled; documented in the impl)
+  std::uint8_t hardware_error = 0;
+  bool alert = false;             // alert bit of the status packet error byte
+  bool torque_on = false;
+  std::uint32_t errors = 0;       // failed transactions with this motor
+};
+
+struct ArmState {
+  LinkState link = LinkState::connecting;
+  bool torque_on = false;         // all six torque enabled
+  bool needs_rearm = true;        // set after start, any reconnect, reboot or fault
+  bool fault = false;             // a motor reports alert / hardware error
+  std::array<MotorState, 6> motor{};
+  std::array<double, 6> goal{};   // rad: last goal actually sent (== present after a fault)
+  double link_quality = 0;        // good replies / requests over a recent window, 0..1
+  std::uint64_t cycles = 0;
+  double cycle_age_s = 0;         // seconds since the last good cycle, at the time of the snapshot
+  std::uint64_t stamp_ns = 0;     // steady clock of the last good read
+  std::string message;            // last error in words ("" if none)
+};
+
+class ArmDriver {
+ public:
+  virtual ~ArmDriver() = default;
+
+  // Opens the port, pings every ID, checks model numbers, writes Return Delay Time 0 and the
+  // position limits (torque off), reads present positions and sets goal := present, then
+  // starts the cycle thread. Returns false with a message on any failure (nothing moved).
+  virtual bool start(std::string& error) = 0;
+  // Stops the cycle thread; torque is left as it is (the motors hold their last goal).
+  virtual void stop() = 0;
+
+  // Latest snapshot; never blocks on the bus.
+  virtual ArmState state() const = 0;
+
+  // Torque on all six: first goal := present, then Torque Enable. Clears needs_rearm.
+  virtual bool enableTorque(std::string& error) = 0;
+  // Torque off (the motors go limp): used by e-stop only if the operator asks; the server's
+  // e-stop holds position instead.
+  virtual bool disableTorque(std::string& error) = 0;
+
+  // Latest-wins goal slot, joint radians. Ignored (and counted) while torque is off, the link
+  // is not connected, or needs_rearm is set. The cycle sends at most max_step_rad from the
+  // previous goal per joint.
+  virtual void command(const std::array<double, 6>& goal) = 0;
+  // goal := present position now; the next cycle sends it.
+  virtual void hold() = 0;
+};
+
+// tty, pty or tcp:// from config.port.
+std::unique_ptr<ArmDriver> makeArmDriver(const DriverConfig& config);
+
+}  // namespace ik6r::dxl
