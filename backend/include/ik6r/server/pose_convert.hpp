@@ -1,0 +1,41 @@
+#pragma once
+// Conversions at the system's boundary between the forms a user writes a rotation in
+// (quaternion xyzw, roll-pitch-yaw about fixed X, Y, Z, a 3x3 matrix) and the solver's Pose,
+// with the checks DESIGN.md section 4 fixes. Pure functions; errors are values, not throws.
+#include <array>
+#include <string>
+
+#include "ik6r/arm.hpp"
+#include "ik6r/pose.hpp"
+
+namespace ik6r::server {
+
+struct Quaternion {
+  double x = 0, y = 0, z = 0, w = 1;
+};
+struct Rpy {
+  double roll = 0, pitch = 0, yaw = 0;  // rad, R = Rz(yaw) Ry(pitch) Rx(roll) (REP 103)
+};
+
+inline constexpr double kQuaternionNormTolerance = 1e-6;
+inline constexpr double kRotationTolerance = 1e-9;
+
+// Empty string on success, otherwise a message suitable for a 400 reply.
+std::string checkQuaternion(const Quaternion& q);
+std::string checkRotation(const Mat3<double>& R);
+
+// q must pass checkQuaternion; it is normalised here.
+Mat3<double> toRotation(const Quaternion& q) noexcept;
+Mat3<double> toRotation(const Rpy& rpy) noexcept;
+Quaternion toQuaternion(const Mat3<double>& R) noexcept;  // w >= 0
+Rpy toRpy(const Mat3<double>& R) noexcept;
+
+// Manipulability sqrt(det(J J^T)) of the geometric Jacobian at q (base frame, flange point),
+// and the Jacobian's condition number (inf at a singularity).
+struct Manipulability {
+  double yoshikawa = 0;
+  double condition = 0;
+};
+Manipulability manipulability(const BasicArm<double>& arm, const Joints<double>& q) noexcept;
+
+}  // namespace ik6r::server
