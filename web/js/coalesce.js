@@ -1,0 +1,71 @@
+// Client-side coalescing of pose targets: at most one target in flight; while it is, newer
+// inputs overwrite one pending slot (only the newest matters). A reply, or a reply timeout,
+// releases the next one. In live mode the last target is re-sent as a keepalive before the
+// server's stale-command timeout would hold the arm.
+export class TargetCoalescer {
+  // send(msgWithoutSeq, seq) puts it on the wire and returns false if it could not.
+  constructor({ send, replyTimeoutMs = 400 }) {
+    this.send = send;
+    this.replyTimeoutMs = replyTimeoutMs;
+    this.seq = 0;
+    this.pending = null;       // newest unsent target
+    this.pendingSince = null;  // time of the oldest input folded into it
+    this.inflight = null;      // {seq, sentAt, inputAt}
+    this.last = null;          // last target sent, for the keepalive
+    this.lastSentAt = -Infinity;
+    this.inputTimes = new Map();  // seq -> time of the input it answers (latency figures)
+  }
+
+  submit(target, now) {
+    if (this.pending === null) this.pendingSince = now;
+    this.pending = target;
+    this.flush(now);
+  }
+
+  flush(now) {
+    if (this.inflight && now - this.inflight.sentAt > this.replyTimeoutMs) this.inflight = null;
+    if (this.inflight || this.pending === null) return;
+    const seq = ++this.seq;
+    const target = this.pending;
+    if (!this.send(target, seq)) return;  // stays pending; the next flush retries
+    this.inflight = { seq, sentAt: now };
+    this.inputTimes.set(seq, this.pendingSince);
+    if (this.inputTimes.size > 64) this.inputTimes.delete(this.inputTimes.keys().next().value);
+    this.last = target;
+    this.lastSentAt = now;
+    this.pending = null;
+    this.pendingSince = null;
+  }
+
+  // A reply for `seq`; returns the input time it answers (or null when it is stale).
+  reply(seq, now) {
+    const inputAt = this.inputTimes.has(seq) ? this.inputTimes.get(seq) : null;
+    this.inputTimes.delete(seq);
+    if (this.inflight && seq >= this.inflight.seq) this.inflight = null;
+    this.flush(now);
+    return inputAt;
+  }
+
+  // Called on a timer. keepaliveMs: re-send the last target when nothing went out for that
+  // long (live mode); null turns the keepalive off.
+  tick(now, keepaliveMs) {
+    this.flush(now);
+    if (keepaliveMs != null && this.last && this.pending === null && now - this.lastSentAt >= keepaliveMs) {
+      if (this.inflight && now - this.inflight.sentAt <= this.replyTimeoutMs) {
+        // A reply is outstanding: the target in flight already refreshes the server's clock.
+        return;
+      }
+      this.submit(this.last, now);
+    }
+  }
+
+  // The link went away: nothing is in flight any more, nothing is re-sent.
+  reset() {
+    this.pending = null;
+    this.pendingSince = null;
+    this.inflight = null;
+    this.last = null;
+    this.lastSentAt = -Infinity;
+    this.inputTimes.clear();
+  }
+}

@@ -1,0 +1,89 @@
+// Message building and checking for the ik6r.v1 WebSocket (docs/protocol.md). Pure: the
+// connection and the UI call these, the unit tests pin the shapes.
+import { parsePose } from './pose.js';
+
+export const SUBPROTOCOL = 'ik6r.v1';
+export const SLOT_COUNT = 8;
+
+export function jointState(names, position) {
+  if (!Array.isArray(position) || position.length !== 6 || !position.every(Number.isFinite)) {
+    throw new RangeError('joint_state.position: expected 6 finite numbers');
+  }
+  return names ? { name: names.slice(), position: position.slice() } : { position: position.slice() };
+}
+
+export function targetMessage({ id, seq, pose, seed, live, branch }) {
+  const msg = { op: 'target', id, seq, pose: parsePose(pose), live: Boolean(live) };
+  if (seed) msg.seed = jointState(seed.name, seed.position);
+  if (branch !== undefined && branch !== null) {
+    if (!Number.isInteger(branch) || branch < 0 || branch >= SLOT_COUNT) throw new RangeError(`branch: ${branch} is not 0..7`);
+    msg.branch = branch;
+  }
+  return msg;
+}
+
+export function jointsMessage({ id, names, position, live }) {
+  return { op: 'joints', id, joint_state: jointState(names, position), live: Boolean(live) };
+}
+
+const SIMPLE_OPS = new Set(['estop', 'estop_reset', 'arm', 'disarm', 'request_control', 'release_control']);
+export function simpleMessage(op, id) {
+  if (!SIMPLE_OPS.has(op)) throw new RangeError(`unknown op '${op}'`);
+  return { op, id };
+}
+
+export function pingMessage(id, t0) {
+  return { op: 'ping', id, t0 };
+}
+
+// Branch of a slot index: index = 4*shoulder + 2*elbow + wrist (solver/include/ik6r/inverse.hpp).
+export function branchOf(index) {
+  return {
+    shoulder: (index >> 2) & 1 ? 'back' : 'front',
+    elbow: (index >> 1) & 1 ? 'down' : 'up',
+    wrist: index & 1 ? 'flip' : 'noflip',
+  };
+}
+
+export function branchLabel(branch) {
+  return `${branch.shoulder}/${branch.elbow}/${branch.wrist}`;
+}
+
+const SERVER_OPS = new Set(['hello', 'ik', 'state', 'warning', 'control', 'pong', 'error']);
+
+// A server text frame as an object with a known op, or a RangeError saying what is wrong
+// (the page shows it and carries on: a bad frame never takes the page down).
+export function parseServerMessage(text) {
+  let msg;
+  try {
+    msg = JSON.parse(text);
+  } catch (e) {
+    throw new RangeError(`server sent invalid JSON: ${e.message}`);
+  }
+  if (msg === null || typeof msg !== 'object' || Array.isArray(msg)) throw new RangeError('server message is not an object');
+  if (!SERVER_OPS.has(msg.op)) throw new RangeError(`server op '${msg.op}' is unknown`);
+  if (msg.op === 'ik') {
+    if (!Array.isArray(msg.solutions) || msg.solutions.length !== SLOT_COUNT) {
+      throw new RangeError(`ik reply has ${Array.isArray(msg.solutions) ? msg.solutions.length : 'no'} solutions, expected ${SLOT_COUNT}`);
+    }
+  }
+  return msg;
+}
+
+// The slot the page draws solid: the server's best index, unless that is -1.
+export function chosenIndex(ik) {
+  return Number.isInteger(ik.best_index) && ik.best_index >= 0 && ik.best_index < SLOT_COUNT ? ik.best_index : -1;
+}
+
+// Why an invalid slot is invalid, in words for the list.
+export function slotReason(slot) {
+  if (slot.valid) return '';
+  const reasons = Array.isArray(slot.reasons) ? slot.reasons : [];
+  const words = reasons.map((r) => {
+    const m = /^JOINT_LIMIT:j(\d)$/.exec(r);
+    if (m) return `joint ${m[1]} limit`;
+    return String(r).toLowerCase().replace(/_/g, ' ');
+  });
+  if (words.length === 0 && slot.status) words.push(String(slot.status).replace(/_/g, ' '));
+  return words.join(', ') || 'invalid';
+}

@@ -1,0 +1,69 @@
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { TargetCoalescer } from '../js/coalesce.js';
+
+function harness(opts = {}) {
+  const sent = [];
+  const c = new TargetCoalescer({ send: (t, seq) => { if (opts.refuse) return false; sent.push({ t, seq }); return true; }, replyTimeoutMs: 100 });
+  return { c, sent };
+}
+
+test('one target in flight; newer inputs replace the pending one', () => {
+  const { c, sent } = harness();
+  c.submit('a', 0);
+  c.submit('b', 1);
+  c.submit('c', 2);
+  assert.deepEqual(sent.map((s) => s.t), ['a']);
+  const inputAt = c.reply(1, 5);
+  assert.equal(inputAt, 0);
+  assert.deepEqual(sent.map((s) => s.t), ['a', 'c']);
+  assert.equal(sent[1].seq, 2);
+  // The latency of 'c' counts from the first input folded into it ('b' at t=1).
+  assert.equal(c.reply(2, 9), 1);
+});
+
+test('a lost reply releases the next target after the timeout', () => {
+  const { c, sent } = harness();
+  c.submit('a', 0);
+  c.submit('b', 10);
+  c.tick(50, null);
+  assert.equal(sent.length, 1);
+  c.tick(101, null);
+  assert.deepEqual(sent.map((s) => s.t), ['a', 'b']);
+});
+
+test('stale replies neither double-send nor report latency', () => {
+  const { c, sent } = harness();
+  c.submit('a', 0);
+  c.reply(1, 1);
+  assert.equal(c.reply(1, 2), null);
+  assert.equal(sent.length, 1);
+});
+
+test('keepalive re-sends the last target only when idle and only when asked', () => {
+  const { c, sent } = harness();
+  c.submit('a', 0);
+  c.reply(1, 1);
+  c.tick(30, 50);
+  assert.equal(sent.length, 1);
+  c.tick(60, 50);
+  assert.equal(sent.length, 2);
+  assert.equal(sent[1].t, 'a');
+  c.reply(2, 61);
+  c.tick(200, null);
+  assert.equal(sent.length, 2, 'no keepalive in preview');
+});
+
+test('a send that fails keeps the target pending; reset forgets everything', () => {
+  const sent = [];
+  let up = false;
+  const c = new TargetCoalescer({ send: (t, seq) => { if (!up) return false; sent.push({ t, seq }); return true; } });
+  c.submit('a', 0);
+  assert.equal(sent.length, 0);
+  up = true;
+  c.flush(1);
+  assert.equal(sent.length, 1);
+  c.reset();
+  c.tick(1000, 50);
+  assert.equal(sent.length, 1, 'nothing re-sent after a reset');
+});
