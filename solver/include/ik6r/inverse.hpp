@@ -53,9 +53,10 @@ struct Options {
   Variant variant = Variant::explicit_2;
   // Hard thresholds (paper section 6.4). The defaults keep every returned slot within 1e-9 of
   // the pose; the paper's protocol sets both to zero.
-  S shoulder_threshold = S(1e-10);  // m; below it phi1 := current phi1
-  S wrist_threshold = S(1e-10);     // |sin phi5|; below it phi4 := current phi4 (eq. 59)
-  S reach_tolerance = S(1e-12);     // m; stretched/folded within this counts as exact
+  // float defaults are wider: its rounding is ~1e-7 where double's is ~1e-16.
+  S shoulder_threshold = S(sizeof(S) == 4 ? 1e-6 : 1e-10);  // m; below it phi1 := current phi1
+  S wrist_threshold = S(sizeof(S) == 4 ? 1e-6 : 1e-10);     // |sin phi5|; below it phi4 := current (eq. 59)
+  S reach_tolerance = S(sizeof(S) == 4 ? 1e-6 : 1e-12);     // m; stretched/folded within this is exact
   // Warning distances for flags (the page's colour ramp starts there).
   S near_shoulder = S(0.05);
   S near_elbow = S(0.02);
