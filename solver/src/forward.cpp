@@ -25,9 +25,28 @@ JointFrames<S> forwardFrames(const BasicArm<S>& arm, const Joints<S>& q) noexcep
   return f;
 }
 
+// Closed form of the same chain: the two y rotations merge into one (phi2 - phi3) and 3R6 is
+// eq. 37, so the flange carries fewer roundings than the frame-by-frame product above.
 template <class S>
 Pose<S> forward(const BasicArm<S>& arm, const Joints<S>& q) noexcept {
-  return forwardFrames(arm, q).frame[6];
+  Joints<S> phi;
+  for (int i = 0; i < 6; ++i) phi[i] = arm.toModel(i, q[i]);
+  const S c1 = std::cos(phi[0]), s1 = std::sin(phi[0]);
+  const S c2 = std::cos(phi[1]), s2 = std::sin(phi[1]);
+  const S c23 = std::cos(phi[1] - phi[2]), s23 = std::sin(phi[1] - phi[2]);
+  const S c4 = std::cos(phi[3]), s4 = std::sin(phi[3]);
+  const S c5 = std::cos(phi[4]), s5 = std::sin(phi[4]);
+  const S c6 = std::cos(phi[5]), s6 = std::sin(phi[5]);
+  const Mat3<S> r03{{{c1 * c23, -s1, c1 * s23}, {s1 * c23, c1, s1 * s23}, {-s23, S(0), c23}}};
+  const Mat3<S> r36{{{c5, -s5 * s6, -s5 * c6},
+                     {-s4 * s5, c4 * c6 - s4 * c5 * s6, -c4 * s6 - s4 * c5 * c6},
+                     {c4 * s5, s4 * c6 + c4 * c5 * s6, -s4 * s6 + c4 * c5 * c6}}};
+  const S rho = arm.a1 - arm.a2 * c2 + arm.d4 * c23 + arm.a3 * s23;  // wrist point's distance from axis 1
+  const Vec3<S> p05{c1 * rho, s1 * rho, arm.d1 + arm.a2 * s2 - arm.d4 * s23 + arm.a3 * c23};
+  Pose<S> t06;
+  t06.R = r03 * r36;
+  t06.p = p05 + arm.d6 * t06.R.col(0);
+  return t06 * arm.tool;
 }
 
 template <class S>

@@ -89,6 +89,7 @@ ShoulderSolution<S> solveShoulder(const BasicArm<S>& arm, const Goal<S>& g, cons
 template <class S>
 struct ElbowSolution {
   S phi2[2], phi3[2];  // [up, down]
+  S c23[2], s23[2];    // cos, sin of phi2 - phi3
   S distance;          // to the nearer reach bound, < 0 outside
   bool reachable;      // an exact solution exists (within reach_tolerance)
   bool singular;       // at a bound: up == down
@@ -127,19 +128,45 @@ ElbowSolution<S> solveElbow(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1
       e.phi2[0] = e.phi2[1] = kPi<S> - a2_side - beta2;
       e.phi3[0] = e.phi3[1] = -beta3;
     }
+    for (int k = 0; k < 2; ++k) {
+      e.c23[k] = std::cos(e.phi2[k] - e.phi3[k]);
+      e.s23[k] = std::sin(e.phi2[k] - e.phi3[k]);
+    }
     return e;
   }
   e.reachable = true;
   e.singular = e.distance <= opt.reach_tolerance && (l25 >= l_max - opt.reach_tolerance || l25 <= l_tri + opt.reach_tolerance);
-  const S a2sq = arm.a2 * arm.a2;
-  const S ca2 = std::clamp((a2sq + l25sq - l35sq) / (S(2) * arm.a2 * l25), S(-1), S(1));  // eq. 29
-  const S ca3 = std::clamp((a2sq + l35sq - l25sq) / (S(2) * arm.a2 * l35), S(-1), S(1));  // eq. 32
-  const S alpha2 = std::acos(ca2);
-  const S alpha3 = std::acos(ca3);
+  // eq. 29 and 32 in half-angle form (tan(a/2) from the triangle's side differences): the
+  // same angles, but the small difference near a stretched or folded arm is formed once,
+  // exactly, instead of inside an arccos argument.
+  const S a2 = arm.a2;
+  const S k2n = std::max(S(0), (l35 - a2 + l25) * (l35 + a2 - l25));
+  const S k2d = std::max(S(0), (a2 + l25 - l35) * (a2 + l25 + l35));
+  const S k3n = std::max(S(0), (l25 - a2 + l35) * (l25 + a2 - l35));
+  const S k3d = std::max(S(0), (a2 + l35 - l25) * (a2 + l35 + l25));
+  const S alpha2 = S(2) * std::atan2(std::sqrt(k2n), std::sqrt(k2d));
+  const S alpha3 = S(2) * std::atan2(std::sqrt(k3n), std::sqrt(k3d));
   e.phi2[0] = kPi<S> - alpha2 - beta2;  // eq. 30
   e.phi2[1] = kPi<S> + alpha2 - beta2;
   e.phi3[0] = alpha3 - beta3;  // eq. 33
   e.phi3[1] = S(2) * kPi<S> - alpha3 - beta3;
+  // cos/sin of phi2 - phi3 straight from the triangle, without a round trip through angles
+  // (the explicit variants use them in eq. 36): the forearm vector p35 = p25 - p23 in frame 1.
+  const S sum2 = k2d + k2n;
+  const S ca2 = sum2 > S(0) ? (k2d - k2n) / sum2 : S(1);
+  const S sa2 = sum2 > S(0) ? S(2) * std::sqrt(k2n * k2d) / sum2 : S(0);
+  const S cb2 = l25 > S(0) ? x1 / std::sqrt(x1 * x1 + z1 * z1) : S(1);
+  const S sb2 = l25 > S(0) ? z1 / std::sqrt(x1 * x1 + z1 * z1) : S(0);
+  for (int k = 0; k < 2; ++k) {
+    const S sa = k == 0 ? sa2 : -sa2;  // elbow down mirrors alpha2
+    const S c2 = -(ca2 * cb2 - sa * sb2);  // cos(pi - alpha2 - beta2)
+    const S s2 = sa * cb2 + ca2 * sb2;     // sin(pi - alpha2 - beta2)
+    const S fx = x1 + a2 * c2, fz = z1 - a2 * s2;
+    const S c = arm.d4 * fx + arm.a3 * fz, s = arm.a3 * fx - arm.d4 * fz;
+    const S n = std::sqrt(c * c + s * s);
+    e.c23[k] = n > S(0) ? c / n : std::cos(e.phi2[k] - e.phi3[k]);
+    e.s23[k] = n > S(0) ? s / n : std::sin(e.phi2[k] - e.phi3[k]);
+  }
   return e;
 }
 
@@ -153,7 +180,7 @@ struct WristSolution {
 };
 
 template <class S>
-WristSolution<S> solveWrist(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3, S phi4_current,
+WristSolution<S> solveWrist(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3, S c23, S s23, S phi4_current,
                             const Options<S>& opt) noexcept {
   S m6x, m6y, m6z, n6x, n6y, n6z, o6x;
   const bool implicit = opt.variant == Variant::implicit_1 || opt.variant == Variant::implicit_2 ||
@@ -167,7 +194,6 @@ WristSolution<S> solveWrist(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3
     o6x = r36.m[0][2];
   } else {
     // eq. 36 (+ eq. 57 and the matching z entry of the n column).
-    const S c23 = std::cos(phi2 - phi3), s23 = std::sin(phi2 - phi3);
     const S um = g.m.x * c1 + g.m.y * s1;
     const S un = g.n.x * c1 + g.n.y * s1;
     const S uo = g.o.x * c1 + g.o.y * s1;
@@ -338,7 +364,7 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
     const ElbowSolution<S> el = solveElbow(arm, g, sh.c1[s], sh.s1[s], opt);
     out.workspace_margin = std::max(out.workspace_margin, el.distance);
     for (int e = 0; e < 2; ++e) {
-      const WristSolution<S> wr = solveWrist(g, sh.phi1[s], sh.c1[s], sh.s1[s], el.phi2[e], el.phi3[e], phi4_current, opt);
+      const WristSolution<S> wr = solveWrist(g, sh.phi1[s], sh.c1[s], sh.s1[s], el.phi2[e], el.phi3[e], el.c23[e], el.s23[e], phi4_current, opt);
       Joints<S> phi{sh.phi1[s], el.phi2[e], el.phi3[e], wr.phi4, wr.phi5, wr.phi6};
       fillSlot(arm, phi, current, opt, g, sh, el, wr, out.slot[static_cast<std::size_t>(slotIndex(s, e, 0))]);
       phi[3] += kPi<S>;
@@ -442,7 +468,7 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     }
     for (int k = 0; k < elbow_count; ++k) {
       const int e = elbow_order[k];
-      const WristSolution<S> wr = solveWrist(g, sh.phi1[s], sh.c1[s], sh.s1[s], el.phi2[e], el.phi3[e], phi4_current, opt);
+      const WristSolution<S> wr = solveWrist(g, sh.phi1[s], sh.c1[s], sh.s1[s], el.phi2[e], el.phi3[e], el.c23[e], el.s23[e], phi4_current, opt);
       Slot<S> slot[2];
       Joints<S> phi{sh.phi1[s], el.phi2[e], el.phi3[e], wr.phi4, wr.phi5, wr.phi6};
       fillSlot(arm, phi, current, opt, g, sh, el, wr, slot[0]);
