@@ -1,0 +1,461 @@
+#include "commands.hpp"
+
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ik6r/arm_description.hpp"
+#include "ik6r/forward.hpp"
+#include "ik6r/inverse.hpp"
+#include "ik6r/paper_protocol.hpp"
+#include "ik6r/server/pose_convert.hpp"
+
+namespace ik6r::cli {
+namespace {
+
+using nlohmann::json;
+
+// A usage or input error: reported as one stderr line, exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Minimal flag reader: flags with a fixed count of values, plus positionals.
+class Args {
+ public:
+  Args(int argc, char** argv) : args_(argv + 1, argv + argc) {}
+
+  bool flag(const std::string& name) {
+    for (std::size_t i = 0; i < args_.size(); ++i)
+      if (args_[i] == name) {
+        args_.erase(args_.begin() + static_cast<std::ptrdiff_t>(i));
+        return true;
+      }
+    return false;
+  }
+  std::optional<std::vector<std::string>> values(const std::string& name, std::size_t count) {
+    for (std::size_t i = 0; i < args_.size(); ++i) {
+      if (args_[i] != name) continue;
+      if (i + count >= args_.size()) throw UsageError(name + " needs " + std::to_string(count) + " value(s)");
+      std::vector<std::string> v(args_.begin() + static_cast<std::ptrdiff_t>(i + 1),
+                                 args_.begin() + static_cast<std::ptrdiff_t>(i + 1 + count));
+      args_.erase(args_.begin() + static_cast<std::ptrdiff_t>(i), args_.begin() + static_cast<std::ptrdiff_t>(i + 1 + count));
+      return v;
+    }
+    return std::nullopt;
+  }
+  std::optional<std::string> value(const std::string& name) {
+    auto v = values(name, 1);
+    if (!v) return std::nullopt;
+    return (*v)[0];
+  }
+  // Whatever is left must be positionals (no unknown flags).
+  std::vector<std::string> positionals() const {
+    for (const auto& a : args_)
+      if (a.size() > 1 && a[0] == '-' && !(std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))
+        throw UsageError("unknown option '" + a + "'");
+    return args_;
+  }
+
+ private:
+  std::vector<std::string> args_;
+};
+
+double parseNumber(const std::string& text, const std::string& what) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE)
+    throw UsageError(what + ": '" + text + "' is not a number");
+  if (!std::isfinite(v)) throw UsageError(what + ": '" + text + "' is not finite");
+  return v;
+}
+
+std::vector<double> parseNumbers(const std::vector<std::string>& v, const std::string& what) {
+  std::vector<double> r;
+  for (std::size_t i = 0; i < v.size(); ++i) r.push_back(parseNumber(v[i], what + "[" + std::to_string(i) + "]"));
+  return r;
+}
+
+Variant parseVariant(const std::string& s) {
+  for (Variant v : paper::kVariants)
+    if (s == to_string(v)) return v;
+  throw UsageError("--variant: unknown variant '" + s + "' (implicit-1..3, explicit-1..3)");
+}
+
+ArmDescription loadArm(Args& args) {
+  const std::string name = args.value("--arm").value_or("paper");
+  try {
+    return loadArmDescription(name);
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("--arm: ") + e.what());
+  }
+}
+
+Options<double> loadOptions(Args& args) {
+  Options<double> o;
+  if (auto v = args.value("--variant")) o.variant = parseVariant(*v);
+  if (args.flag("--no-limits")) o.check_limits = false;
+  return o;
+}
+
+const char* branchName(int index, int which) {
+  static const char* names[3][2] = {{"front", "back"}, {"up", "down"}, {"noflip", "flip"}};
+  const int bit = which == 0 ? slotShoulder(index) : which == 1 ? slotElbow(index) : slotWrist(index);
+  return names[which][bit];
+}
+
+std::vector<std::string> flagNames(std::uint16_t f) {
+  std::vector<std::string> r;
+  const std::pair<std::uint16_t, const char*> names[] = {
+      {kNearShoulderSingularity, "near_shoulder_singularity"}, {kNearElbowSingularity, "near_elbow_singularity"},
+      {kNearWristSingularity, "near_wrist_singularity"},       {kShoulderSingular, "shoulder_singular"},
+      {kElbowSingular, "elbow_singular"},                      {kWristSingular, "wrist_singular"},
+      {kApproximate, "approximate"},                           {kOutsideFoldLimit, "outside_fold_limit"}};
+  for (const auto& [bit, name] : names)
+    if (f & bit) r.emplace_back(name);
+  return r;
+}
+
+json poseJson(const Pose<double>& p) {
+  const server::Quaternion q = server::toQuaternion(p.R);
+  const server::Rpy r = server::toRpy(p.R);
+  return {{"position", {{"x", p.p.x}, {"y", p.p.y}, {"z", p.p.z}}},
+          {"orientation", {{"x", q.x}, {"y", q.y}, {"z", q.z}, {"w", q.w}}},
+          {"rpy", {{"roll", r.roll}, {"pitch", r.pitch}, {"yaw", r.yaw}}}};
+}
+
+json jointsJson(const ArmDescription& d, const Joints<double>& q) {
+  return {{"name", d.joint_names}, {"position", q}};
+}
+
+Joints<double> sixJoints(const std::vector<double>& v, const std::string& what, bool degrees) {
+  if (v.size() != 6) throw UsageError(what + ": expected 6 joint values, got " + std::to_string(v.size()));
+  Joints<double> q{};
+  for (std::size_t i = 0; i < 6; ++i) q[i] = degrees ? v[i] * kPi<double> / 180.0 : v[i];
+  return q;
+}
+
+Pose<double> parsePose(Args& args) {
+  Pose<double> pose;
+  auto pos = args.values("--position", 3);
+  if (!pos) throw UsageError("--position X Y Z is required");
+  const auto p = parseNumbers(*pos, "--position");
+  pose.p = {p[0], p[1], p[2]};
+  auto quat = args.values("--quaternion", 4);
+  auto rpy = args.values("--rpy", 3);
+  auto mat = args.values("--matrix", 9);
+  const int forms = (quat ? 1 : 0) + (rpy ? 1 : 0) + (mat ? 1 : 0);
+  if (forms != 1) throw UsageError("give exactly one of --quaternion X Y Z W, --rpy R P Y, --matrix R11 .. R33");
+  if (quat) {
+    const auto v = parseNumbers(*quat, "--quaternion");
+    const server::Quaternion q{v[0], v[1], v[2], v[3]};
+    const std::string err = server::checkQuaternion(q);
+    if (!err.empty()) throw UsageError("--quaternion: " + err);
+    pose.R = server::toRotation(q);
+  } else if (rpy) {
+    const auto v = parseNumbers(*rpy, "--rpy");
+    pose.R = server::toRotation(server::Rpy{v[0], v[1], v[2]});
+  } else {
+    const auto v = parseNumbers(*mat, "--matrix");
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) pose.R.m[i][j] = v[static_cast<std::size_t>(3 * i + j)];
+    const std::string err = server::checkRotation(pose.R);
+    if (!err.empty()) throw UsageError("--matrix: " + err);
+  }
+  return pose;
+}
+
+void printPoseTable(const Pose<double>& p) {
+  const server::Quaternion q = server::toQuaternion(p.R);
+  const server::Rpy r = server::toRpy(p.R);
+  std::printf("position    x %.9f  y %.9f  z %.9f  (m)\n", p.p.x, p.p.y, p.p.z);
+  std::printf("quaternion  x %.9f  y %.9f  z %.9f  w %.9f\n", q.x, q.y, q.z, q.w);
+  std::printf("rpy         roll %.9f  pitch %.9f  yaw %.9f  (rad)\n", r.roll, r.pitch, r.yaw);
+  std::printf("matrix      [%.9f %.9f %.9f; %.9f %.9f %.9f; %.9f %.9f %.9f]\n", p.R.m[0][0], p.R.m[0][1], p.R.m[0][2],
+              p.R.m[1][0], p.R.m[1][1], p.R.m[1][2], p.R.m[2][0], p.R.m[2][1], p.R.m[2][2]);
+}
+
+template <class F>
+int guarded(const char* command, F&& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "ik6r %s: %s\n", command, e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ik6r %s: %s\n", command, e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace
+
+int runFk(int argc, char** argv) {
+  return guarded("fk", [&] {
+    Args args(argc, argv);
+    const ArmDescription d = loadArm(args);
+    const bool as_json = args.flag("--json");
+    const bool degrees = args.flag("--deg");
+    const Joints<double> q = sixJoints(parseNumbers(args.positionals(), "joint"), "joints", degrees);
+    const Pose<double> p = forward(d.arm, q);
+    const Vec3<double> w = wristPoint(d.arm, p);
+    const server::Manipulability m = server::manipulability(d.arm, q);
+    bool outside = false;
+    for (int i = 0; i < 6; ++i)
+      if (!d.arm.continuous[static_cast<std::size_t>(i)] &&
+          (q[static_cast<std::size_t>(i)] < d.arm.lower[static_cast<std::size_t>(i)] ||
+           q[static_cast<std::size_t>(i)] > d.arm.upper[static_cast<std::size_t>(i)]))
+        outside = true;
+    if (as_json) {
+      json j = {{"arm", d.name}, {"joint_state", jointsJson(d, q)}, {"pose", poseJson(p)},
+                {"wrist_point", {{"x", w.x}, {"y", w.y}, {"z", w.z}}},
+                {"manipulability", m.yoshikawa}, {"condition", std::isfinite(m.condition) ? json(m.condition) : json(nullptr)},
+                {"within_limits", !outside}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("arm         %s\n", d.name.c_str());
+      printPoseTable(p);
+      std::printf("wrist point x %.9f  y %.9f  z %.9f  (m)\n", w.x, w.y, w.z);
+      std::printf("manipulability %.6g  condition %.6g%s\n", m.yoshikawa, m.condition,
+                  outside ? "  (joints outside the arm's limits)" : "");
+    }
+    return kExitOk;
+  });
+}
+
+int runIk(int argc, char** argv) {
+  return guarded("ik", [&] {
+    Args args(argc, argv);
+    const ArmDescription d = loadArm(args);
+    const bool as_json = args.flag("--json");
+    const bool degrees = args.flag("--deg");
+    Options<double> opt = loadOptions(args);
+    Joints<double> seed{};
+    if (auto s = args.values("--seed", 6)) seed = sixJoints(parseNumbers(*s, "--seed"), "--seed", degrees);
+    const Pose<double> pose = parsePose(args);
+    if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
+    const Solutions<double> all = inverse(d.arm, pose, seed, opt);
+    if (all.status == Status::invalid_pose || all.status == Status::invalid_seed)
+      throw UsageError(std::string("solver refused the input: ") + to_string(all.status));
+    const Nearest<double> best = nearestOf(all, seed);
+    if (as_json) {
+      json slots = json::array();
+      for (int i = 0; i < 8; ++i) {
+        const Slot<double>& s = all.slot[static_cast<std::size_t>(i)];
+        json reasons = json::array();
+        for (int k = 0; k < 6; ++k)
+          if (s.limit_mask & (1u << k)) reasons.push_back("JOINT_LIMIT:j" + std::to_string(k + 1));
+        if (s.status == Status::approximate || s.status == Status::unreachable) reasons.push_back("UNREACHABLE");
+        slots.push_back({{"index", i},
+                         {"branch", {{"shoulder", branchName(i, 0)}, {"elbow", branchName(i, 1)}, {"wrist", branchName(i, 2)}}},
+                         {"valid", s.valid()},
+                         {"status", to_string(s.status)},
+                         {"reasons", reasons},
+                         {"flags", flagNames(s.flags)},
+                         {"joint_state", jointsJson(d, s.q)},
+                         {"distance_from_seed", jointDistance(s.q, seed)},
+                         {"singularity", {{"shoulder", s.distance.shoulder}, {"elbow", s.distance.elbow}, {"wrist", s.distance.wrist}}}});
+      }
+      json j = {{"arm", d.name}, {"status", to_string(all.status)}, {"best_index", best.status == Status::ok ? best.index : -1},
+                {"solutions", slots}, {"workspace", {{"reachable", all.workspace_margin >= 0}, {"margin", all.workspace_margin}}}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("slot shoulder elbow wrist  status       %12s %12s %12s %12s %12s %12s  flags\n", "q1", "q2", "q3", "q4",
+                  "q5", "q6");
+      for (int i = 0; i < 8; ++i) {
+        const Slot<double>& s = all.slot[static_cast<std::size_t>(i)];
+        std::string flags;
+        for (const auto& f : flagNames(s.flags)) flags += (flags.empty() ? "" : ",") + f;
+        for (int k = 0; k < 6; ++k)
+          if (s.limit_mask & (1u << k)) flags += (flags.empty() ? "limit:j" : ",limit:j") + std::to_string(k + 1);
+        std::printf("%-4d %-8s %-5s %-6s %-12s %12.9f %12.9f %12.9f %12.9f %12.9f %12.9f  %s\n", i, branchName(i, 0),
+                    branchName(i, 1), branchName(i, 2), to_string(s.status), s.q[0], s.q[1], s.q[2], s.q[3], s.q[4], s.q[5],
+                    flags.c_str());
+      }
+      if (best.index >= 0)
+        std::printf("nearest: slot %d (%s), joint motion %.9f rad from the seed\n", best.index, to_string(best.status),
+                    jointDistance(best.solution.q, seed));
+      std::printf("workspace margin %.6f m%s\n", all.workspace_margin, all.workspace_margin < 0 ? " (outside)" : "");
+    }
+    return all.status == Status::ok ? kExitOk : kExitNoSolution;
+  });
+}
+
+int runBatch(int argc, char** argv) {
+  return guarded("batch", [&] {
+    Args args(argc, argv);
+    const ArmDescription d = loadArm(args);
+    const Options<double> opt = loadOptions(args);
+    const auto input = args.value("--input");
+    const auto output = args.value("--output");
+    if (!input) throw UsageError("--input FILE is required ('-' for stdin)");
+    if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
+    std::ifstream fin;
+    std::istream* in = &std::cin;
+    if (*input != "-") {
+      fin.open(*input);
+      if (!fin) throw std::runtime_error("cannot open input '" + *input + "'");
+      in = &fin;
+    }
+    std::FILE* out = stdout;
+    if (output && *output != "-") {
+      out = std::fopen(output->c_str(), "w");
+      if (!out) throw std::runtime_error("cannot open output '" + *output + "'");
+    }
+    std::fputs("status,q1,q2,q3,q4,q5,q6\n", out);
+    std::string line;
+    std::size_t row = 0, bad = 0, unsolved = 0;
+    std::vector<double> v;
+    v.reserve(18);
+    // One row in, one row out: constant memory for any file size.
+    while (std::getline(*in, line)) {
+      ++row;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.find_first_not_of(" \t") == std::string::npos) {
+        std::fprintf(stderr, "ik6r batch: row %zu: empty row\n", row);
+        std::fputs("error,,,,,,\n", out);
+        ++bad;
+        continue;
+      }
+      v.clear();
+      std::string err;
+      std::size_t pos = 0;
+      while (pos <= line.size()) {
+        std::size_t next = line.find_first_of(",; \t", pos);
+        if (next == std::string::npos) next = line.size();
+        const std::string cell = line.substr(pos, next - pos);
+        pos = next + 1;
+        if (cell.empty()) continue;
+        char* end = nullptr;
+        const double x = std::strtod(cell.c_str(), &end);
+        if (end != cell.c_str() + cell.size()) {
+          err = "'" + cell + "' is not a number";
+          break;
+        }
+        if (!std::isfinite(x)) {
+          err = "'" + cell + "' is not finite";
+          break;
+        }
+        v.push_back(x);
+      }
+      if (row == 1 && !err.empty()) continue;  // a header row
+      if (err.empty() && v.size() != 12 && v.size() != 18)
+        err = "expected 12 numbers (or 18 with seed joints), got " + std::to_string(v.size());
+      Pose<double> pose;
+      Joints<double> seed{};
+      if (err.empty()) {
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) pose.R.m[i][j] = v[static_cast<std::size_t>(4 * i + j)];
+        }
+        pose.p = {v[3], v[7], v[11]};
+        if (v.size() == 18)
+          for (std::size_t i = 0; i < 6; ++i) seed[i] = v[12 + i];
+        err = server::checkRotation(pose.R);
+      }
+      if (!err.empty()) {
+        std::fprintf(stderr, "ik6r batch: row %zu: %s\n", row, err.c_str());
+        std::fputs("error,,,,,,\n", out);
+        ++bad;
+        continue;
+      }
+      const Nearest<double> n = nearest(d.arm, pose, seed, opt);
+      if (n.status != Status::ok) ++unsolved;
+      if (n.index < 0) {
+        std::fprintf(out, "%s,,,,,,\n", to_string(n.status));
+        continue;
+      }
+      std::fprintf(out, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", to_string(n.status), n.solution.q[0], n.solution.q[1],
+                   n.solution.q[2], n.solution.q[3], n.solution.q[4], n.solution.q[5]);
+    }
+    if (out != stdout) std::fclose(out);
+    std::fprintf(stderr, "ik6r batch: %zu rows, %zu bad, %zu without an exact solution\n", row, bad, unsolved);
+    return bad ? kExitUsage : kExitOk;
+  });
+}
+
+namespace {
+
+template <class S>
+void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const char* scalar) {
+  const BasicArm<S> arm = d.arm.template cast<S>();
+  std::vector<Joints<S>> joints(n);
+  std::vector<Pose<S>> poses(n);
+  paper::Rng rng(seed);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Joints<double> q = paper::randomJoints(rng);
+    for (std::size_t k = 0; k < 6; ++k) joints[i][k] = static_cast<S>(q[k]);
+    poses[i] = forward(arm, joints[i]);
+  }
+  std::vector<S> max_errors(n);
+  char buf[2048];
+  for (Variant v : paper::kVariants) {
+    const Options<S> opt = paper::protocolOptions<S>(v);
+    paper::Summary<S> s;
+    s.max_errors = max_errors.data();
+    s.capacity = n;
+    for (std::size_t i = 0; i < n; ++i) s.add(paper::evaluate(arm, joints[i], opt));
+    // Time IK + selection alone, as the paper's Table 4 does.
+    volatile S sink = S(0);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < n; ++i) sink = sink + nearestOf(inverse(arm, poses[i], joints[i], opt), joints[i]).solution.q[0];
+    const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
+    double pct[8];
+    paper::percentiles(max_errors.data(), n, pct);
+    paper::formatVariant(buf, sizeof buf, scalar, v, pct, s.meanError(), static_cast<double>(s.worst_position),
+                         static_cast<double>(s.worst_rotation), s.count, s.unsolved, s.non_finite, ns, "ns");
+    std::fputs(buf, stdout);
+  }
+}
+
+}  // namespace
+
+int runPaperTable(int argc, char** argv) {
+  return guarded("paper-table", [&] {
+    Args args(argc, argv);
+    const ArmDescription d = loadArm(args);
+    std::size_t n = 100000;
+    std::uint64_t seed = 1;
+    if (auto v = args.value("--samples")) {
+      const double x = parseNumber(*v, "--samples");
+      if (x < 1 || x > 1e8 || x != std::floor(x)) throw UsageError("--samples: must be an integer 1..1e8");
+      n = static_cast<std::size_t>(x);
+    }
+    if (auto v = args.value("--seed")) {
+      const double x = parseNumber(*v, "--seed");
+      if (x < 0 || x != std::floor(x) || x > 9e15) throw UsageError("--seed: must be a non-negative integer");
+      seed = static_cast<std::uint64_t>(x);
+    }
+    const bool only_double = args.flag("--double-only");
+    if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
+    char buf[512];
+    paper::formatHeader(buf, sizeof buf, n, seed);
+    std::fputs(buf, stdout);
+    paperRun<double>(d, n, seed, "double");
+    if (!only_double) paperRun<float>(d, n, seed, "float");
+    return kExitOk;
+  });
+}
+
+int runArm(int argc, char** argv) {
+  return guarded("arm", [&] {
+    Args args(argc, argv);
+    const ArmDescription d = loadArm(args);
+    if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
+    std::cout << toJson(d) << "\n";
+    return kExitOk;
+  });
+}
+
+}  // namespace ik6r::cli

@@ -1,0 +1,60 @@
+// ik6r: the command-line tool. Solver commands work offline; `remote` talks to a server.
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "commands.hpp"
+#ifdef IK6R_HAVE_REMOTE
+#include "remote.hpp"
+#endif
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: ik6r <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  fk q1 q2 q3 q4 q5 q6            flange pose for joint values (rad; --deg for degrees)\n"
+    "  ik --position X Y Z (--quaternion X Y Z W | --rpy R P Y | --matrix R11 .. R33)\n"
+    "     [--seed q1 .. q6]            all 8 IK slots and the nearest to the seed\n"
+    "  batch --input F.csv [--output G.csv]\n"
+    "                                  one pose per row (r11 r12 r13 px r21 r22 r23 py r31 r32 r33 pz\n"
+    "                                  [+ 6 seed joints]) -> status,q1..q6 of the nearest solution\n"
+    "  paper-table [--samples N] [--seed S]\n"
+    "                                  the paper's protocol: Tables 3 and 4 for every variant\n"
+    "  arm                             print the arm description as JSON\n"
+    "  remote ik|fk|state|move|estop --url URL [--token T]\n"
+    "                                  call a running ik6r-server\n"
+    "\n"
+    "common options: --arm FILE|preset (paper, kuka-kr6-r700, abb-irb2400), --json,\n"
+    "  --variant implicit-1|implicit-2|implicit-3|explicit-1|explicit-2|explicit-3\n"
+    "exit codes: 0 ok, 1 failure, 2 bad usage or input, 3 no exact IK solution\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "help")) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? ik6r::cli::kExitUsage : ik6r::cli::kExitOk;
+  }
+  if (!std::strcmp(argv[1], "--version")) {
+    std::puts("ik6r 0.1.0");
+    return 0;
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "fk") return ik6r::cli::runFk(argc - 1, argv + 1);
+  if (cmd == "ik") return ik6r::cli::runIk(argc - 1, argv + 1);
+  if (cmd == "batch") return ik6r::cli::runBatch(argc - 1, argv + 1);
+  if (cmd == "paper-table") return ik6r::cli::runPaperTable(argc - 1, argv + 1);
+  if (cmd == "arm") return ik6r::cli::runArm(argc - 1, argv + 1);
+#ifdef IK6R_HAVE_REMOTE
+  if (cmd == "remote") return runRemote(argc - 1, argv + 1);
+#else
+  if (cmd == "remote") {
+    std::fputs("ik6r remote: this build has no HTTP client (cpp-httplib was not found)\n", stderr);
+    return ik6r::cli::kExitFailure;
+  }
+#endif
+  std::fprintf(stderr, "ik6r: unknown command '%s' (try ik6r --help)\n", cmd.c_str());
+  return ik6r::cli::kExitUsage;
+}

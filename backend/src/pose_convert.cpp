@@ -1,0 +1,121 @@
+#include "ik6r/server/pose_convert.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "ik6r/forward.hpp"
+
+namespace ik6r::server {
+namespace {
+
+Eigen::Matrix3d toEigen(const Mat3<double>& R) {
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = R.m[i][j];
+  return m;
+}
+Mat3<double> fromEigen(const Eigen::Matrix3d& m) {
+  Mat3<double> R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R.m[i][j] = m(i, j);
+  return R;
+}
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string checkQuaternion(const Quaternion& q) {
+  if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w))
+    return "quaternion components must be finite numbers";
+  const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  if (std::fabs(n - 1.0) > kQuaternionNormTolerance)
+    return "quaternion norm " + num(n) + " is not 1 (tolerance " + num(kQuaternionNormTolerance) + ")";
+  return {};
+}
+
+std::string checkRotation(const Mat3<double>& R) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (!std::isfinite(R.m[i][j])) return "rotation matrix entries must be finite numbers";
+  const Eigen::Matrix3d m = toEigen(R);
+  const double ortho = (m.transpose() * m - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (ortho > kRotationTolerance)
+    return "rotation matrix is not orthonormal: max |R^T R - I| = " + num(ortho) + " > " + num(kRotationTolerance);
+  if (m.determinant() <= 0) return "rotation matrix is a reflection (det R = " + num(m.determinant()) + ", must be +1)";
+  return {};
+}
+
+Mat3<double> toRotation(const Quaternion& q) noexcept {
+  const Eigen::Quaterniond e(q.w, q.x, q.y, q.z);
+  return fromEigen(e.normalized().toRotationMatrix());
+}
+
+Mat3<double> toRotation(const Rpy& r) noexcept {
+  // Fixed axes X, Y, Z (REP 103): R = Rz(yaw) * Ry(pitch) * Rx(roll).
+  const Eigen::Matrix3d m = (Eigen::AngleAxisd(r.yaw, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(r.pitch, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(r.roll, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  return fromEigen(m);
+}
+
+Quaternion toQuaternion(const Mat3<double>& R) noexcept {
+  Eigen::Quaterniond e(toEigen(R));
+  e.normalize();
+  if (e.w() < 0) e.coeffs() = -e.coeffs();
+  return {e.x(), e.y(), e.z(), e.w()};
+}
+
+Rpy toRpy(const Mat3<double>& R) noexcept {
+  // Inverse of Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2]. At pitch = +-pi/2 roll is
+  // folded into yaw (gimbal lock), which still reproduces R.
+  const double sp = -R.m[2][0];
+  const double pitch = std::atan2(sp, std::sqrt(R.m[0][0] * R.m[0][0] + R.m[1][0] * R.m[1][0]));
+  double roll, yaw;
+  if (std::fabs(sp) < 1.0 - 1e-12) {
+    roll = std::atan2(R.m[2][1], R.m[2][2]);
+    yaw = std::atan2(R.m[1][0], R.m[0][0]);
+  } else {
+    roll = 0.0;
+    yaw = std::atan2(-R.m[0][1], R.m[1][1]);
+  }
+  return {roll, pitch, yaw};
+}
+
+Manipulability manipulability(const BasicArm<double>& arm, const Joints<double>& q) noexcept {
+  // Geometric Jacobian from the joint frames: joint 1 turns about z0, 2 and 3 about the y
+  // axes of frames 1 and 2, 4 and 6 about x of frames 3 and 5, 5 about -y of frame 4 (the
+  // joint directions of the arm description scale each column).
+  const JointFrames<double> f = forwardFrames(arm, q);
+  const Vec3<double> tip = f.frame[6].p;
+  const Vec3<double> axes[6] = {f.frame[1].R.col(2),                                   //
+                                f.frame[2].R.col(1),                                   //
+                                -1.0 * f.frame[3].R.col(1),                            //
+                                f.frame[4].R.col(0),                                   //
+                                -1.0 * f.frame[5].R.col(1),                            //
+                                f.frame[5].R.col(0)};
+  const Vec3<double> origins[6] = {f.frame[1].p, f.frame[2].p, f.frame[3].p, f.frame[5].p, f.frame[5].p, f.frame[5].p};
+  Eigen::Matrix<double, 6, 6> J;
+  for (int i = 0; i < 6; ++i) {
+    const Vec3<double> z = arm.direction[static_cast<std::size_t>(i)] * axes[i];
+    const Vec3<double> v = cross(z, tip - origins[i]);
+    J.col(i) << v.x, v.y, v.z, z.x, z.y, z.z;
+  }
+  Manipulability m;
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(J);
+  const auto& s = svd.singularValues();
+  double prod = 1.0;
+  for (int i = 0; i < 6; ++i) prod *= s(i);
+  m.yoshikawa = prod;
+  m.condition = s(5) > 0 ? s(0) / s(5) : std::numeric_limits<double>::infinity();
+  return m;
+}
+
+}  // namespace ik6r::server
