@@ -3,7 +3,8 @@
 // releases the next one. In live mode the last target is re-sent as a keepalive before the
 // server's stale-command timeout would hold the arm.
 export class TargetCoalescer {
-  // send(msgWithoutSeq, seq) puts it on the wire and returns false if it could not.
+  // send(target, seq) puts it on the wire; it returns false if it could not, 'noreply' when
+  // the server sends no reply for this kind of message (then nothing waits for one).
   constructor({ send, replyTimeoutMs = 400 }) {
     this.send = send;
     this.replyTimeoutMs = replyTimeoutMs;
@@ -27,10 +28,13 @@ export class TargetCoalescer {
     if (this.inflight || this.pending === null) return;
     const seq = ++this.seq;
     const target = this.pending;
-    if (!this.send(target, seq)) return;  // stays pending; the next flush retries
-    this.inflight = { seq, sentAt: now };
-    this.inputTimes.set(seq, this.pendingSince);
-    if (this.inputTimes.size > 64) this.inputTimes.delete(this.inputTimes.keys().next().value);
+    const sent = this.send(target, seq);
+    if (!sent) { this.seq -= 1; return; }  // stays pending; the next flush retries
+    if (sent !== 'noreply') {
+      this.inflight = { seq, sentAt: now };
+      this.inputTimes.set(seq, this.pendingSince);
+      if (this.inputTimes.size > 64) this.inputTimes.delete(this.inputTimes.keys().next().value);
+    }
     this.last = target;
     this.lastSentAt = now;
     this.pending = null;

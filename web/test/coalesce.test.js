@@ -67,3 +67,24 @@ test('a send that fails keeps the target pending; reset forgets everything', () 
   c.tick(1000, 50);
   assert.equal(sent.length, 1, 'nothing re-sent after a reset');
 });
+
+test('messages without a reply are not throttled by the in-flight limit', () => {
+  const sent = [];
+  const c = new TargetCoalescer({ send: (t, seq) => { sent.push({ t, seq }); return 'noreply'; } });
+  c.submit('j1', 0);
+  c.submit('j2', 1);
+  c.submit('j3', 2);
+  assert.deepEqual(sent.map((s) => s.t), ['j1', 'j2', 'j3']);
+  assert.deepEqual(sent.map((s) => s.seq), [1, 2, 3]);
+});
+
+test('a failed send does not burn a sequence number', () => {
+  let up = false;
+  const seqs = [];
+  const c = new TargetCoalescer({ send: (t, seq) => { if (!up) return false; seqs.push(seq); return true; } });
+  c.submit('a', 0);
+  c.flush(1);
+  up = true;
+  c.flush(2);
+  assert.deepEqual(seqs, [1]);
+});

@@ -1,0 +1,176 @@
+// Shared set-up for the browser tests: start ik6r-server with the mock board on an ephemeral
+// port, launch Debian's chromium through playwright-core, collect console errors, and clean
+// up (server and browser killed) however the test ends. A missing server binary, chromium
+// or npm install is a skip (exit 77, ctest SKIP_RETURN_CODE), never a failure.
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+
+export const SKIP = 77;
+export const REPO = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..', '..');
+export const WEB_ROOT = path.join(REPO, 'web');
+const CHROMIUM = process.env.IK6R_CHROMIUM || '/usr/bin/chromium';
+const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-quic',
+  '--no-first-run', '--disable-component-update', '--disable-sync'];
+
+export function skip(why) {
+  console.log(`SKIP: ${why}`);
+  process.exit(SKIP);
+}
+
+// Where the server binary is: IK6R_SERVER, else <IK6R_BUILD_DIR or build/>/backend/ik6r-server.
+export function serverBinary() {
+  if (process.env.IK6R_SERVER) return process.env.IK6R_SERVER;
+  const build = process.env.IK6R_BUILD_DIR || path.join(REPO, 'build');
+  return path.join(build, 'backend', 'ik6r-server');
+}
+
+export function screenshotDir() {
+  const dir = process.env.IK6R_SCREENSHOT_DIR || path.join(process.env.IK6R_BUILD_DIR || path.join(REPO, 'build'), 'e2e-screenshots');
+  fs.mkdirSync(dir, { recursive: true });
+  return dir;
+}
+
+function loadPlaywright() {
+  try {
+    return createRequire(path.join(WEB_ROOT, 'package.json'))('playwright-core');
+  } catch {
+    return null;
+  }
+}
+
+const cleanups = [];
+let cleaning = false;
+async function cleanup() {
+  if (cleaning) return;
+  cleaning = true;
+  for (const fn of cleanups.reverse()) {
+    try { await fn(); } catch { /* best effort: the rest still runs */ }
+  }
+}
+for (const sig of ['SIGINT', 'SIGTERM']) process.on(sig, () => { cleanup().finally(() => process.exit(1)); });
+process.on('exit', () => { for (const p of liveChildren) { try { p.kill('SIGKILL'); } catch { /* gone */ } } });
+const liveChildren = new Set();
+
+// Starts the server and resolves {url, proc, output()} once it prints its first line
+// `listening on http://127.0.0.1:PORT`. IK6R_E2E_URL runs against a server already up.
+export async function startServer({ timeoutMs = 30000, extraArgs = [] } = {}) {
+  if (process.env.IK6R_E2E_URL) return { url: process.env.IK6R_E2E_URL.replace(/\/$/, ''), proc: null, output: () => '' };
+  const bin = serverBinary();
+  if (!fs.existsSync(bin)) skip(`server binary ${bin} is not built`);
+  const args = ['--serial', 'mock', '--port', '0', '--web-root', WEB_ROOT, ...extraArgs];
+  const proc = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
+  liveChildren.add(proc);
+  let out = '';
+  proc.stderr.on('data', (d) => { out += d; });
+  cleanups.push(async () => {
+    if (proc.exitCode === null && proc.signalCode === null) {
+      proc.kill('SIGTERM');
+      const gone = await Promise.race([new Promise((r) => proc.once('exit', () => r(true))), new Promise((r) => setTimeout(() => r(false), 3000))]);
+      if (!gone) proc.kill('SIGKILL');
+    }
+    liveChildren.delete(proc);
+  });
+  const url = await new Promise((resolve, reject) => {
+    let line = '';
+    const timer = setTimeout(() => reject(new Error(`server printed no 'listening on' line within ${timeoutMs} ms; output:\n${out}`)), timeoutMs);
+    proc.stdout.on('data', (d) => {
+      out += d;
+      line += d;
+      const nl = line.indexOf('\n');
+      if (nl < 0) return;
+      const first = line.slice(0, nl).trim();
+      const m = /^listening on (http:\/\/127\.0\.0\.1:\d+)\/?$/.exec(first);
+      clearTimeout(timer);
+      if (m) resolve(m[1]); else reject(new Error(`unexpected first line from the server: '${first}'`));
+      line = '\0';  // only the first line is parsed
+    });
+    proc.once('exit', (code, sig) => { clearTimeout(timer); reject(new Error(`server exited (${code ?? sig}) before listening; output:\n${out}`)); });
+  });
+  proc.stdout.on('data', () => {});  // keep draining so the server never blocks on a full pipe
+  return { url, proc, output: () => out };
+}
+
+// Launches chromium with a fresh profile; returns {browser, context}.
+export async function launchBrowser() {
+  const pw = loadPlaywright();
+  if (!pw) skip(`playwright-core is not installed (run npm ci in ${WEB_ROOT})`);
+  if (!fs.existsSync(path.join(WEB_ROOT, 'node_modules', 'three', 'build', 'three.module.js'))) skip('three is not installed (npm ci in web/)');
+  if (!fs.existsSync(CHROMIUM)) skip(`chromium not found at ${CHROMIUM}`);
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'ik6r-e2e-profile-'));
+  cleanups.push(() => fs.rmSync(profile, { recursive: true, force: true }));
+  const context = await pw.chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM, args: CHROMIUM_ARGS, headless: true, viewport: { width: 1400, height: 900 }, timeout: 60000,
+  });
+  cleanups.push(() => context.close());
+  return { context };
+}
+
+// Opens the page and records console errors and page errors.
+export async function openPage(context, url) {
+  const page = context.pages()[0] || await context.newPage();
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+  page.on('requestfailed', (r) => errors.push(`request failed: ${r.url()} ${r.failure() ? r.failure().errorText : ''}`));
+  await page.goto(url, { waitUntil: 'load', timeout: 30000 });
+  return { page, errors };
+}
+
+// Polls fn (in node) until it returns a truthy value or the deadline passes.
+export async function until(what, fn, timeoutMs = 10000, everyMs = 25) {
+  const end = Date.now() + timeoutMs;
+  let last;
+  for (;;) {
+    last = await fn();
+    if (last) return last;
+    if (Date.now() > end) throw new Error(`timed out after ${timeoutMs} ms waiting for ${what}`);
+    await new Promise((r) => setTimeout(r, everyMs));
+  }
+}
+
+export async function getJson(url) {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`GET ${url}: HTTP ${res.status}`);
+  return res.json();
+}
+
+export async function postJson(url, body) {
+  const res = await fetch(url, { method: 'POST', headers: { 'content-type': 'application/json' }, body: body === undefined ? undefined : JSON.stringify(body) });
+  const text = await res.text();
+  let json = null;
+  try { json = JSON.parse(text); } catch { /* not JSON */ }
+  return { status: res.status, json, text };
+}
+
+// Runs a test body with everything cleaned up afterwards; a thrown error fails with exit 1.
+export function run(name, body) {
+  const started = Date.now();
+  body().then(async () => {
+    await cleanup();
+    console.log(`PASS ${name} (${((Date.now() - started) / 1000).toFixed(1)} s)`);
+    process.exit(0);
+  }, async (e) => {
+    console.error(`FAIL ${name}: ${e && e.stack ? e.stack : e}`);
+    await cleanup();
+    process.exit(1);
+  });
+}
+
+// Waits until the page has drawn the arm and holds an IK reply.
+export async function pageReady(page, timeoutMs = 20000) {
+  await page.waitForFunction(() => window.ik6r && window.ik6r.page.arm && window.ik6r.page.ik && window.ik6r.page.state
+    && document.getElementById('link-status').dataset.state === 'connected', null, { timeout: timeoutMs, polling: 50 });
+}
+
+// Sets a target slider (SI value) the way a user's drag does: value, then an input event.
+export async function setSlider(page, key, value) {
+  await page.evaluate(([k, v]) => {
+    const el = document.getElementById(`slider-${k}`);
+    el.value = String(v);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, [key, value]);
+}

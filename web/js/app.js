@@ -1,0 +1,621 @@
+// The page: wires the server (REST /robot, WebSocket /ws) to the view and the panels.
+// Safety rules the page keeps on its side (the server enforces them too): live streaming
+// needs control, an armed supervisor and an open link; live turns off on any disconnect or
+// e-stop and is never turned back on by itself; e-stop is always one key or click away and
+// is sent over both the WebSocket and REST.
+import { ArmView } from './scene.js';
+import { armFromRobot, linkPoints, flangePose } from './kinematics.js';
+import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, branchOf, branchLabel, chosenIndex, slotReason } from './protocol.js';
+import { Connection } from './connection.js';
+import { TargetCoalescer } from './coalesce.js';
+import { warningRows, singularityBars, rampColour, limitProximity, DEFAULT_NEAR } from './warnings.js';
+import { displayNumber, fromDisplay, displayStep, formatLength, formatAngle, formatMs, LENGTH_UNITS, ANGLE_UNITS } from './units.js';
+import { JointHistory } from './history.js';
+import { drawJointPlot, JOINT_COLOURS } from './plot.js';
+
+const $ = (id) => document.getElementById(id);
+const AXES = [
+  { key: 'x', kind: 'length' }, { key: 'y', kind: 'length' }, { key: 'z', kind: 'length' },
+  { key: 'roll', kind: 'angle' }, { key: 'pitch', kind: 'angle' }, { key: 'yaw', kind: 'angle' },
+];
+const PLOT_WINDOW_S = 10;
+
+// Read-only figures for the e2e measurements (first render, frame times, input->ghost latency).
+const stats = { firstArmRenderMs: null, renders: [], latencies: [], ikReplies: 0, badMessages: [] };
+
+const page = {
+  robot: null, arm: null, names: null,
+  units: { length: 'mm', angle: 'deg' },
+  target: { x: 0.5, y: 0, z: 0.5, roll: 0, pitch: 0, yaw: 0 },
+  targetPose: null,
+  targetTouched: false,
+  ik: null, chosen: -1, lockedBranch: null, drawnSeq: 0,
+  state: null, lastStateAt: null,
+  you: false, owner: null, session: null,
+  linkStatus: 'connecting',
+  live: false,
+  rttMs: null,
+  staleTimeoutS: 0.15,
+  near: { ...DEFAULT_NEAR },
+  pendingLatencyInput: null,
+  events: [],
+  jointEditUntil: 0,
+};
+
+let view = null;
+let conn = null;
+const history = new JointHistory(4096);
+let nextId = 1;
+const newId = (prefix) => `${prefix}${nextId++}`;
+
+// ---------------------------------------------------------------- helpers
+function positionsInArmOrder(js) {
+  if (!js || !Array.isArray(js.position) || js.position.length !== 6) return null;
+  if (!Array.isArray(js.name) || !page.names) return js.position.slice();
+  const out = page.names.map((n) => js.position[js.name.indexOf(n)]);
+  return out.every(Number.isFinite) ? out : null;
+}
+
+function setBanner(text) {
+  const b = $('banner');
+  b.hidden = !text;
+  b.textContent = text || '';
+}
+
+function logEvent(text) {
+  const t = new Date().toLocaleTimeString();
+  page.events.unshift(`${t} ${text}`);
+  page.events.length = Math.min(page.events.length, 6);
+  $('events').replaceChildren(...page.events.map((e) => Object.assign(document.createElement('li'), { textContent: e })));
+}
+
+function connected() { return page.linkStatus === 'connected'; }
+
+// Everything the server needs before it streams to the motors, as the page sees it.
+function liveBlocker() {
+  if (!connected()) return 'not connected';
+  if (!page.you) return 'take control first';
+  const s = page.state;
+  if (!s) return 'no state from the server yet';
+  if (s.estop) return 'e-stop is latched';
+  if (!s.armed) return 'arm first';
+  return null;
+}
+
+function setLive(on, why) {
+  const allowed = on && liveBlocker() === null;
+  const changed = page.live !== allowed;
+  page.live = allowed;
+  $('live').checked = allowed;
+  $('live-state').textContent = allowed ? 'LIVE: targets stream to the arm' : `preview: solve and show only${why ? ` (${why})` : ''}`;
+  $('live-state').className = allowed ? 'live-on' : 'muted';
+  if (changed && allowed) submitTarget();  // the current target goes out live at once
+  updateButtons();
+}
+
+// ---------------------------------------------------------------- target input
+function buildTargetRows() {
+  const ws = page.robot.workspace || { reach_max: 1, center: { x: 0, y: 0, z: 0.3 } };
+  const r = ws.reach_max || 1;
+  const c = ws.center || { x: 0, y: 0, z: 0 };
+  const ranges = {
+    x: [c.x - r, c.x + r], y: [c.y - r, c.y + r], z: [Math.min(0, c.z - r), c.z + r],
+    roll: [-Math.PI, Math.PI], pitch: [-Math.PI / 2, Math.PI / 2], yaw: [-Math.PI, Math.PI],
+  };
+  const rows = AXES.map(({ key, kind }) => {
+    const row = document.createElement('div');
+    row.className = 'axis-row';
+    row.innerHTML = `<label for="slider-${key}">${key}</label>
+      <input type="range" id="slider-${key}" min="${ranges[key][0]}" max="${ranges[key][1]}" step="${kind === 'length' ? 0.0005 : 0.001}">
+      <input type="number" id="num-${key}">
+      <span class="unit" id="unit-${key}"></span>`;
+    const slider = row.querySelector('input[type=range]');
+    const num = row.querySelector('input[type=number]');
+    slider.addEventListener('input', () => {
+      page.target[key] = Number(slider.value);
+      targetFromFields();
+    });
+    num.addEventListener('change', () => {
+      try {
+        page.target[key] = fromDisplay(kind, num.value, page.units[kind]);
+        num.classList.remove('bad');
+        targetFromFields();
+      } catch (e) {
+        num.classList.add('bad');
+        num.title = e.message;
+      }
+    });
+    return row;
+  });
+  $('target-rows').replaceChildren(...rows);
+  refreshTargetFields();
+}
+
+function refreshTargetFields() {
+  for (const { key, kind } of AXES) {
+    const unit = page.units[kind];
+    $(`slider-${key}`).value = String(page.target[key]);
+    const num = $(`num-${key}`);
+    if (document.activeElement !== num) num.value = displayNumber(kind, page.target[key], unit);
+    num.step = String(displayStep(kind, unit));
+    $(`unit-${key}`).textContent = kind === 'length' ? LENGTH_UNITS[unit].label : ANGLE_UNITS[unit].label;
+  }
+}
+
+function targetFromFields() {
+  page.targetTouched = true;
+  page.targetPose = poseFromXyzRpy(page.target);
+  view.setTargetPose(page.targetPose);
+  refreshTargetFields();
+  submitTarget();
+}
+
+function targetFromGizmo() {
+  page.targetTouched = true;
+  const pose = view.targetPose();
+  const rpy = quatToRpy(pose.orientation, page.target);
+  Object.assign(page.target, { x: pose.position.x, y: pose.position.y, z: pose.position.z }, rpy);
+  page.targetPose = parsePose(pose);
+  refreshTargetFields();
+  submitTarget();
+}
+
+function setTargetPose(pose) {
+  page.targetPose = parsePose(pose);
+  const rpy = quatToRpy(page.targetPose.orientation, page.target);
+  Object.assign(page.target, { x: pose.position.x, y: pose.position.y, z: pose.position.z }, rpy);
+  view.setTargetPose(page.targetPose);
+  refreshTargetFields();
+}
+
+// The seed: the slot the operator is on (locked or chosen), else the commanded joints.
+function currentSeed() {
+  const idx = page.lockedBranch ?? page.chosen;
+  if (page.ik && idx >= 0) {
+    const q = positionsInArmOrder(page.ik.solutions[idx].joint_state);
+    if (q && page.ik.solutions[idx].valid) return { name: page.names, position: q };
+  }
+  const cmd = page.state && positionsInArmOrder(page.state.commanded);
+  return cmd ? { name: page.names, position: cmd } : undefined;
+}
+
+const coalescer = new TargetCoalescer({
+  replyTimeoutMs: 400,
+  send: (cmd, seq) => {
+    if (!conn) return false;
+    if (cmd.kind === 'joints') {
+      return conn.send(jointsMessage({ id: newId('j'), names: page.names, position: cmd.q, live: page.live })) && 'noreply';
+    }
+    const seed = cmd.seed ? { name: page.names, position: cmd.seed } : currentSeed();
+    return conn.send(targetMessage({ id: newId('t'), seq, pose: cmd.pose, seed, live: page.live, branch: page.lockedBranch ?? undefined }));
+  },
+});
+
+function submitTarget() {
+  if (!page.targetPose) return;
+  coalescer.submit({ kind: 'target', pose: page.targetPose }, performance.now());
+}
+
+// ---------------------------------------------------------------- joints panel
+function buildJointRows() {
+  const { lower, upper, continuous } = page.arm.limits;
+  const rows = page.names.map((name, i) => {
+    const lo = continuous[i] ? Math.min(lower[i], -Math.PI) : lower[i];
+    const hi = continuous[i] ? Math.max(upper[i], Math.PI) : upper[i];
+    const row = document.createElement('div');
+    row.className = 'joint-row';
+    row.innerHTML = `<label for="joint-${i}" style="color:${JOINT_COLOURS[i]}">${name}</label>
+      <div class="limit-track"><input type="range" id="joint-${i}" min="${lo}" max="${hi}" step="0.001">
+        <i class="mark commanded" id="mark-c-${i}"></i><i class="mark measured" id="mark-m-${i}"></i></div>
+      <div class="values"><span id="jt-${i}" title="target (chosen solution)">—</span><span id="jc-${i}" title="commanded">—</span>
+        <span id="jm-${i}" title="measured">—</span><span class="muted" id="jl-${i}"></span></div>`;
+    row.querySelector('input').addEventListener('input', () => jointSliderMoved());
+    return row;
+  });
+  $('joint-rows').replaceChildren(...rows);
+  refreshJointLimits();
+}
+
+function refreshJointLimits() {
+  const { lower, upper, continuous } = page.arm.limits;
+  page.names.forEach((_, i) => {
+    $(`jl-${i}`).textContent = continuous[i] ? 'continuous'
+      : `${formatAngle(lower[i], page.units.angle)} … ${formatAngle(upper[i], page.units.angle)}`;
+  });
+}
+
+// Direct joint moves: the target pose follows by FK; preview asks the server for the IK view
+// of that pose seeded with these joints; live sends the joints themselves.
+function jointSliderMoved() {
+  page.jointEditUntil = performance.now() + 800;
+  const q = page.names.map((_, i) => Number($(`joint-${i}`).value));
+  setTargetPose(flangePose(page.arm, q));
+  page.targetTouched = true;
+  view.setSolid(linkPoints(page.arm, q));
+  if (page.live) coalescer.submit({ kind: 'joints', q }, performance.now());
+  else coalescer.submit({ kind: 'target', pose: page.targetPose, seed: q }, performance.now());
+}
+
+function markAt(el, q, i) {
+  const input = $(`joint-${i}`);
+  const lo = Number(input.min), hi = Number(input.max);
+  el.style.left = `calc(${(100 * (Math.min(hi, Math.max(lo, q)) - lo) / (hi - lo)).toFixed(2)}% - 1px)`;
+}
+
+function refreshJointValues() {
+  const { lower, upper, continuous } = page.arm.limits;
+  const chosenQ = page.ik && page.chosen >= 0 ? positionsInArmOrder(page.ik.solutions[page.chosen].joint_state) : null;
+  const cmd = page.state ? positionsInArmOrder(page.state.commanded) : null;
+  const meas = page.state ? positionsInArmOrder(page.state.measured) : null;
+  const editing = performance.now() < page.jointEditUntil;
+  page.names.forEach((_, i) => {
+    const fmt = (q) => (q ? formatAngle(q[i], page.units.angle) : '—');
+    const cls = (q) => {
+      if (!q) return '';
+      const p = limitProximity(q[i], lower[i], upper[i], continuous[i]);
+      return p >= 1 ? 'at' : p > 0 ? 'near' : '';
+    };
+    for (const [id, q] of [[`jt-${i}`, chosenQ], [`jc-${i}`, cmd], [`jm-${i}`, meas]]) {
+      const el = $(id);
+      el.textContent = fmt(q);
+      el.className = cls(q);
+    }
+    if (cmd) markAt($(`mark-c-${i}`), cmd[i], i);
+    if (meas) markAt($(`mark-m-${i}`), meas[i], i);
+    if (chosenQ && !editing) $(`joint-${i}`).value = String(chosenQ[i]);
+  });
+}
+
+// ---------------------------------------------------------------- IK view
+function onIk(msg) {
+  const now = performance.now();
+  const inputAt = coalescer.reply(msg.seq, now);
+  stats.ikReplies += 1;
+  if (Number.isInteger(msg.seq) && msg.seq < page.drawnSeq) return;  // an older answer overtaken
+  page.drawnSeq = msg.seq || page.drawnSeq;
+  page.ik = msg;
+  let chosen = chosenIndex(msg);
+  if (chosen < 0) {
+    // Out of reach: draw the nearest approximation solid so the operator sees the best effort.
+    let best = Infinity;
+    msg.solutions.forEach((s, i) => {
+      if (s.status === 'approximate' && Number.isFinite(s.distance_from_seed) && s.distance_from_seed < best) { best = s.distance_from_seed; chosen = i; }
+    });
+  }
+  page.chosen = chosen;
+  if (page.lockedBranch !== null && $('branch-lock').checked === false) page.lockedBranch = null;
+
+  const ghosts = msg.solutions.map((s, i) => {
+    const q = positionsInArmOrder(s.joint_state);
+    if (!q) return null;
+    return { points: linkPoints(page.arm, q), valid: Boolean(s.valid), chosen: i === chosen, label: `${i} ${branchLabel(s.branch || branchOf(i))}` };
+  });
+  view.setGhosts(ghosts);
+  view.setSolid(chosen >= 0 && ghosts[chosen] ? ghosts[chosen].points : null);
+  const reachable = !msg.workspace || msg.workspace.reachable !== false;
+  view.setApproximate(!reachable && msg.approximate_pose ? msg.approximate_pose : null, page.targetPose);
+
+  renderSolutionTable();
+  renderWarnings();
+  refreshJointValues();
+  $('solve-time').textContent = Number.isFinite(msg.solve_us) ? `solved in ${msg.solve_us.toFixed(0)} µs${msg.accepted === false && page.live ? ' · not accepted' : ''}` : '';
+  if (inputAt !== null) page.pendingLatencyInput = page.pendingLatencyInput ?? inputAt;
+}
+
+function renderSolutionTable() {
+  const ik = page.ik;
+  if (!ik) return;
+  const rows = ik.solutions.map((s, i) => {
+    const tr = document.createElement('tr');
+    tr.dataset.index = String(i);
+    tr.dataset.valid = String(Boolean(s.valid));
+    tr.dataset.chosen = String(i === page.chosen);
+    tr.dataset.locked = String(i === page.lockedBranch);
+    const status = s.valid ? (s.flags && s.flags.length ? s.flags.map((f) => f.replace(/_/g, ' ')).join(', ') : 'ok') : slotReason(s);
+    const dq = Number.isFinite(s.distance_from_seed) ? formatAngle(s.distance_from_seed, page.units.angle) : '—';
+    tr.innerHTML = `<td>${i}</td><td>${branchLabel(s.branch || branchOf(i))}</td><td class="status"></td><td>${dq}</td><td></td>`;
+    tr.querySelector('.status').textContent = status;
+    const use = document.createElement('button');
+    use.textContent = i === page.lockedBranch ? 'locked' : 'use';
+    use.className = 'use-branch';
+    use.disabled = !s.valid || page.live || i === page.lockedBranch;
+    use.title = page.live ? 'turn live off to switch branch' : 'switch to this branch and lock it';
+    use.addEventListener('click', () => {
+      page.lockedBranch = i;
+      $('branch-lock').checked = true;
+      submitTarget();
+    });
+    tr.lastChild.appendChild(use);
+    return tr;
+  });
+  $('solutions').tBodies[0].replaceChildren(...rows);
+}
+
+function renderWarnings() {
+  const ik = page.ik;
+  const all = [];
+  if (ik && Array.isArray(ik.warnings)) all.push(...ik.warnings);
+  if (ik && ik.workspace && ik.workspace.reachable === false && !all.some((w) => w.code === 'OUTSIDE_WORKSPACE')) {
+    all.push({ code: 'OUTSIDE_WORKSPACE', value: ik.workspace.margin, joint: null, message: '' });
+  }
+  if (page.state && Array.isArray(page.state.warnings)) all.push(...page.state.warnings);
+  const rows = warningRows(all, page.units, page.near);
+  $('warnings').replaceChildren(...rows.map((r) => {
+    const li = document.createElement('li');
+    li.dataset.code = r.code;
+    li.style.borderLeftColor = rampColour(r.level);
+    li.innerHTML = '<b></b><span></span>';
+    li.firstChild.textContent = r.label;
+    li.lastChild.textContent = r.detail;
+    return li;
+  }));
+  const ws = ik && ik.workspace;
+  const line = $('workspace-line');
+  if (ws && Number.isFinite(ws.margin)) {
+    line.textContent = ws.reachable === false
+      ? `outside the workspace by ${formatLength(Math.abs(ws.margin), page.units.length)}: the red frame is the nearest reachable pose`
+      : `inside the workspace, ${formatLength(ws.margin, page.units.length)} from its boundary`;
+    line.dataset.reachable = String(ws.reachable !== false);
+  }
+  const slot = ik && page.chosen >= 0 ? ik.solutions[page.chosen] : null;
+  const bars = singularityBars(slot && slot.singularity, page.units, page.near);
+  $('singularity-bars').replaceChildren(...bars.map((b) => {
+    const row = document.createElement('div');
+    row.className = 'bar-row';
+    row.dataset.kind = b.kind;
+    row.innerHTML = `<span>${b.kind}</span><div class="bar"><i></i></div><span></span>`;
+    const fill = row.querySelector('i');
+    fill.style.width = `${(100 * Math.max(0.04, 1 - b.level)).toFixed(0)}%`;
+    fill.style.background = rampColour(b.level);
+    row.lastChild.textContent = b.text;
+    return row;
+  }));
+}
+
+// ---------------------------------------------------------------- state and control
+function onState(msg) {
+  const first = page.state === null;
+  page.state = msg;
+  page.lastStateAt = performance.now();
+  if (typeof msg.you_control === 'boolean') page.you = msg.you_control;
+  page.owner = msg.controller ?? null;
+  const meas = positionsInArmOrder(msg.measured);
+  if (meas) {
+    view.setMeasured(linkPoints(page.arm, meas));
+    history.push(page.lastStateAt / 1000, meas);
+  }
+  if (first && !page.targetTouched) {
+    let pose = null;
+    try { pose = msg.tcp_pose ? parsePose(msg.tcp_pose) : null; } catch { pose = null; }
+    if (!pose && meas) pose = flangePose(page.arm, meas);
+    if (pose) { setTargetPose(pose); submitTarget(); }
+  }
+  if (page.live && liveBlocker() !== null) setLive(false, liveBlocker());
+  const mode = $('mode');
+  mode.textContent = msg.mode || '—';
+  mode.dataset.mode = msg.mode || '';
+  $('estop').classList.toggle('latched', Boolean(msg.estop));
+  const link = msg.link || {};
+  const serial = $('serial-status');
+  serial.textContent = `bus ${link.state || '—'}${Number.isFinite(link.quality) ? ` ${(100 * link.quality).toFixed(0)}%` : ''}`;
+  serial.dataset.state = link.state === 'connected' ? 'connected' : link.state ? 'lost' : '';
+  serial.title = link.message || 'serial link to the motors';
+  refreshControl();
+  refreshJointValues();
+  if (page.state.warnings && page.state.warnings.length) renderWarnings();
+}
+
+function refreshControl() {
+  const el = $('control-status');
+  const observers = page.state && Number.isInteger(page.state.observers) ? page.state.observers : null;
+  el.textContent = page.you ? 'you have control' : page.owner ? `observer (${String(page.owner).slice(0, 8)} controls)` : 'observer (nobody controls)';
+  if (observers !== null) el.textContent += ` · ${observers} observing`;
+  el.classList.toggle('you', page.you);
+  updateButtons();
+}
+
+function updateButtons() {
+  const up = connected();
+  const s = page.state || {};
+  $('take-control').disabled = !up || page.you;
+  $('release-control').disabled = !up || !page.you;
+  $('arm').disabled = !up || !page.you || s.armed || s.estop;
+  $('disarm').disabled = !up || !page.you || !s.armed;
+  $('estop-reset').disabled = !up || !page.you || !s.estop;
+  const blocker = liveBlocker();
+  $('live').disabled = blocker !== null && !page.live;
+  $('live').title = blocker || '';
+  $('safety-note').textContent = !up ? 'Disconnected: live mode is off; reconnecting…'
+    : !page.you ? 'Observer: you see everything; take control to command the arm.' : '';
+}
+
+function onControl(msg) {
+  page.you = Boolean(msg.you);
+  page.owner = msg.owner ?? null;
+  if (!page.you && page.live) setLive(false, 'control lost');
+  refreshControl();
+}
+
+function onMessage(msg) {
+  switch (msg.op) {
+    case 'hello':
+      page.session = msg.session;
+      if (Number.isFinite(msg.stale_timeout_s) && msg.stale_timeout_s > 0) page.staleTimeoutS = msg.stale_timeout_s;
+      logEvent(`connected (session ${String(msg.session).slice(0, 8)}, server ${msg.version || '?'})`);
+      coalescer.reset();
+      if (page.targetPose) submitTarget();
+      break;
+    case 'ik': onIk(msg); break;
+    case 'state': onState(msg); break;
+    case 'control': onControl(msg); break;
+    case 'warning':
+      logEvent(`${msg.code}${Number.isFinite(msg.value) ? ` ${msg.value.toFixed(3)}` : ''}${msg.message ? `: ${msg.message}` : ''}`);
+      if (msg.code === 'ESTOP' || msg.code === 'LINK_LOST' || msg.code === 'MOTOR_FAULT') setLive(false, msg.code.toLowerCase().replace('_', ' '));
+      break;
+    case 'pong':
+      if (Number.isFinite(msg.t0)) page.rttMs = performance.now() - msg.t0;
+      break;
+    case 'error':
+      logEvent(`server error${msg.error && msg.error.field ? ` (${msg.error.field})` : ''}: ${msg.error ? msg.error.message : '?'}`);
+      if (msg.id && String(msg.id).startsWith('t')) coalescer.reply(Infinity, performance.now());
+      break;
+    default: break;
+  }
+}
+
+function onLinkStatus(status, detail) {
+  page.linkStatus = status;
+  const el = $('link-status');
+  el.textContent = status === 'lost' ? 'disconnected' : status;
+  el.dataset.state = status;
+  el.title = detail || '';
+  if (status !== 'connected') {
+    coalescer.reset();
+    page.you = false;
+    if (page.live) setLive(false, 'disconnected');
+    setBanner(status === 'connecting' ? '' : 'Disconnected from the server: reconnecting. Live mode is off.');
+  } else {
+    setBanner('');
+  }
+  refreshControl();
+}
+
+// ---------------------------------------------------------------- e-stop
+async function estop() {
+  if (page.live) setLive(false, 'e-stop');
+  const sentWs = conn ? conn.send(simpleMessage('estop', newId('e'))) : false;
+  logEvent(`E-STOP pressed${sentWs ? '' : ' (WebSocket down: sent by REST)'}`);
+  // REST as well: it reaches the server even when the WebSocket is the thing that failed.
+  try {
+    await fetch('/api/v1/estop', { method: 'POST' });
+  } catch (e) {
+    if (!sentWs) logEvent(`E-STOP could not reach the server: ${e.message}`);
+  }
+}
+
+function command(op) {
+  if (!conn || !conn.send(simpleMessage(op, newId('c')))) logEvent(`${op}: not connected`);
+}
+
+// ---------------------------------------------------------------- loops
+function frame() {
+  requestAnimationFrame(frame);
+  if (!view || !(view.dirty || view.dragging)) return;
+  view.render();
+  const t = performance.now();
+  stats.renders.push(t);
+  if (stats.renders.length > 600) stats.renders.splice(0, stats.renders.length - 600);
+  if (stats.firstArmRenderMs === null && view.solid.visible) stats.firstArmRenderMs = t;
+  if (page.pendingLatencyInput !== null) {
+    stats.latencies.push(t - page.pendingLatencyInput);
+    if (stats.latencies.length > 2000) stats.latencies.shift();
+    page.pendingLatencyInput = null;
+  }
+}
+
+let lastPlot = 0;
+function tick() {
+  const now = performance.now();
+  coalescer.tick(now, page.live ? page.staleTimeoutS * 1000 / 3 : null);
+  if (now - lastPlot > 100) {
+    lastPlot = now;
+    $('state-age').textContent = page.lastStateAt === null ? '—' : formatMs((now - page.lastStateAt) / 1000);
+    $('state-age').className = page.lastStateAt !== null && now - page.lastStateAt > 500 ? 'stale' : '';
+    $('rtt').textContent = page.rttMs === null ? '—' : formatMs(page.rttMs / 1000);
+    if (page.arm) drawJointPlot($('plot'), history, now / 1000, PLOT_WINDOW_S, page.units.angle);
+  }
+}
+
+// ---------------------------------------------------------------- start-up
+async function loadRobot() {
+  for (;;) {
+    try {
+      const res = await fetch('/api/v1/robot');
+      if (!res.ok) throw new Error(`GET /api/v1/robot: HTTP ${res.status}`);
+      return await res.json();
+    } catch (e) {
+      setBanner(`Cannot load the robot description (${e.message}); retrying…`);
+      await new Promise((r) => setTimeout(r, 2000));
+    }
+  }
+}
+
+function bindControls() {
+  $('estop').addEventListener('click', estop);
+  window.addEventListener('keydown', (e) => {
+    if (e.code === 'Escape' || e.code === 'Space') {
+      e.preventDefault();
+      if (!e.repeat) estop();
+    }
+  }, { capture: true });
+  $('take-control').addEventListener('click', () => command('request_control'));
+  $('release-control').addEventListener('click', () => { setLive(false, 'control released'); command('release_control'); });
+  $('arm').addEventListener('click', () => command('arm'));
+  $('disarm').addEventListener('click', () => { setLive(false, 'disarmed'); command('disarm'); });
+  $('estop-reset').addEventListener('click', () => command('estop_reset'));
+  $('live').addEventListener('change', () => setLive($('live').checked, liveBlocker()));
+  $('branch-lock').addEventListener('change', () => {
+    page.lockedBranch = $('branch-lock').checked && page.chosen >= 0 ? page.chosen : null;
+    if (!$('branch-lock').checked) page.lockedBranch = null;
+    renderSolutionTable();
+    submitTarget();
+  });
+  $('gizmo-translate').addEventListener('click', () => { view.setGizmoMode('translate'); $('gizmo-translate').classList.add('on'); $('gizmo-rotate').classList.remove('on'); });
+  $('gizmo-rotate').addEventListener('click', () => { view.setGizmoMode('rotate'); $('gizmo-rotate').classList.add('on'); $('gizmo-translate').classList.remove('on'); });
+  $('target-to-measured').addEventListener('click', () => {
+    const meas = page.state && positionsInArmOrder(page.state.measured);
+    if (meas) { setTargetPose(flangePose(page.arm, meas)); submitTarget(); }
+  });
+  for (const [id, kind] of [['unit-length', 'length'], ['unit-angle', 'angle']]) {
+    $(id).value = page.units[kind];
+    $(id).addEventListener('change', () => {
+      page.units[kind] = $(id).value;
+      refreshTargetFields();
+      refreshJointLimits();
+      refreshJointValues();
+      renderSolutionTable();
+      renderWarnings();
+    });
+  }
+  view.gizmo.addEventListener('objectChange', targetFromGizmo);
+}
+
+async function main() {
+  view = new ArmView($('view'));
+  requestAnimationFrame(frame);
+  const robot = await loadRobot();
+  page.robot = robot;
+  page.arm = armFromRobot(robot);
+  page.names = page.arm.names;
+  $('robot-name').textContent = robot.title || robot.name || '';
+  $('plot-legend').replaceChildren(...page.names.map((n, i) => Object.assign(document.createElement('span'), { textContent: n, style: `color:${JOINT_COLOURS[i]}` })));
+  setBanner('');
+  view.setWorkspace(robot.workspace);
+  const home = robot.home && positionsInArmOrder(robot.home);
+  const q0 = home || [0, 0, 0, 0, 0, 0];
+  buildTargetRows();
+  buildJointRows();
+  setTargetPose(flangePose(page.arm, q0));
+  view.setSolid(linkPoints(page.arm, q0));
+  bindControls();
+  updateButtons();
+  setLive(false);
+  const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
+  conn = new Connection({
+    url: `${proto}//${location.host}/ws`,
+    WebSocketImpl: WebSocket,
+    onMessage,
+    onStatus: onLinkStatus,
+    onBadMessage: (m) => { stats.badMessages.push(m); logEvent(`ignored a bad message: ${m}`); },
+  });
+  conn.open();
+  setInterval(tick, 20);
+  setInterval(() => { if (conn && connected()) conn.send(pingMessage(newId('p'), performance.now())); }, 1000);
+}
+
+window.ik6r = { stats, page, get view() { return view; } };
+main().catch((e) => {
+  setBanner(`The page failed to start: ${e.message}`);
+  throw e;
+});

@@ -1,0 +1,250 @@
+// The three.js view: Z-up world (the robot base frame), floor grid, base axes, workspace
+// shell, the arm figures (chosen solution, 8 ghosts, measured), the target with its drag
+// gizmo, and the approximate pose shown when the target is out of reach.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { TransformControls } from 'three/addons/controls/TransformControls.js';
+import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
+
+THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+
+const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 10, 1, false);
+const UNIT_SPHERE = new THREE.SphereGeometry(1, 12, 8);
+const Y_AXIS = new THREE.Vector3(0, 1, 0);
+
+// Links as cylinders between consecutive points, joints as spheres; all share unit geometry
+// and are scaled per update, so a redraw allocates nothing.
+class ArmFigure {
+  constructor(material, radius, maxPoints = 8) {
+    this.group = new THREE.Group();
+    this.radius = radius;
+    this.links = [];
+    this.joints = [];
+    for (let i = 0; i < maxPoints; ++i) {
+      const j = new THREE.Mesh(UNIT_SPHERE, material);
+      j.scale.setScalar(radius * 1.35);
+      this.joints.push(j);
+      this.group.add(j);
+      if (i > 0) {
+        const l = new THREE.Mesh(UNIT_CYLINDER, material);
+        this.links.push(l);
+        this.group.add(l);
+      }
+    }
+    this.a = new THREE.Vector3();
+    this.b = new THREE.Vector3();
+    this.dir = new THREE.Vector3();
+  }
+
+  setPoints(points) {
+    for (let i = 0; i < this.joints.length; ++i) {
+      const visible = i < points.length;
+      this.joints[i].visible = visible;
+      if (visible) this.joints[i].position.fromArray(points[i]);
+    }
+    for (let i = 0; i < this.links.length; ++i) {
+      const l = this.links[i];
+      if (i + 1 >= points.length) { l.visible = false; continue; }
+      this.a.fromArray(points[i]);
+      this.b.fromArray(points[i + 1]);
+      this.dir.subVectors(this.b, this.a);
+      const len = this.dir.length();
+      l.visible = len > 1e-9;
+      if (!l.visible) continue;
+      l.position.addVectors(this.a, this.b).multiplyScalar(0.5);
+      l.quaternion.setFromUnitVectors(Y_AXIS, this.dir.multiplyScalar(1 / len));
+      l.scale.set(this.radius, len, this.radius);
+    }
+  }
+
+  set visible(v) { this.group.visible = v; }
+  get visible() { return this.group.visible; }
+}
+
+function ghostMaterial(colour, opacity) {
+  return new THREE.MeshLambertMaterial({ color: colour, transparent: true, opacity, depthWrite: false });
+}
+
+export class ArmView {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 1.5));
+    this.renderer.setClearColor(0x1b1f24);
+    container.appendChild(this.renderer.domElement);
+    this.labels = new CSS2DRenderer();
+    this.labels.domElement.className = 'label-layer';
+    container.appendChild(this.labels.domElement);
+
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 50);
+    this.camera.position.set(1.6, -1.5, 1.1);
+    this.orbit = new OrbitControls(this.camera, this.renderer.domElement);
+    this.orbit.target.set(0.3, 0, 0.35);
+    this.orbit.update();
+
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+    sun.position.set(2, -1, 3);
+    this.scene.add(sun);
+
+    const grid = new THREE.GridHelper(2, 20, 0x50565e, 0x343a40);
+    grid.rotation.x = Math.PI / 2;  // GridHelper lies in XZ; the floor is XY here
+    this.scene.add(grid);
+    const axes = new THREE.AxesHelper(0.25);
+    this.scene.add(axes);
+
+    this.solid = new ArmFigure(new THREE.MeshLambertMaterial({ color: 0x4aa3ff }), 0.022);
+    this.scene.add(this.solid.group);
+    this.measured = new ArmFigure(ghostMaterial(0xffa23a, 0.45), 0.028);
+    this.scene.add(this.measured.group);
+    this.ghosts = [];
+    for (let i = 0; i < 8; ++i) {
+      const fig = new ArmFigure(ghostMaterial(0xcfd8e3, 0.22), 0.012);
+      const el = document.createElement('div');
+      el.className = 'ghost-label';
+      const label = new CSS2DObject(el);
+      fig.group.add(label);
+      fig.label = label;
+      fig.labelEl = el;
+      fig.visible = false;
+      this.ghosts.push(fig);
+      this.scene.add(fig.group);
+    }
+
+    this.target = new THREE.Group();
+    this.target.add(new THREE.AxesHelper(0.12));
+    this.scene.add(this.target);
+    this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
+    this.gizmo.setSize(0.8);
+    this.gizmo.attach(this.target);
+    this.scene.add(this.gizmo.getHelper());
+    this.dragging = false;
+    this.gizmo.addEventListener('dragging-changed', (e) => {
+      this.dragging = e.value;
+      this.orbit.enabled = !e.value;
+    });
+
+    this.approx = new THREE.Group();
+    this.approx.add(new THREE.AxesHelper(0.09));
+    const approxDot = new THREE.Mesh(UNIT_SPHERE, new THREE.MeshBasicMaterial({ color: 0xff4d4d }));
+    approxDot.scale.setScalar(0.018);
+    this.approx.add(approxDot);
+    this.approx.visible = false;
+    this.scene.add(this.approx);
+    this.approxLine = new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]),
+      new THREE.LineDashedMaterial({ color: 0xff4d4d, dashSize: 0.02, gapSize: 0.015 }));
+    this.approxLine.visible = false;
+    this.scene.add(this.approxLine);
+
+    this.shell = new THREE.Group();
+    this.scene.add(this.shell);
+
+    this.dirty = true;
+    this.orbit.addEventListener('change', () => { this.dirty = true; });
+    this.gizmo.addEventListener('change', () => { this.dirty = true; });
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+  }
+
+  resize() {
+    const w = Math.max(1, this.container.clientWidth), h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.renderer.domElement.style.width = `${w}px`;
+    this.renderer.domElement.style.height = `${h}px`;
+    this.labels.setSize(w, h);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.dirty = true;
+  }
+
+  // Outer and inner reach spheres about the shoulder (GET /robot "workspace").
+  setWorkspace(ws) {
+    this.shell.clear();
+    if (!ws || !Number.isFinite(ws.reach_max)) return;
+    const c = ws.center || { x: 0, y: 0, z: 0 };
+    const outer = new THREE.Mesh(new THREE.SphereGeometry(ws.reach_max, 28, 14),
+      new THREE.MeshBasicMaterial({ color: 0x5f8fbf, wireframe: true, transparent: true, opacity: 0.05, depthWrite: false }));
+    outer.position.set(c.x, c.y, c.z);
+    this.shell.add(outer);
+    if (Number.isFinite(ws.reach_min) && ws.reach_min > 0) {
+      const inner = new THREE.Mesh(new THREE.SphereGeometry(ws.reach_min, 18, 10),
+        new THREE.MeshBasicMaterial({ color: 0xbf6f5f, wireframe: true, transparent: true, opacity: 0.12, depthWrite: false }));
+      inner.position.set(c.x, c.y, c.z);
+      this.shell.add(inner);
+    }
+    // Frame the whole reach sphere from the front-right, slightly above.
+    const r = ws.reach_max;
+    this.orbit.target.set(c.x + r * 0.25, c.y, c.z + r * 0.2);
+    this.camera.position.set(c.x + r * 1.9, c.y - r * 1.7, c.z + r * 1.2);
+    this.camera.far = r * 20;
+    this.camera.updateProjectionMatrix();
+    this.orbit.update();
+    this.dirty = true;
+  }
+
+  setTargetPose(pose) {
+    this.target.position.set(pose.position.x, pose.position.y, pose.position.z);
+    this.target.quaternion.set(pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w);
+    this.dirty = true;
+  }
+
+  targetPose() {
+    const p = this.target.position, q = this.target.quaternion;
+    return { position: { x: p.x, y: p.y, z: p.z }, orientation: { x: q.x, y: q.y, z: q.z, w: q.w } };
+  }
+
+  setSolid(points) {
+    this.solid.visible = Boolean(points);
+    if (points) this.solid.setPoints(points);
+    this.dirty = true;
+  }
+
+  setMeasured(points) {
+    this.measured.visible = Boolean(points);
+    if (points) this.measured.setPoints(points);
+    this.dirty = true;
+  }
+
+  // ghosts: 8 entries of {points, label, valid, chosen} or null (slot not drawn).
+  setGhosts(ghosts) {
+    ghosts.forEach((g, i) => {
+      const fig = this.ghosts[i];
+      fig.visible = Boolean(g) && !g.chosen;
+      if (!g) return;
+      fig.setPoints(g.points);
+      fig.joints[0].material.opacity = g.valid ? 0.25 : 0.08;
+      const wrist = g.points[Math.max(0, g.points.length - 3)];
+      fig.label.position.fromArray(wrist);
+      fig.labelEl.textContent = g.label;
+      fig.labelEl.classList.toggle('invalid', !g.valid);
+    });
+    this.dirty = true;
+  }
+
+  setApproximate(pose, from) {
+    const show = Boolean(pose);
+    this.approx.visible = show;
+    this.approxLine.visible = show && Boolean(from);
+    if (show) {
+      this.approx.position.set(pose.position.x, pose.position.y, pose.position.z);
+      this.approx.quaternion.set(pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w);
+      if (from) {
+        this.approxLine.geometry.setFromPoints([new THREE.Vector3(from.position.x, from.position.y, from.position.z), this.approx.position.clone()]);
+        this.approxLine.computeLineDistances();
+      }
+    }
+    this.dirty = true;
+  }
+
+  setGizmoMode(mode) {
+    this.gizmo.setMode(mode);
+    this.dirty = true;
+  }
+
+  render() {
+    this.renderer.render(this.scene, this.camera);
+    this.labels.render(this.scene, this.camera);
+    this.dirty = false;
+  }
+}
