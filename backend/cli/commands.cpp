@@ -388,7 +388,7 @@ int runBatch(int argc, char** argv) {
 namespace {
 
 template <class S>
-void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const char* scalar) {
+void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const char* scalar, bool strict) {
   const BasicArm<S> arm = d.arm.template cast<S>();
   std::vector<Joints<S>> joints(n);
   std::vector<Pose<S>> poses(n);
@@ -401,7 +401,7 @@ void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const 
   std::vector<S> max_errors(n);
   char buf[2048];
   for (Variant v : paper::kVariants) {
-    const Options<S> opt = paper::protocolOptions<S>(v);
+    const Options<S> opt = paper::protocolOptions<S>(v, !strict);
     paper::Summary<S> s;
     s.max_errors = max_errors.data();
     s.capacity = n;
@@ -438,12 +438,13 @@ int runPaperTable(int argc, char** argv) {
       seed = static_cast<std::uint64_t>(x);
     }
     const bool only_double = args.flag("--double-only");
+    const bool strict = args.flag("--strict-paper");
     if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
     char buf[512];
     paper::formatHeader(buf, sizeof buf, n, seed);
     std::fputs(buf, stdout);
-    paperRun<double>(d, n, seed, "double");
-    if (!only_double) paperRun<float>(d, n, seed, "float");
+    paperRun<double>(d, n, seed, "double", strict);
+    if (!only_double) paperRun<float>(d, n, seed, "float", strict);
     return kExitOk;
   });
 }

@@ -20,7 +20,7 @@ constexpr const char* kUsage =
     "  batch --input F.csv [--output G.csv]\n"
     "                                  one pose per row (r11 r12 r13 px r21 r22 r23 py r31 r32 r33 pz\n"
     "                                  [+ 6 seed joints]) -> status,q1..q6 of the nearest solution\n"
-    "  paper-table [--samples N] [--seed S]\n"
+    "  paper-table [--samples N] [--seed S] [--double-only] [--strict-paper]\n"
     "                                  the paper's protocol: Tables 3 and 4 for every variant\n"
     "  arm                             print the arm description as JSON\n"
     "  remote ik|fk|state|move|estop --url URL [--token T]\n"

@@ -142,30 +142,29 @@ ElbowSolution<S> solveElbow(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1
   const S a2 = arm.a2;
   const S k2n = std::max(S(0), (l35 - a2 + l25) * (l35 + a2 - l25));
   const S k2d = std::max(S(0), (a2 + l25 - l35) * (a2 + l25 + l35));
-  const S k3n = std::max(S(0), (l25 - a2 + l35) * (l25 + a2 - l35));
-  const S k3d = std::max(S(0), (a2 + l35 - l25) * (a2 + l35 + l25));
   const S alpha2 = S(2) * std::atan2(std::sqrt(k2n), std::sqrt(k2d));
-  const S alpha3 = S(2) * std::atan2(std::sqrt(k3n), std::sqrt(k3d));
   e.phi2[0] = kPi<S> - alpha2 - beta2;  // eq. 30
   e.phi2[1] = kPi<S> + alpha2 - beta2;
-  e.phi3[0] = alpha3 - beta3;  // eq. 33
-  e.phi3[1] = S(2) * kPi<S> - alpha3 - beta3;
-  // cos/sin of phi2 - phi3 straight from the triangle, without a round trip through angles
-  // (the explicit variants use them in eq. 36): the forearm vector p35 = p25 - p23 in frame 1.
+  // Joint 3 from the forearm that joint 2 actually leaves, p35 = p25 - p23 (frame 1), rather
+  // than from an independent alpha3 (eq. 32-33, same angle in exact arithmetic): near a
+  // stretched or folded arm alpha2 and alpha3 are both ill-conditioned, and computing them
+  // apart would let the elbow miss the wrist point. cos/sin of phi2 - phi3 fall out for eq. 36.
   const S sum2 = k2d + k2n;
   const S ca2 = sum2 > S(0) ? (k2d - k2n) / sum2 : S(1);
   const S sa2 = sum2 > S(0) ? S(2) * std::sqrt(k2n * k2d) / sum2 : S(0);
-  const S cb2 = l25 > S(0) ? x1 / std::sqrt(x1 * x1 + z1 * z1) : S(1);
-  const S sb2 = l25 > S(0) ? z1 / std::sqrt(x1 * x1 + z1 * z1) : S(0);
+  const S l13 = std::sqrt(x1 * x1 + z1 * z1);
+  const S cb2 = l13 > S(0) ? x1 / l13 : S(1);
+  const S sb2 = l13 > S(0) ? z1 / l13 : S(0);
   for (int k = 0; k < 2; ++k) {
-    const S sa = k == 0 ? sa2 : -sa2;  // elbow down mirrors alpha2
-    const S c2 = -(ca2 * cb2 - sa * sb2);  // cos(pi - alpha2 - beta2)
-    const S s2 = sa * cb2 + ca2 * sb2;     // sin(pi - alpha2 - beta2)
+    const S sa = k == 0 ? sa2 : -sa2;      // elbow down mirrors alpha2
+    const S c2 = -(ca2 * cb2 - sa * sb2);  // cos(pi -+ alpha2 - beta2)
+    const S s2 = sa * cb2 + ca2 * sb2;     // sin(pi -+ alpha2 - beta2)
     const S fx = x1 + a2 * c2, fz = z1 - a2 * s2;
     const S c = arm.d4 * fx + arm.a3 * fz, s = arm.a3 * fx - arm.d4 * fz;
     const S n = std::sqrt(c * c + s * s);
-    e.c23[k] = n > S(0) ? c / n : std::cos(e.phi2[k] - e.phi3[k]);
-    e.s23[k] = n > S(0) ? s / n : std::sin(e.phi2[k] - e.phi3[k]);
+    e.c23[k] = n > S(0) ? c / n : S(1);
+    e.s23[k] = n > S(0) ? s / n : S(0);
+    e.phi3[k] = e.phi2[k] - std::atan2(e.s23[k], e.c23[k]);
   }
   return e;
 }

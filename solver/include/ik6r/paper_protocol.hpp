@@ -43,16 +43,18 @@ constexpr Variant kVariants[6] = {Variant::implicit_1, Variant::implicit_2, Vari
                                   Variant::explicit_1, Variant::explicit_2, Variant::explicit_3};
 
 // Section 6.6: singularity detection off (thresholds zero), limits and workspace checks off,
-// the paper's equations as written.
+// the paper's equations as written. robust_wrist (on unless --strict-paper) takes phi6 from
+// phi4 where |sin phi5| < 1e-3, which keeps the pose residual at rounding level there; the
+// joint errors stay those of the equations (they are the problem's conditioning).
 template <class S>
-Options<S> protocolOptions(Variant v) noexcept {
+Options<S> protocolOptions(Variant v, bool robust_wrist = true) noexcept {
   Options<S> o;
   o.variant = v;
   o.shoulder_threshold = S(0);
   o.wrist_threshold = S(0);
   o.check_limits = false;
   o.fold_limit = false;
-  o.robust_wrist = false;
+  o.robust_wrist = robust_wrist;
   return o;
 }
 
