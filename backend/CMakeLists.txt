@@ -10,3 +10,41 @@ target_link_libraries(ik6r_pose_convert PUBLIC ik6r::solver Eigen3::Eigen)
 ik6r_strict_warnings(ik6r_pose_convert)
 
 add_subdirectory(cli)
+
+# The server library: API layer, supervisor, HTTP/WebSocket sessions (Boost.Beast 1.81: 1.74's
+# body limit can be bypassed, see ../shared/reference/safety-and-robustness.md 2.1).
+find_package(Boost 1.81 REQUIRED COMPONENTS program_options)
+find_package(Threads REQUIRED)
+add_library(ik6r_backend
+  src/api.cpp
+  src/supervisor.cpp
+  src/state_message.cpp
+  src/rest_api.cpp
+  src/openapi.cpp
+  src/static_files.cpp
+  src/child_process.cpp
+  src/server.cpp)
+add_library(ik6r::backend ALIAS ik6r_backend)
+target_include_directories(ik6r_backend PUBLIC include)
+target_link_libraries(ik6r_backend PUBLIC ik6r::solver ik6r::arm_description ik6r::pose_convert
+  nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+# The supervisor uses the driver contract's types; without the serial bridge the server runs
+# with --serial none only.
+if(TARGET ik6r::serial)
+  target_link_libraries(ik6r_backend PUBLIC ik6r::serial)
+else()
+  target_include_directories(ik6r_backend PUBLIC ${PROJECT_SOURCE_DIR}/serial/include)
+endif()
+target_compile_definitions(ik6r_backend PRIVATE PROJECT_VERSION_STRING="${PROJECT_VERSION}"
+  BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED)
+ik6r_strict_warnings(ik6r_backend)
+
+add_executable(ik6r-server apps/server_main.cpp)
+target_link_libraries(ik6r-server PRIVATE ik6r::backend Boost::program_options)
+if(TARGET ik6r::serial)
+  target_compile_definitions(ik6r-server PRIVATE IK6R_HAVE_SERIAL=1)
+  if(TARGET ik6r-mockboard)
+    target_compile_definitions(ik6r-server PRIVATE IK6R_MOCKBOARD_BUILD_PATH="$<TARGET_FILE:ik6r-mockboard>")
+  endif()
+endif()
+ik6r_strict_warnings(ik6r-server)

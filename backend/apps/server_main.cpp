@@ -1,0 +1,206 @@
+// ik6r-server: the page, the REST API and the WebSocket on one port, and the only path by
+// which anything reaches the motors (DESIGN.md section 1).
+#include <climits>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <boost/program_options.hpp>
+
+#include "ik6r/arm_description.hpp"
+#include "ik6r/server/child_process.hpp"
+#include "ik6r/server/server.hpp"
+#include "ik6r/server/supervisor.hpp"
+
+#ifdef IK6R_HAVE_SERIAL
+#include "ik6r/dxl/arm_driver.hpp"
+#endif
+
+namespace po = boost::program_options;
+using namespace ik6r;
+
+namespace {
+
+#ifdef IK6R_HAVE_SERIAL
+std::filesystem::path selfDirectory() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return {};
+  buf[n] = '\0';
+  return std::filesystem::path(buf).parent_path();
+}
+#endif
+
+std::string generateToken() {
+  std::random_device rd;
+  static const char* const digits = "0123456789abcdef";
+  std::string t;
+  for (int i = 0; i < 32; ++i) t.push_back(digits[rd() & 15u]);
+  return t;
+}
+
+std::string serialKind(const std::string& serial) {
+  if (serial == "none") return "none";
+  if (serial == "mock") return "mock";
+  if (serial.rfind("tcp://", 0) == 0) return "tcp";
+  return "tty";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  server::ServerConfig config;
+  server::SupervisorConfig supervision;
+  std::string serial = "mock", arm_name = "paper", mockboard, mock_record, mock_control;
+  std::vector<std::string> mock_args;
+  int baud = 1000000;
+  double cycle_hz = 100.0;
+
+  po::options_description opts("ik6r-server options");
+  opts.add_options()
+      ("help,h", "show this help")
+      ("bind", po::value(&config.bind)->default_value(config.bind), "address to listen on (anything but loopback needs a token)")
+      ("port", po::value(&config.port)->default_value(config.port), "TCP port; 0 picks a free one (printed on the first line)")
+      ("serial", po::value(&serial)->default_value(serial), "mock | none | /dev/ttyACM0 | tcp://host:port")
+      ("baud", po::value(&baud)->default_value(baud), "serial baud rate (tty only)")
+      ("arm", po::value(&arm_name)->default_value(arm_name), "arm description: a JSON file or a preset (paper, kuka-kr6-r700, abb-irb2400)")
+      ("web-root", po::value(&config.web_root), "directory of the page (index.html at /)")
+      ("token", po::value(&config.token), "access token (generated and printed when binding off loopback)")
+      ("allow-origin", po::value(&config.allowed_origins)->composing(), "extra browser Origin allowed (repeatable)")
+      ("state-rate", po::value(&config.state_rate_hz)->default_value(config.state_rate_hz), "state messages per second")
+      ("control-rate", po::value(&cycle_hz)->default_value(cycle_hz), "supervisor and driver cycles per second")
+      ("stale-timeout", po::value(&supervision.stale_timeout_s)->default_value(supervision.stale_timeout_s), "s without a streamed target before the arm holds")
+      ("tcp-speed", po::value(&supervision.tcp_speed_max)->default_value(supervision.tcp_speed_max), "m/s TCP speed cap")
+      ("jump-threshold", po::value(&supervision.jump_threshold_rad)->default_value(supervision.jump_threshold_rad), "rad: a streamed target step above this is refused")
+      ("io-threads", po::value(&config.io_threads)->default_value(config.io_threads), "network threads")
+      ("mockboard", po::value(&mockboard), "path of ik6r-mockboard for --serial mock (default: next to this build, then $PATH)")
+      ("mock-record", po::value(&mock_record), "--serial mock: the mock board records every instruction packet to this file")
+      ("mock-control", po::value(&mock_control), "--serial mock: the mock board's fault-injection socket")
+      ("mock-arg", po::value(&mock_args)->composing(), "--serial mock: extra argument for the mock board (repeatable)");
+
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, opts), vm);
+    po::notify(vm);
+  } catch (const std::exception& e) {
+    std::cerr << "ik6r-server: " << e.what() << "\n" << opts << "\n";
+    return 2;
+  }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  if (!(config.state_rate_hz >= 1 && config.state_rate_hz <= 1000) || !(cycle_hz >= 10 && cycle_hz <= 1000) ||
+      !(supervision.stale_timeout_s >= 0.02 && supervision.stale_timeout_s <= 5) ||
+      !(supervision.tcp_speed_max > 0 && supervision.tcp_speed_max <= 2) ||
+      !(supervision.jump_threshold_rad > 0 && supervision.jump_threshold_rad <= 3.2) ||
+      config.io_threads < 1 || config.io_threads > 64) {
+    std::cerr << "ik6r-server: a rate, timeout, speed or thread count is out of range (see --help)\n";
+    return 2;
+  }
+  supervision.control_hz = cycle_hz;
+
+  ArmDescription arm;
+  try {
+    arm = loadArmDescription(arm_name);
+  } catch (const std::exception& e) {
+    std::cerr << "ik6r-server: --arm " << arm_name << ": " << e.what() << "\n";
+    return 2;
+  }
+  if (!config.web_root.empty() && !std::filesystem::is_directory(config.web_root)) {
+    std::cerr << "ik6r-server: --web-root " << config.web_root << " is not a directory\n";
+    return 2;
+  }
+  bool generated_token = false;
+  if (!server::isLoopback(config.bind) && config.token.empty()) {
+    config.token = generateToken();
+    generated_token = true;
+  }
+
+  server::ChildProcess mock_process;
+  std::string port = serial;
+#ifdef IK6R_HAVE_SERIAL
+  std::unique_ptr<dxl::ArmDriver> driver;
+  if (serial == "mock") {
+    const auto dir = selfDirectory();
+    const std::string exe = server::findExecutable(
+        "ik6r-mockboard", mockboard,
+        {(dir / "ik6r-mockboard").string(), (dir / "../serial/ik6r-mockboard").string(),
+#ifdef IK6R_MOCKBOARD_BUILD_PATH
+         IK6R_MOCKBOARD_BUILD_PATH
+#endif
+        });
+    if (exe.empty()) {
+      std::cerr << "ik6r-server: ik6r-mockboard not found (give --mockboard PATH)\n";
+      return 1;
+    }
+    std::vector<std::string> args{exe, "--pty", "--arm", arm_name};
+    if (!mock_record.empty()) args.insert(args.end(), {"--record", mock_record});
+    if (!mock_control.empty()) args.insert(args.end(), {"--control", mock_control});
+    args.insert(args.end(), mock_args.begin(), mock_args.end());
+    try {
+      mock_process = server::ChildProcess::start(args, std::chrono::seconds(20), port);
+    } catch (const std::exception& e) {
+      std::cerr << "ik6r-server: mock board: " << e.what() << "\n";
+      return 1;
+    }
+    std::cerr << "ik6r-server: mock board on " << port << "\n";
+  }
+  if (serial != "none") {
+    dxl::DriverConfig dc;
+    dc.port = port;
+    dc.baud = baud;
+    dc.cycle_hz = cycle_hz;
+    dc.arm = arm;
+    driver = dxl::makeArmDriver(dc);
+    std::string error;
+    if (!driver->start(error)) {
+      // Not fatal: the page still works and the state says why the arm cannot be armed; the
+      // driver keeps trying to connect if its implementation reconnects.
+      std::cerr << "ik6r-server: serial " << port << ": " << error << "\n";
+    }
+  }
+  dxl::ArmDriver* driver_ptr = driver.get();
+#else
+  if (serial != "none") {
+    std::cerr << "ik6r-server: built without the serial bridge (IK6R_BUILD_SERIAL=OFF): only --serial none\n";
+    return 2;
+  }
+  dxl::ArmDriver* driver_ptr = nullptr;
+#endif
+  config.serial_port = port;
+  config.serial_kind = serialKind(serial);
+
+  server::Supervisor supervisor(arm, driver_ptr, supervision);
+  std::optional<server::ControlLoop> loop;
+  loop.emplace(supervisor);
+  int rc = 0;
+  try {
+    server::Server srv(config, arm, supervisor);
+    srv.listen();
+    const std::string host = config.bind.find(':') != std::string::npos ? "[" + config.bind + "]" : config.bind;
+    std::printf("listening on http://%s:%u\n", host.c_str(), static_cast<unsigned>(srv.port()));
+    if (!config.token.empty())
+      std::printf("token: %s%s\n", generated_token ? config.token.c_str() : "(given with --token)",
+                  generated_token ? " (open http://HOST:PORT/?token=... once; it is kept in a cookie)" : "");
+    std::fflush(stdout);
+    srv.run(true);
+    std::cerr << "ik6r-server: stopped\n";
+  } catch (const std::exception& e) {
+    std::cerr << "ik6r-server: " << e.what() << "\n";
+    rc = 1;
+  }
+  loop.reset();
+#ifdef IK6R_HAVE_SERIAL
+  if (driver) driver->stop();
+#endif
+  mock_process.terminate();
+  return rc;
+}

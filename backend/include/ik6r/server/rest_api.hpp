@@ -1,0 +1,55 @@
+#pragma once
+// The REST routes of protocol.md as a function of (method, path, body, client): no sockets,
+// so the routes are unit-testable and the HTTP session only moves bytes.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "ik6r/server/api.hpp"
+#include "ik6r/server/state_message.hpp"
+#include "ik6r/server/supervisor.hpp"
+
+namespace ik6r::server {
+
+struct RestRequest {
+  std::string_view method;  // "GET", "POST", ...
+  std::string_view path;    // without the query
+  std::string_view body;
+  std::string client = "rest";  // control identity ("rest" or "rest:<X-Ik6r-Client>")
+};
+
+struct RestReply {
+  unsigned status = 200;
+  Json body;
+  std::string allow;  // for 405
+};
+
+class RestApi {
+ public:
+  // `state_context` supplies the WebSocket-side counters for GET /state.
+  RestApi(const ArmDescription& arm, Supervisor& supervisor, Json info, std::function<StateContext()> state_context);
+
+  // True for the routes this class answers (under /api/v1, plus /ik and /fk).
+  static bool isApiPath(std::string_view path) noexcept;
+  // Routes that need no token (the OpenAPI document).
+  static bool isPublicPath(std::string_view path) noexcept;
+
+  RestReply handle(const RestRequest& request) const;
+
+ private:
+  RestReply ik(const RestRequest& r) const;
+  RestReply fk(const RestRequest& r) const;
+  RestReply move(const RestRequest& r) const;
+  RestReply refusal(const Verdict& v) const;
+  Json controlJson(const std::string& client) const;
+
+  const ArmDescription& arm_;
+  Supervisor& supervisor_;
+  const Json info_;
+  const Json robot_;
+  const Json openapi_;
+  std::function<StateContext()> state_context_;
+};
+
+}  // namespace ik6r::server

@@ -1,0 +1,163 @@
+#pragma once
+// The safety supervisor (DESIGN.md section 5): the only path from a target to the arm driver.
+// It owns control (one client at a time), arming, the e-stop latch, the stale-command hold,
+// the jump guard, and the per-cycle step bound (joint speed and acceleration, TCP speed).
+// Thread-safe: the server's I/O threads call the command side, the control loop calls tick().
+#include <array>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ik6r/arm_description.hpp"
+#include "ik6r/dxl/arm_driver.hpp"
+
+namespace ik6r::server {
+
+struct SupervisorConfig {
+  double control_hz = 100.0;           // tick rate of the step bound
+  double stale_timeout_s = 0.15;       // streamed targets older than this: hold
+  double tcp_speed_max = 0.25;         // m/s, flange point
+  double jump_threshold_rad = 0.5;     // a target further than this from the previous one is refused
+  double branch_flip_threshold_rad = 0.1;  // a branch change with a step above this is refused
+  double default_velocity = 1.0;       // rad/s where the description gives none
+  double default_acceleration = 4.0;   // rad/s^2 where the description gives none
+};
+
+enum class Mode : std::uint8_t { disarmed, armed, holding, estop };
+const char* to_string(Mode m) noexcept;
+
+// Why a command was not executed. `ok` means accepted.
+enum class Refusal : std::uint8_t {
+  ok,
+  not_controller,  // 409
+  estopped,        // 423
+  disarmed,        // the arm is not armed (preview only)
+  jump,            // the jump guard refused the target
+  limits,          // a joint target outside the joint limits, or not finite
+  no_link,         // no driver, link not connected, or a motor fault
+  driver_error,    // the driver refused (message says why)
+};
+const char* to_string(Refusal r) noexcept;
+
+struct Verdict {
+  Refusal refusal = Refusal::ok;
+  std::string message;
+  bool ok() const noexcept { return refusal == Refusal::ok; }
+};
+
+struct SupervisorEvent {
+  std::string code;     // protocol.md Warning codes
+  std::string message;
+  std::optional<double> value;
+  std::optional<int> joint;
+};
+
+struct SupervisorSnapshot {
+  Mode mode = Mode::disarmed;
+  std::vector<std::string> reasons;
+  bool estop = false;
+  bool armed = false;
+  bool live = false;                   // a target is being followed
+  std::optional<std::string> controller;
+  Joints<double> commanded{};
+  Joints<double> target{};
+  bool has_target = false;
+  std::optional<int> target_branch;
+  dxl::ArmState driver;                // link.state == stopped without a driver
+  bool has_driver = false;
+  std::uint64_t refused_jumps = 0;
+  std::uint64_t stale_holds = 0;
+};
+
+class Supervisor {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  // driver may be null (no serial link: solve and show only).
+  Supervisor(const ArmDescription& arm, dxl::ArmDriver* driver, SupervisorConfig config = {});
+
+  // Control ownership. A client is a WebSocket session id or "rest" (or an X-Ik6r-Client name).
+  bool requestControl(const std::string& client);
+  void releaseControl(const std::string& client);  // also disarms: nobody steers
+  void clientGone(const std::string& client);      // as release, with a warning
+  std::optional<std::string> controller() const;
+
+  Verdict arm(const std::string& client);
+  Verdict disarm(const std::string& client);
+  void estop(const std::string& client, const std::string& why);  // anyone; latches
+  Verdict resetEstop(const std::string& client);
+
+  // A streamed target (WebSocket `target`/`joints` with live:true): stale after
+  // stale_timeout_s without a successor. `branch` is the IK slot (-1 for joint targets).
+  Verdict streamTarget(const std::string& client, const Joints<double>& q, int branch, Clock::time_point received);
+  // A one-shot target (REST /move): followed until reached, not subject to the stale hold.
+  Verdict moveTarget(const std::string& client, const Joints<double>& q);
+  // Checks that a target would be accepted now, without changing anything (for 409/423 first).
+  Verdict mayCommand(const std::string& client) const;
+
+  // One control cycle at `now`: watchdogs, then one bounded step towards the target.
+  void tick(Clock::time_point now);
+  // Shutdown: hold where the arm is and refuse everything afterwards.
+  void shutdownHold();
+
+  SupervisorSnapshot snapshot() const;
+  std::vector<SupervisorEvent> takeEvents();
+  // The commanded joints (the seed for IK when a request gives none).
+  Joints<double> commanded() const;
+  const SupervisorConfig& config() const noexcept { return config_; }
+
+ private:
+  void holdLocked(const char* code, const std::string& message);
+  void emitLocked(std::string code, std::string message, std::optional<double> value = {},
+                  std::optional<int> joint = {});
+  Verdict checkCommandLocked(const std::string& client) const;
+  void syncFromDriverLocked();
+  Joints<double> boundedStepLocked(double dt);
+
+  const ArmDescription arm_;
+  dxl::ArmDriver* const driver_;
+  const SupervisorConfig config_;
+  Joints<double> vmax_{}, amax_{};
+
+  mutable std::mutex mutex_;
+  std::optional<std::string> controller_;
+  bool armed_ = false;
+  bool estop_ = false;
+  bool shut_down_ = false;
+  bool fault_hold_ = false;        // link lost or motor fault since the last arm
+  std::string fault_reason_;
+  bool stale_ = false;
+  enum class TargetKind : std::uint8_t { none, stream, move };
+  TargetKind kind_ = TargetKind::none;
+  Joints<double> target_{};
+  int target_branch_ = -1;
+  Clock::time_point last_receive_{};
+  Joints<double> commanded_{};
+  Joints<double> velocity_{};
+  std::vector<SupervisorEvent> events_;
+  std::uint64_t refused_jumps_ = 0;
+  std::uint64_t stale_holds_ = 0;
+};
+
+// Calls Supervisor::tick at config.control_hz on its own thread until stopped.
+class ControlLoop {
+ public:
+  explicit ControlLoop(Supervisor& supervisor);
+  ~ControlLoop();
+  ControlLoop(const ControlLoop&) = delete;
+  ControlLoop& operator=(const ControlLoop&) = delete;
+  void stop();
+
+ private:
+  Supervisor& supervisor_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+}  // namespace ik6r::server

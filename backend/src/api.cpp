@@ -1,0 +1,419 @@
+#include "ik6r/server/api.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ik6r/server/pose_convert.hpp"
+
+namespace ik6r::server {
+namespace {
+
+// Depth of [ and { outside strings: a linear scan that refuses deep input before nlohmann
+// builds (and allocates) the tree.
+int maxNesting(std::string_view text) noexcept {
+  int depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') deepest = std::max(deepest, ++depth);
+    else if (c == ']' || c == '}') --depth;
+  }
+  return deepest;
+}
+
+const Json& member(const Json& obj, const char* key, const std::string& field) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) throw ApiError(field + "." + key, "missing");
+  return *it;
+}
+
+void requireObject(const Json& j, const std::string& field) {
+  if (!j.is_object()) throw ApiError(field, std::string("must be an object, not ") + j.type_name());
+}
+
+double number(const Json& j, const std::string& field) {
+  if (!j.is_number()) throw ApiError(field, std::string("must be a number, not ") + j.type_name());
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw ApiError(field, "must be finite");
+  return v;
+}
+
+double numberMember(const Json& obj, const char* key, const std::string& field) {
+  return number(member(obj, key, field), field + "." + key);
+}
+
+std::string fmt(double v) {
+  Json j = v;
+  return j.dump();
+}
+
+Mat3<double> parseMatrix(const Json& j, const std::string& field) {
+  if (!j.is_array() || j.size() != 3) throw ApiError(field, "must be an array of 3 rows");
+  Mat3<double> R{};
+  for (std::size_t r = 0; r < 3; ++r) {
+    const std::string rf = field + "[" + std::to_string(r) + "]";
+    if (!j[r].is_array() || j[r].size() != 3) throw ApiError(rf, "must be an array of 3 numbers");
+    for (std::size_t c = 0; c < 3; ++c) R.m[r][c] = number(j[r][c], rf + "[" + std::to_string(c) + "]");
+  }
+  return R;
+}
+
+const char* const kShoulder[2] = {"front", "back"};
+const char* const kElbow[2] = {"up", "down"};
+const char* const kWrist[2] = {"noflip", "flip"};
+
+struct FlagName {
+  std::uint16_t bit;
+  const char* name;
+};
+constexpr FlagName kFlagNames[] = {
+    {kNearShoulderSingularity, "near_shoulder_singularity"},
+    {kNearElbowSingularity, "near_elbow_singularity"},
+    {kNearWristSingularity, "near_wrist_singularity"},
+    {kShoulderSingular, "shoulder_singular"},
+    {kElbowSingular, "elbow_singular"},
+    {kWristSingular, "wrist_singular"},
+    {kApproximate, "approximate"},
+    {kOutsideFoldLimit, "outside_fold_limit"},
+};
+
+bool finiteJoints(const Joints<double>& q) noexcept {
+  return std::all_of(q.begin(), q.end(), [](double v) { return std::isfinite(v); });
+}
+
+Json singularityJson(const SingularityDistance<double>& d) {
+  return {{"shoulder", d.shoulder}, {"elbow", d.elbow}, {"wrist", d.wrist}};
+}
+
+Json slotJson(const ArmDescription& arm, const Slot<double>& s, int index, const Joints<double>& seed) {
+  const bool finite = finiteJoints(s.q);
+  Json reasons = Json::array();
+  if (!finite) {
+    reasons.push_back("NON_FINITE_RESULT");
+  } else {
+    switch (s.status) {
+      case Status::ok: break;
+      case Status::approximate: reasons.push_back("APPROXIMATE"); break;
+      case Status::joint_limit:
+        for (int i = 0; i < 6; ++i)
+          if (s.limit_mask & (1u << i)) reasons.push_back("JOINT_LIMIT:j" + std::to_string(i + 1));
+        break;
+      case Status::unreachable: reasons.push_back("UNREACHABLE"); break;
+      case Status::singular: reasons.push_back("SINGULAR"); break;
+      case Status::invalid_pose: reasons.push_back("INVALID_POSE"); break;
+      case Status::invalid_seed: reasons.push_back("INVALID_SEED"); break;
+    }
+    if (s.flags & kOutsideFoldLimit) reasons.push_back("FOLD_LIMIT");
+  }
+  Json flags = Json::array();
+  for (const auto& f : kFlagNames)
+    if (s.flags & f.bit) flags.push_back(f.name);
+  // A non-finite slot reports the seed so that no null reaches the client (protocol.md: the
+  // joint_state is always present).
+  const Joints<double>& shown = finite ? s.q : seed;
+  SingularityDistance<double> d = s.distance;
+  if (!std::isfinite(d.shoulder) || !std::isfinite(d.elbow) || !std::isfinite(d.wrist)) d = {};
+  return {{"index", index},
+          {"branch",
+           {{"shoulder", kShoulder[slotShoulder(index)]},
+            {"elbow", kElbow[slotElbow(index)]},
+            {"wrist", kWrist[slotWrist(index)]}}},
+          {"valid", finite && s.valid()},
+          {"status", finite ? to_string(s.status) : "unreachable"},
+          {"reasons", std::move(reasons)},
+          {"flags", std::move(flags)},
+          {"joint_state", jointStateJson(arm, shown)},
+          {"distance_from_seed", finite ? jointDistance(s.q, seed) : 0.0},
+          {"singularity", singularityJson(d)}};
+}
+
+Json singularityWarnings(const Slot<double>& s) {
+  Json w = Json::array();
+  if (s.flags & kNearShoulderSingularity)
+    w.push_back(warningJson("NEAR_SHOULDER_SINGULARITY", "wrist point " + fmt(s.distance.shoulder) +
+                                                             " m from axis 1", s.distance.shoulder));
+  if (s.flags & kNearElbowSingularity)
+    w.push_back(warningJson("NEAR_ELBOW_SINGULARITY", "arm " + fmt(s.distance.elbow) +
+                                                          " m from stretched or folded", s.distance.elbow));
+  if (s.flags & kNearWristSingularity)
+    w.push_back(warningJson("NEAR_WRIST_SINGULARITY", "|sin phi5| = " + fmt(s.distance.wrist), s.distance.wrist));
+  return w;
+}
+
+}  // namespace
+
+Json errorJson(const std::string& field, const std::string& message) {
+  return {{"error", {{"field", field}, {"message", message}}}};
+}
+
+Json errorCodeJson(ErrorCode code, const std::string& message) {
+  return {{"val", code.val}, {"name", code.name}, {"message", message}};
+}
+
+Json warningJson(const std::string& code, const std::string& message, std::optional<double> value,
+                 std::optional<int> joint) {
+  Json w = {{"code", code}, {"message", message}, {"value", nullptr}, {"joint", nullptr}};
+  if (value && std::isfinite(*value)) w["value"] = *value;
+  if (joint) w["joint"] = *joint;
+  return w;
+}
+
+Json parseRequest(std::string_view text) {
+  if (maxNesting(text) > kMaxJsonDepth)
+    throw ApiError("body", "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+  Json j;
+  try {
+    j = Json::parse(text.begin(), text.end());
+  } catch (const Json::out_of_range& e) {
+    throw ApiError("body", std::string("number out of range: ") + e.what());
+  } catch (const Json::exception& e) {
+    throw ApiError("body", std::string("invalid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw ApiError("body", std::string("must be a JSON object, not ") + j.type_name());
+  return j;
+}
+
+Pose<double> parsePose(const Json& j, const std::string& field) {
+  requireObject(j, field);
+  Pose<double> pose;
+  const Json& p = member(j, "position", field);
+  const std::string pf = field + ".position";
+  requireObject(p, pf);
+  pose.p = {numberMember(p, "x", pf), numberMember(p, "y", pf), numberMember(p, "z", pf)};
+  for (const double v : {pose.p.x, pose.p.y, pose.p.z})
+    if (std::fabs(v) > kMaxPositionMagnitude)
+      throw ApiError(pf, "coordinate " + fmt(v) + " m is outside any workspace (limit " +
+                             fmt(kMaxPositionMagnitude) + " m)");
+
+  const bool has_q = j.contains("orientation"), has_rpy = j.contains("rpy"), has_m = j.contains("matrix");
+  const int forms = int(has_q) + int(has_rpy) + int(has_m);
+  if (forms == 0) throw ApiError(field + ".orientation", "missing (or give rpy or matrix)");
+  if (forms > 1) throw ApiError(field, "give exactly one of orientation, rpy, matrix");
+  if (has_q) {
+    const std::string of = field + ".orientation";
+    const Json& o = j["orientation"];
+    requireObject(o, of);
+    const Quaternion q{numberMember(o, "x", of), numberMember(o, "y", of), numberMember(o, "z", of),
+                       numberMember(o, "w", of)};
+    const std::string problem = checkQuaternion(q);
+    if (!problem.empty()) throw ApiError(of, problem);
+    pose.R = toRotation(q);
+  } else if (has_rpy) {
+    const std::string rf = field + ".rpy";
+    const Json& r = j["rpy"];
+    requireObject(r, rf);
+    pose.R = toRotation(Rpy{numberMember(r, "roll", rf), numberMember(r, "pitch", rf), numberMember(r, "yaw", rf)});
+  } else {
+    const std::string mf = field + ".matrix";
+    const Mat3<double> R = parseMatrix(j["matrix"], mf);
+    const std::string problem = checkRotation(R);
+    if (!problem.empty()) throw ApiError(mf, problem);
+    pose.R = R;
+  }
+  return pose;
+}
+
+Joints<double> parseJointState(const Json& j, const std::string& field, const ArmDescription& arm) {
+  requireObject(j, field);
+  const Json& pos = member(j, "position", field);
+  const std::string pf = field + ".position";
+  if (!pos.is_array()) throw ApiError(pf, std::string("must be an array, not ") + pos.type_name());
+  if (pos.size() != 6) throw ApiError(pf, "must have 6 values, not " + std::to_string(pos.size()));
+  Joints<double> given{};
+  for (std::size_t i = 0; i < 6; ++i) {
+    given[i] = number(pos[i], pf + "[" + std::to_string(i) + "]");
+    if (std::fabs(given[i]) > kMaxJointMagnitude)
+      throw ApiError(pf + "[" + std::to_string(i) + "]", "joint value " + fmt(given[i]) + " rad is not plausible");
+  }
+  const auto names = j.find("name");
+  if (names == j.end() || names->is_null()) return given;
+  const std::string nf = field + ".name";
+  if (!names->is_array() || names->size() != 6) throw ApiError(nf, "must be an array of the arm's 6 joint names");
+  Joints<double> q{};
+  std::array<bool, 6> seen{};
+  for (std::size_t i = 0; i < 6; ++i) {
+    const Json& n = (*names)[i];
+    if (!n.is_string()) throw ApiError(nf + "[" + std::to_string(i) + "]", "must be a string");
+    const auto& s = n.get_ref<const std::string&>();
+    const auto it = std::find(arm.joint_names.begin(), arm.joint_names.end(), s);
+    if (it == arm.joint_names.end()) throw ApiError(nf + "[" + std::to_string(i) + "]", "unknown joint \"" + s + "\"");
+    const auto k = static_cast<std::size_t>(it - arm.joint_names.begin());
+    if (seen[k]) throw ApiError(nf + "[" + std::to_string(i) + "]", "joint \"" + s + "\" given twice");
+    seen[k] = true;
+    q[k] = given[i];
+  }
+  return q;
+}
+
+Options<double> parseIkOptions(const Json* j, const std::string& field) {
+  Options<double> o;
+  if (j == nullptr || j->is_null()) return o;
+  requireObject(*j, field);
+  if (const auto v = j->find("variant"); v != j->end()) {
+    if (!v->is_string()) throw ApiError(field + ".variant", "must be a string");
+    const auto& s = v->get_ref<const std::string&>();
+    bool found = false;
+    for (const Variant c : {Variant::implicit_1, Variant::implicit_2, Variant::implicit_3, Variant::explicit_1,
+                            Variant::explicit_2, Variant::explicit_3})
+      if (s == to_string(c)) {
+        o.variant = c;
+        found = true;
+      }
+    if (!found) throw ApiError(field + ".variant", "unknown variant \"" + s + "\" (implicit-1..3, explicit-1..3)");
+  }
+  if (const auto v = j->find("check_limits"); v != j->end()) {
+    if (!v->is_boolean()) throw ApiError(field + ".check_limits", "must be true or false");
+    o.check_limits = v->get<bool>();
+  }
+  return o;
+}
+
+IkRequest parseIkRequest(const Json& body, const ArmDescription& arm) {
+  IkRequest r;
+  const auto p = body.find("pose");
+  if (p == body.end() || p->is_null()) throw ApiError("pose", "missing");
+  r.pose = parsePose(*p, "pose");
+  if (const auto s = body.find("seed"); s != body.end() && !s->is_null()) r.seed = parseJointState(*s, "seed", arm);
+  const auto o = body.find("options");
+  r.options = parseIkOptions(o == body.end() ? nullptr : &*o, "options");
+  return r;
+}
+
+IkAnswer solveIk(const ArmDescription& arm, const Pose<double>& pose, const Joints<double>& seed,
+                 const Options<double>& options) noexcept {
+  IkAnswer a;
+  a.seed = seed;
+  a.solutions = inverse(arm.arm, pose, seed, options);
+  a.best = nearestOf(a.solutions, seed);
+  return a;
+}
+
+bool usable(const IkAnswer& answer) noexcept {
+  return answer.best.index >= 0 && answer.best.status == Status::ok && finiteJoints(answer.best.solution.q);
+}
+
+Json poseJson(const Pose<double>& pose) {
+  const Quaternion q = toQuaternion(pose.R);
+  return {{"position", {{"x", pose.p.x}, {"y", pose.p.y}, {"z", pose.p.z}}},
+          {"orientation", {{"x", q.x}, {"y", q.y}, {"z", q.z}, {"w", q.w}}}};
+}
+
+Json rpyJson(const Pose<double>& pose) {
+  const Rpy r = toRpy(pose.R);
+  return {{"roll", r.roll}, {"pitch", r.pitch}, {"yaw", r.yaw}};
+}
+
+Json jointStateJson(const ArmDescription& arm, const Joints<double>& q) {
+  return {{"name", arm.joint_names}, {"position", q}};
+}
+
+Json ikReplyJson(const ArmDescription& arm, const IkAnswer& a) {
+  Json solutions = Json::array();
+  for (int i = 0; i < 8; ++i) solutions.push_back(slotJson(arm, a.solutions.slot[static_cast<std::size_t>(i)], i, a.seed));
+  const bool ok = usable(a);
+  const bool has_best = a.best.index >= 0 && finiteJoints(a.best.solution.q);
+  Json warnings = has_best ? singularityWarnings(a.best.solution) : Json::array();
+  const double margin = std::isfinite(a.solutions.workspace_margin) ? a.solutions.workspace_margin : 0.0;
+  const bool reachable = margin >= 0;
+  if (!reachable)
+    warnings.push_back(warningJson("OUTSIDE_WORKSPACE", "pose is " + fmt(-margin) + " m outside the workspace", margin));
+  if (has_best)
+    for (int i = 0; i < 6; ++i)
+      if (a.best.solution.limit_mask & (1u << i))
+        warnings.push_back(warningJson("JOINT_LIMIT", arm.joint_names[static_cast<std::size_t>(i)] + " outside its limits",
+                                       std::nullopt, i + 1));
+  Json reply = {{"error_code", ok ? errorCodeJson(kSuccess)
+                                  : errorCodeJson(kNoIkSolution, std::string("best slot: ") +
+                                                                     (has_best ? to_string(a.best.status) : "none"))},
+                {"best_index", has_best ? a.best.index : -1},
+                {"solutions", std::move(solutions)},
+                {"warnings", std::move(warnings)},
+                {"workspace", {{"reachable", reachable}, {"margin", margin}}}};
+  if (!reachable && has_best) reply["approximate_pose"] = poseJson(forward(arm.arm, a.best.solution.q));
+  return reply;
+}
+
+Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q) {
+  const Pose<double> pose = forward(arm.arm, q);
+  const JointFrames<double> frames = forwardFrames(arm.arm, q);
+  Json frames_json = Json::array();
+  for (const auto& f : frames.frame) frames_json.push_back(poseJson(f));
+  // The singularity distances belong to the IK slot that reproduces q.
+  Options<double> options;
+  options.check_limits = false;
+  const Solutions<double> sol = inverse(arm.arm, pose, q, options);
+  const Nearest<double> self = nearestOf(sol, q);
+  const Slot<double> slot = self.index >= 0 ? self.solution : Slot<double>{};
+  const Manipulability m = manipulability(arm.arm, q);
+  Json warnings = singularityWarnings(slot);
+  for (int i = 0; i < 6; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!arm.arm.continuous[k] && (q[k] < arm.arm.lower[k] || q[k] > arm.arm.upper[k]))
+      warnings.push_back(warningJson("JOINT_LIMIT", arm.joint_names[k] + " outside its limits", std::nullopt, i + 1));
+  }
+  return {{"error_code", errorCodeJson(kSuccess)},
+          {"pose", poseJson(pose)},
+          {"rpy", rpyJson(pose)},
+          {"frames", std::move(frames_json)},
+          {"singularity", singularityJson(slot.distance)},
+          {"manipulability", std::isfinite(m.yoshikawa) ? m.yoshikawa : 0.0},
+          {"warnings", std::move(warnings)}};
+}
+
+Json limitsJson(const ArmDescription& arm) {
+  return {{"lower", arm.arm.lower},
+          {"upper", arm.arm.upper},
+          {"continuous", arm.arm.continuous},
+          {"max_velocity", arm.max_velocity},
+          {"max_acceleration", arm.max_acceleration}};
+}
+
+Json robotJson(const ArmDescription& arm) {
+  const Arm& a = arm.arm;
+  // The paper's frame chain (arm.hpp): frame_i = frame_{i-1} * Trans(origin_i) * Rot(axis_i, phi_i),
+  // phi_i = direction_i * q_i + offset_i; the flange is frame_6 * tool.
+  const double origins[6][3] = {{0, 0, a.d1}, {a.a1, 0, 0}, {-a.a2, 0, 0}, {a.d4, 0, a.a3}, {0, 0, 0}, {a.d6, 0, 0}};
+  const double axes[6][3] = {{0, 0, 1}, {0, 1, 0}, {0, -1, 0}, {1, 0, 0}, {0, -1, 0}, {1, 0, 0}};
+  Json chain = Json::array();
+  for (std::size_t i = 0; i < 6; ++i)
+    chain.push_back({{"joint", arm.joint_names[i]},
+                     {"origin", {origins[i][0], origins[i][1], origins[i][2]}},
+                     {"axis", {axes[i][0], axes[i][1], axes[i][2]}},
+                     {"direction", a.direction[i]},
+                     {"offset", a.offset[i]}});
+  Json motors = Json::array();
+  for (const auto& m : arm.motors)
+    motors.push_back({{"id", m.id}, {"model", m.model}, {"direction", m.direction}, {"zero_offset", m.zero_offset}});
+  Joints<double> home{};
+  for (std::size_t i = 0; i < 6; ++i) home[i] = a.continuous[i] ? 0.0 : std::clamp(0.0, a.lower[i], a.upper[i]);
+  const double tool_reach = std::sqrt(dot(a.tool.p, a.tool.p));
+  const double reach_max = std::fabs(a.a1) + std::fabs(a.a2) + std::hypot(a.a3, a.d4) + std::fabs(a.d6) + tool_reach;
+  return {{"name", arm.name},
+          {"title", arm.title},
+          {"joint_names", arm.joint_names},
+          {"geometry", {{"d1", a.d1}, {"a1", a.a1}, {"a2", a.a2}, {"a3", a.a3}, {"d4", a.d4}, {"d6", a.d6}}},
+          {"direction", a.direction},
+          {"offset", a.offset},
+          {"tool", poseJson(a.tool)},
+          {"chain", std::move(chain)},
+          {"limits", limitsJson(arm)},
+          {"motors", std::move(motors)},
+          {"home", jointStateJson(arm, home)},
+          {"workspace", {{"reach_min", 0.0}, {"reach_max", reach_max}, {"center", {{"x", 0.0}, {"y", 0.0}, {"z", a.d1}}}}}};
+}
+
+void requireFinite(const Json& j) {
+  if (j.is_number_float()) {
+    if (!std::isfinite(j.get<double>())) throw std::logic_error("non-finite number in a reply");
+  } else if (j.is_structured()) {
+    for (const auto& v : j) requireFinite(v);
+  }
+}
+
+}  // namespace ik6r::server

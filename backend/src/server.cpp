@@ -1,0 +1,922 @@
+#include "ik6r/server/server.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <thread>
+#include <unordered_map>
+
+#include <boost/asio/bind_executor.hpp>
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "ik6r/server/api.hpp"
+#include "ik6r/server/rest_api.hpp"
+#include "ik6r/server/state_message.hpp"
+#include "ik6r/server/static_files.hpp"
+
+namespace ik6r::server {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+bool isLoopback(const std::string& address) noexcept {
+  boost::system::error_code ec;
+  const auto a = net::ip::make_address(address, ec);
+  return !ec && a.is_loopback();
+}
+
+namespace {
+
+constexpr std::size_t kMaxQueuedEvents = 64;  // per WebSocket: beyond this the client is too slow
+
+std::string randomHex(std::size_t bytes) {
+  std::random_device rd;
+  std::string out;
+  static const char* const digits = "0123456789abcdef";
+  for (std::size_t i = 0; i < bytes; ++i) {
+    const auto b = static_cast<unsigned>(rd() & 0xffu);
+    out.push_back(digits[b >> 4]);
+    out.push_back(digits[b & 15u]);
+  }
+  return out;
+}
+
+std::string_view stripQuery(std::string_view target) {
+  const auto q = target.find_first_of("?#");
+  return q == std::string_view::npos ? target : target.substr(0, q);
+}
+
+// Constant-time comparison: the token must not leak through timing.
+bool sameSecret(std::string_view a, std::string_view b) noexcept {
+  if (a.size() != b.size()) return false;
+  unsigned char diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) diff = static_cast<unsigned char>(diff | (a[i] ^ b[i]));
+  return diff == 0;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+std::optional<std::string> cookieValue(std::string_view header, std::string_view name) {
+  while (!header.empty()) {
+    const auto semi = header.find(';');
+    std::string_view part = trim(header.substr(0, semi));
+    const auto eq = part.find('=');
+    if (eq != std::string_view::npos && part.substr(0, eq) == name) return std::string(part.substr(eq + 1));
+    if (semi == std::string_view::npos) break;
+    header.remove_prefix(semi + 1);
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> queryValue(std::string_view target, std::string_view name) {
+  const auto q = target.find('?');
+  if (q == std::string_view::npos) return std::nullopt;
+  std::string_view rest = target.substr(q + 1);
+  while (!rest.empty()) {
+    const auto amp = rest.find('&');
+    std::string_view part = rest.substr(0, amp);
+    const auto eq = part.find('=');
+    if (eq != std::string_view::npos && part.substr(0, eq) == name) return std::string(part.substr(eq + 1));
+    if (amp == std::string_view::npos) break;
+    rest.remove_prefix(amp + 1);
+  }
+  return std::nullopt;
+}
+
+// The client names a REST caller may give itself are prefixed, so that no REST call can take
+// the identity of a WebSocket session ("ws-...").
+std::string restClient(std::string_view header) {
+  if (header.empty() || header.size() > 64) return "rest";
+  for (const char c : header)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) return "rest";
+  return "rest:" + std::string(header);
+}
+
+}  // namespace
+
+class WsSession;
+
+// Everything a connection needs, shared by all of them.
+struct Shared {
+  ServerConfig config;
+  const ArmDescription& arm;
+  Supervisor& supervisor;
+  std::unique_ptr<RestApi> rest;
+  Json hello_robot;
+  net::io_context ioc;
+  std::atomic<std::size_t> connections{0};
+  std::atomic<std::uint64_t> dropped_state_frames{0};
+  std::atomic<bool> stopping{false};
+  unsigned short bound_port = 0;
+  std::vector<std::string> origins;  // allowlist, filled once the port is known
+  std::vector<std::string> hosts;    // Host allowlist (loopback binding only)
+  Clock::time_point started = Clock::now();
+
+  std::mutex sessions_mutex;
+  std::unordered_map<std::string, std::weak_ptr<WsSession>> sessions;
+
+  Shared(ServerConfig c, const ArmDescription& a, Supervisor& s) : config(std::move(c)), arm(a), supervisor(s) {}
+
+  int wsClients() {
+    std::lock_guard lock(sessions_mutex);
+    return static_cast<int>(sessions.size());
+  }
+  std::vector<std::shared_ptr<WsSession>> liveSessions() {
+    std::vector<std::shared_ptr<WsSession>> out;
+    std::lock_guard lock(sessions_mutex);
+    for (auto& [id, w] : sessions)
+      if (auto s = w.lock()) out.push_back(std::move(s));
+    return out;
+  }
+  double stamp() const { return std::chrono::duration<double>(Clock::now() - started).count(); }
+  StateContext stateContext(std::uint64_t seq) {
+    return {seq, stamp(), wsClients(), dropped_state_frames.load()};
+  }
+  Json controlMessage(const std::string& client) {
+    const auto owner = supervisor.controller();
+    const int clients = wsClients();
+    const bool owner_ws = owner && owner->rfind("ws-", 0) == 0;
+    return {{"op", "control"},
+            {"owner", owner ? Json(*owner) : Json(nullptr)},
+            {"you", owner && *owner == client},
+            {"observers", std::max(0, clients - (owner_ws ? 1 : 0))}};
+  }
+  bool tokenRequired() const { return !config.token.empty(); }
+  bool originAllowed(std::string_view origin) const {
+    return std::find(origins.begin(), origins.end(), lower(origin)) != origins.end();
+  }
+  bool hostAllowed(std::string_view host) const {
+    return hosts.empty() || std::find(hosts.begin(), hosts.end(), lower(host)) != hosts.end();
+  }
+  void broadcastControl();
+};
+
+// ---------------------------------------------------------------------------------------------
+// WebSocket session: one read loop, one write loop, a bounded outgoing queue in which `state`
+// and `ik` frames are latest-wins slots.
+class WsSession : public std::enable_shared_from_this<WsSession> {
+ public:
+  WsSession(tcp::socket&& socket, Shared& shared)
+      : ws_(std::move(socket)), shared_(shared), id_("ws-" + randomHex(6)) {
+    ++shared_.connections;
+  }
+  ~WsSession() { --shared_.connections; }
+
+  const std::string& id() const noexcept { return id_; }
+
+  void run(http::request<http::string_body> req, bool offered_protocol) {
+    websocket::stream_base::timeout t{};
+    t.handshake_timeout = shared_.config.ws_handshake_timeout;
+    t.idle_timeout = shared_.config.ws_idle_timeout;
+    t.keep_alive_pings = true;
+    ws_.set_option(t);
+    ws_.read_message_max(shared_.config.ws_message_max);
+    ws_.auto_fragment(false);
+    ws_.set_option(websocket::stream_base::decorator([offered_protocol](websocket::response_type& res) {
+      res.set(http::field::server, "ik6r-server");
+      if (offered_protocol) res.set(http::field::sec_websocket_protocol, "ik6r.v1");
+    }));
+    ws_.async_accept(req, beast::bind_front_handler(&WsSession::onAccept, shared_from_this()));
+  }
+
+  // From any thread.
+  void post(std::shared_ptr<const std::string> msg) {
+    net::post(ws_.get_executor(), [self = shared_from_this(), m = std::move(msg)]() mutable { self->queueEvent(std::move(m)); });
+  }
+  void postState(std::shared_ptr<const std::string> msg) {
+    net::post(ws_.get_executor(), [self = shared_from_this(), m = std::move(msg)]() mutable {
+      if (self->pending_state_) ++self->shared_.dropped_state_frames;
+      self->pending_state_ = std::move(m);
+      self->maybeWrite();
+    });
+  }
+  void postClose() {
+    net::post(ws_.get_executor(), [self = shared_from_this()] { self->beginClose(websocket::close_code::going_away); });
+  }
+
+ private:
+  void onAccept(beast::error_code ec) {
+    if (ec) return;
+    {
+      std::lock_guard lock(shared_.sessions_mutex);
+      shared_.sessions[id_] = weak_from_this();
+    }
+    registered_ = true;
+    Json hello = {{"op", "hello"},
+                  {"version", PROJECT_VERSION_STRING},
+                  {"session", id_},
+                  {"robot", shared_.hello_robot},
+                  {"capabilities", {"ik", "fk", "target", "joints", "estop", "control", "arm", "ping"}},
+                  {"state_rate_hz", shared_.config.state_rate_hz},
+                  {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
+    queueEvent(std::make_shared<const std::string>(hello.dump()));
+    shared_.broadcastControl();
+    doRead();
+  }
+
+  void doRead() {
+    ws_.async_read(buffer_, beast::bind_front_handler(&WsSession::onRead, shared_from_this()));
+  }
+
+  void onRead(beast::error_code ec, std::size_t) {
+    if (ec) return finish();
+    const Clock::time_point received = Clock::now();
+    if (!ws_.got_text()) {
+      sendError(nullptr, "frame", "binary frames are not accepted: send JSON text");
+    } else {
+      const std::string text = beast::buffers_to_string(buffer_.data());
+      handleText(text, received);
+    }
+    buffer_.consume(buffer_.size());
+    if (!closing_) doRead();
+  }
+
+  void finish() {
+    if (finished_) return;
+    finished_ = true;
+    if (registered_) {
+      std::lock_guard lock(shared_.sessions_mutex);
+      shared_.sessions.erase(id_);
+    }
+    shared_.supervisor.clientGone(id_);
+    if (registered_ && !shared_.stopping) shared_.broadcastControl();
+    events_.clear();
+    pending_ik_.reset();
+    pending_state_.reset();
+  }
+
+  void sendJson(Json j) {
+    requireFinite(j);
+    queueEvent(std::make_shared<const std::string>(j.dump()));
+  }
+  void sendError(const Json* id, const std::string& field, const std::string& message) {
+    Json e = errorJson(field, message);
+    e["op"] = "error";
+    e["id"] = id ? *id : Json(nullptr);
+    sendJson(std::move(e));
+  }
+  void ack(const Json& id, const char* of, Json extra = Json::object()) {
+    extra["op"] = "ack";
+    extra["id"] = id;
+    extra["of"] = of;
+    sendJson(std::move(extra));
+  }
+  void refusal(const Json& id, const char* of, const Verdict& v) {
+    Json e = errorJson("op", v.message);
+    e["op"] = "error";
+    e["id"] = id;
+    e["of"] = of;
+    e["error"]["code"] = to_string(v.refusal);
+    sendJson(std::move(e));
+  }
+
+  void handleText(const std::string& text, Clock::time_point received) {
+    Json msg;
+    try {
+      msg = parseRequest(text);
+    } catch (const ApiError& e) {
+      return sendError(nullptr, e.field(), e.what());
+    }
+    const Json id = msg.contains("id") ? msg["id"] : Json(nullptr);
+    if (!id.is_null() && !id.is_string() && !id.is_number_integer()) return sendError(nullptr, "id", "must be a string or an integer");
+    const auto op_it = msg.find("op");
+    if (op_it == msg.end() || !op_it->is_string()) return sendError(&id, "op", "missing or not a string");
+    const std::string& op = op_it->get_ref<const std::string&>();
+    try {
+      if (op == "target") return acceptTarget(std::move(msg), received);
+      if (op == "joints") return joints(msg, id, received);
+      if (op == "estop") {
+        shared_.supervisor.estop(id_, "WebSocket estop");
+        return ack(id, "estop", {{"estop", true}});
+      }
+      if (op == "estop_reset") {
+        const Verdict v = shared_.supervisor.resetEstop(id_);
+        return v.ok() ? ack(id, "estop_reset", {{"estop", false}}) : refusal(id, "estop_reset", v);
+      }
+      if (op == "arm") {
+        const Verdict v = shared_.supervisor.arm(id_);
+        return v.ok() ? ack(id, "arm", {{"armed", true}}) : refusal(id, "arm", v);
+      }
+      if (op == "disarm") {
+        shared_.supervisor.disarm(id_);
+        return ack(id, "disarm", {{"armed", false}});
+      }
+      if (op == "request_control") {
+        shared_.supervisor.requestControl(id_);
+        Json c = shared_.controlMessage(id_);
+        c["id"] = id;
+        sendJson(std::move(c));
+        return shared_.broadcastControl();
+      }
+      if (op == "release_control") {
+        shared_.supervisor.releaseControl(id_);
+        Json c = shared_.controlMessage(id_);
+        c["id"] = id;
+        sendJson(std::move(c));
+        return shared_.broadcastControl();
+      }
+      if (op == "ping") {
+        Json pong = {{"op", "pong"}, {"id", id}, {"t0", nullptr}, {"t_server", shared_.stamp()}};
+        if (const auto t0 = msg.find("t0"); t0 != msg.end() && t0->is_number()) pong["t0"] = *t0;
+        return sendJson(std::move(pong));
+      }
+      return sendError(&id, "op", "unknown op \"" + op + "\"");
+    } catch (const ApiError& e) {
+      return sendError(&id, e.field(), e.what());
+    }
+  }
+
+  // Coalescing: the newest target replaces one that has not been solved yet.
+  void acceptTarget(Json msg, Clock::time_point received) {
+    if (pending_target_) ++coalesced_targets_;
+    pending_target_ = std::move(msg);
+    pending_received_ = received;
+    if (solve_posted_) return;
+    solve_posted_ = true;
+    net::post(ws_.get_executor(), [self = shared_from_this()] { self->solvePending(); });
+  }
+
+  void solvePending() {
+    solve_posted_ = false;
+    if (!pending_target_ || finished_) return;
+    Json msg = std::move(*pending_target_);
+    pending_target_.reset();
+    const Json id = msg.contains("id") ? msg["id"] : Json(nullptr);
+    try {
+      solveTarget(msg, id, pending_received_);
+    } catch (const ApiError& e) {
+      sendError(&id, e.field(), e.what());
+    }
+  }
+
+  bool liveFlag(const Json& msg) {
+    const auto live = msg.find("live");
+    if (live == msg.end() || live->is_null()) return false;
+    if (!live->is_boolean()) throw ApiError("live", "must be true or false");
+    return live->get<bool>();
+  }
+
+  void solveTarget(const Json& msg, const Json& id, Clock::time_point received) {
+    const auto t0 = Clock::now();
+    std::optional<std::int64_t> seq;
+    if (const auto s = msg.find("seq"); s != msg.end() && !s->is_null()) {
+      if (!s->is_number_integer()) throw ApiError("seq", "must be an integer");
+      seq = s->get<std::int64_t>();
+      if (last_seq_ && *seq <= *last_seq_) {
+        ++stale_seq_;
+        throw ApiError("seq", "not newer than " + std::to_string(*last_seq_) + ": ignored");
+      }
+    }
+    const auto pose_it = msg.find("pose");
+    if (pose_it == msg.end()) throw ApiError("pose", "missing");
+    const Pose<double> pose = parsePose(*pose_it, "pose");
+    const bool live = liveFlag(msg);
+    int branch = -1;
+    if (const auto b = msg.find("branch"); b != msg.end() && !b->is_null()) {
+      if (!b->is_number_integer() || b->get<int>() < 0 || b->get<int>() > 7) throw ApiError("branch", "must be an integer 0..7");
+      branch = b->get<int>();
+    }
+    Joints<double> seed{};
+    if (const auto s = msg.find("seed"); s != msg.end() && !s->is_null()) seed = parseJointState(*s, "seed", shared_.arm);
+    else seed = live || !last_solution_ ? shared_.supervisor.commanded() : *last_solution_;
+    const auto o = msg.find("options");
+    const Options<double> options = parseIkOptions(o == msg.end() ? nullptr : &*o, "options");
+    if (seq) last_seq_ = seq;
+
+    IkAnswer answer = solveIk(shared_.arm, pose, seed, options);
+    if (branch >= 0) {
+      const auto& slot = answer.solutions.slot[static_cast<std::size_t>(branch)];
+      if (slot.valid()) {
+        answer.best.index = branch;
+        answer.best.solution = slot;
+        answer.best.status = slot.status;
+      }
+    }
+    Json reply = ikReplyJson(shared_.arm, answer);
+    bool accepted = false;
+    if (live) {
+      Verdict v;
+      if (!usable(answer)) v = {Refusal::jump, "no valid IK solution: not sent"};
+      else v = shared_.supervisor.streamTarget(id_, answer.best.solution.q, answer.best.index, received);
+      accepted = v.ok();
+      if (!accepted) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
+    }
+    if (usable(answer)) last_solution_ = answer.best.solution.q;
+    reply["op"] = "ik";
+    reply["id"] = id;
+    reply["seq"] = seq ? Json(*seq) : Json(nullptr);
+    reply["accepted"] = accepted;
+    reply["solve_us"] = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    requireFinite(reply);
+    pending_ik_ = std::make_shared<const std::string>(reply.dump());
+    maybeWrite();
+  }
+
+  void joints(const Json& msg, const Json& id, Clock::time_point received) {
+    const auto js = msg.find("joint_state");
+    if (js == msg.end()) throw ApiError("joint_state", "missing");
+    const Joints<double> q = parseJointState(*js, "joint_state", shared_.arm);
+    const bool live = liveFlag(msg);
+    Json reply = {{"op", "joints"}, {"id", id}, {"accepted", false}, {"joint_state", jointStateJson(shared_.arm, q)}};
+    if (live) {
+      const Verdict v = shared_.supervisor.streamTarget(id_, q, -1, received);
+      reply["accepted"] = v.ok();
+      if (!v.ok()) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
+    }
+    sendJson(std::move(reply));
+  }
+
+  void queueEvent(std::shared_ptr<const std::string> msg) {
+    if (finished_ || closing_) return;
+    if (events_.size() >= kMaxQueuedEvents) {
+      // A client that does not read its replies: close rather than grow.
+      return beginClose(websocket::close_code::policy_error);
+    }
+    events_.push_back(std::move(msg));
+    maybeWrite();
+  }
+
+  void maybeWrite() {
+    if (writing_ || finished_) return;
+    if (closing_) {
+      if (!close_sent_) {
+        close_sent_ = true;
+        ws_.async_close(close_code_, beast::bind_front_handler(&WsSession::onClose, shared_from_this()));
+      }
+      return;
+    }
+    std::shared_ptr<const std::string> next;
+    if (!events_.empty()) {
+      next = std::move(events_.front());
+      events_.pop_front();
+    } else if (pending_ik_) {
+      next = std::move(pending_ik_);
+    } else if (pending_state_) {
+      next = std::move(pending_state_);
+    } else {
+      return;
+    }
+    writing_ = true;
+    ws_.text(true);
+    ws_.async_write(net::buffer(*next), [self = shared_from_this(), next](beast::error_code ec, std::size_t) {
+      self->writing_ = false;
+      if (ec) return self->finish();
+      self->maybeWrite();
+    });
+  }
+
+  void beginClose(websocket::close_code code) {
+    if (closing_ || finished_) return;
+    closing_ = true;
+    close_code_ = code;
+    maybeWrite();
+  }
+
+  void onClose(beast::error_code) { finish(); }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  Shared& shared_;
+  const std::string id_;
+  bool registered_ = false;
+  bool finished_ = false;
+  bool writing_ = false;
+  bool closing_ = false;
+  bool close_sent_ = false;
+  websocket::close_code close_code_ = websocket::close_code::normal;
+  std::deque<std::shared_ptr<const std::string>> events_;
+  std::shared_ptr<const std::string> pending_ik_;
+  std::shared_ptr<const std::string> pending_state_;
+  std::optional<Json> pending_target_;
+  Clock::time_point pending_received_{};
+  bool solve_posted_ = false;
+  std::optional<std::int64_t> last_seq_;
+  std::optional<Joints<double>> last_solution_;
+  std::uint64_t coalesced_targets_ = 0;
+  std::uint64_t stale_seq_ = 0;
+};
+
+void Shared::broadcastControl() {
+  for (auto& s : liveSessions()) s->post(std::make_shared<const std::string>(controlMessage(s->id()).dump()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// HTTP session: header first (so Transfer-Encoding and Content-Length are judged before any
+// body byte is read), then the body within the limit; up to pipeline_limit queued responses.
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket&& socket, Shared& shared) : stream_(std::move(socket)), shared_(shared) { ++shared_.connections; }
+  ~HttpSession() { --shared_.connections; }
+
+  void run() { net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::doRead, shared_from_this())); }
+
+ private:
+  void doRead() {
+    if (closing_) return;
+    parser_.emplace();
+    parser_->header_limit(static_cast<std::uint32_t>(shared_.config.header_limit));
+    parser_->body_limit(shared_.config.body_limit);
+    stream_.expires_after(shared_.config.read_timeout);
+    http::async_read_header(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::onHeader, shared_from_this()));
+  }
+
+  void onHeader(beast::error_code ec, std::size_t) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted) return doClose();
+    if (ec == http::error::header_limit) return fatal(http::status::request_header_fields_too_large, "header", "header over " + std::to_string(shared_.config.header_limit) + " bytes");
+    if (ec) return fatal(http::status::bad_request, "request", "malformed HTTP: " + ec.message());
+    const auto& req = parser_->get();
+    // Request smuggling rules (safety-and-robustness.md 2.1): Boost 1.81 accepts some of these.
+    const auto te = req.find(http::field::transfer_encoding);
+    if (te != req.end()) {
+      const std::string coding = lower(trim(te->value()));
+      if (req.count(http::field::transfer_encoding) > 1 || req.count(http::field::content_length) > 0)
+        return fatal(http::status::bad_request, "Transfer-Encoding", "Transfer-Encoding together with Content-Length is refused");
+      if (coding != "chunked") return fatal(http::status::bad_request, "Transfer-Encoding", "only chunked is accepted");
+      if (req.version() < 11) return fatal(http::status::bad_request, "Transfer-Encoding", "Transfer-Encoding needs HTTP/1.1");
+    }
+    if (req.count(http::field::content_length) > 1) return fatal(http::status::bad_request, "Content-Length", "given twice");
+    if (const auto cl = parser_->content_length(); cl && *cl > shared_.config.body_limit)
+      return fatal(http::status::payload_too_large, "body", "body over " + std::to_string(shared_.config.body_limit) + " bytes");
+    if (websocket::is_upgrade(req)) return upgrade();
+    if (parser_->is_done()) return onRead({}, 0);
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::onRead, shared_from_this()));
+  }
+
+  void onRead(beast::error_code ec, std::size_t) {
+    if (ec == beast::error::timeout || ec == net::error::operation_aborted) return doClose();
+    if (ec == http::error::body_limit) return fatal(http::status::payload_too_large, "body", "body over " + std::to_string(shared_.config.body_limit) + " bytes");
+    if (ec) return fatal(http::status::bad_request, "request", "malformed HTTP: " + ec.message());
+    http::request<http::string_body> req = parser_->release();
+    queueWrite(handle(req));
+    if (queue_.size() < shared_.config.pipeline_limit) doRead();
+  }
+
+  // A reply that ends the connection (the parser state is unknown after an error).
+  void fatal(http::status status, const std::string& field, const std::string& message) {
+    closing_ = true;
+    http::response<http::string_body> res{status, 11};
+    res.set(http::field::server, "ik6r-server");
+    res.set(http::field::content_type, "application/json");
+    res.set(http::field::connection, "close");
+    res.keep_alive(false);
+    res.body() = errorJson(field, message).dump();
+    res.prepare_payload();
+    queueWrite(http::message_generator(std::move(res)));
+  }
+
+  void queueWrite(http::message_generator msg) {
+    queue_.push_back(std::move(msg));
+    if (queue_.size() == 1) doWrite();
+  }
+
+  void doWrite() {
+    const bool keep_alive = queue_.front().keep_alive() && !shared_.stopping;
+    beast::async_write(stream_, std::move(queue_.front()),
+                       beast::bind_front_handler(&HttpSession::onWrite, shared_from_this(), keep_alive));
+  }
+
+  void onWrite(bool keep_alive, beast::error_code ec, std::size_t) {
+    if (ec) return doClose();
+    if (!keep_alive) return doClose();
+    const bool was_full = queue_.size() >= shared_.config.pipeline_limit;
+    queue_.pop_front();
+    if (!queue_.empty()) doWrite();
+    if (was_full) doRead();
+  }
+
+  void doClose() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  }
+
+  template <class Body>
+  http::message_generator finish(http::response<Body>&& res, const http::request<http::string_body>& req) {
+    res.set(http::field::server, "ik6r-server");
+    res.keep_alive(req.keep_alive() && !closing_);
+    res.prepare_payload();
+    return http::message_generator(std::move(res));
+  }
+
+  http::message_generator jsonReply(const http::request<http::string_body>& req, unsigned status, const Json& body,
+                                    const std::string& allow = "") {
+    http::response<http::string_body> res{static_cast<http::status>(status), req.version()};
+    res.set(http::field::content_type, "application/json");
+    res.set(http::field::cache_control, "no-store");
+    if (!allow.empty()) res.set(http::field::allow, allow);
+    try {
+      requireFinite(body);
+      if (req.method() != http::verb::head) res.body() = body.dump();
+    } catch (const std::exception& e) {
+      res.result(http::status::internal_server_error);
+      res.body() = errorJson("reply", e.what()).dump();
+    }
+    return finish(std::move(res), req);
+  }
+
+  // Token from "Authorization: Bearer T", the ik6r_token cookie, or (WebSocket) a
+  // subprotocol "ik6r.token.T".
+  bool tokenOk(const http::request<http::string_body>& req) const {
+    if (!shared_.tokenRequired()) return true;
+    const std::string& token = shared_.config.token;
+    if (const auto a = req.find(http::field::authorization); a != req.end()) {
+      const std::string_view v = a->value();
+      if (v.size() > 7 && lower(v.substr(0, 7)) == "bearer " && sameSecret(trim(v.substr(7)), token)) return true;
+    }
+    if (const auto c = req.find(http::field::cookie); c != req.end())
+      if (const auto t = cookieValue(c->value(), "ik6r_token"); t && sameSecret(*t, token)) return true;
+    if (const auto p = req.find(http::field::sec_websocket_protocol); p != req.end()) {
+      std::string_view list = p->value();
+      while (!list.empty()) {
+        const auto comma = list.find(',');
+        const std::string_view item = trim(list.substr(0, comma));
+        if (item.substr(0, 11) == "ik6r.token." && sameSecret(item.substr(11), token)) return true;
+        if (comma == std::string_view::npos) break;
+        list.remove_prefix(comma + 1);
+      }
+    }
+    return false;
+  }
+
+  // Host allowlist against DNS rebinding (loopback binding); Origin allowlist for browsers.
+  std::optional<std::pair<unsigned, std::string>> guard(const http::request<http::string_body>& req, bool state_changing) const {
+    if (const auto h = req.find(http::field::host); h == req.end() || !shared_.hostAllowed(h->value()))
+      return std::make_pair(421u, std::string("Host is not one of this server's names"));
+    if (state_changing)
+      if (const auto o = req.find(http::field::origin); o != req.end() && !shared_.originAllowed(o->value()))
+        return std::make_pair(403u, "Origin " + std::string(o->value()) + " is not allowed");
+    return std::nullopt;
+  }
+
+  void upgrade() {
+    http::request<http::string_body> req = parser_->release();
+    const std::string_view path = stripQuery(req.target());
+    auto reject = [&](unsigned status, const std::string& field, const std::string& message) {
+      closing_ = true;
+      queueWrite(jsonReply(req, status, errorJson(field, message)));
+    };
+    if (path != "/ws") return reject(404, "path", "WebSocket endpoint is /ws");
+    if (auto g = guard(req, true)) return reject(g->first, g->first == 421 ? "Host" : "Origin", g->second);
+    const auto origin = req.find(http::field::origin);
+    if (origin == req.end() && shared_.tokenRequired() && !tokenOk(req))
+      return reject(401, "token", "a client without Origin needs the token");
+    if (!tokenOk(req)) return reject(401, "token", "missing or wrong token");
+    bool offered = false, other = false;
+    if (const auto p = req.find(http::field::sec_websocket_protocol); p != req.end()) {
+      std::string_view list = p->value();
+      while (!list.empty()) {
+        const auto comma = list.find(',');
+        const std::string_view item = trim(list.substr(0, comma));
+        if (item == "ik6r.v1") offered = true;
+        else if (item.substr(0, 11) != "ik6r.token.") other = true;
+        if (comma == std::string_view::npos) break;
+        list.remove_prefix(comma + 1);
+      }
+      if (!offered && other) return reject(400, "Sec-WebSocket-Protocol", "subprotocol ik6r.v1 required");
+    }
+    if (shared_.stopping) return reject(503, "server", "shutting down");
+    stream_.expires_never();  // the WebSocket has its own timeouts
+    std::make_shared<WsSession>(stream_.release_socket(), shared_)->run(std::move(req), offered);
+  }
+
+  http::message_generator handle(const http::request<http::string_body>& req) {
+    const std::string_view target = req.target();
+    const std::string_view path = stripQuery(target);
+    const bool get = req.method() == http::verb::get || req.method() == http::verb::head;
+    if (auto g = guard(req, !get)) return jsonReply(req, g->first, errorJson(g->first == 421 ? "Host" : "Origin", g->second));
+
+    if (RestApi::isApiPath(path)) {
+      if (!RestApi::isPublicPath(path) && !tokenOk(req)) return jsonReply(req, 401, errorJson("token", "missing or wrong token"));
+      if (req.method() == http::verb::post && !req.body().empty()) {
+        const auto ct = req.find(http::field::content_type);
+        const std::string type = ct == req.end() ? "" : lower(trim(ct->value().substr(0, ct->value().find(';'))));
+        if (type != "application/json")
+          return jsonReply(req, 415, errorJson("Content-Type", "must be application/json"));
+      }
+      RestRequest r;
+      r.method = req.method_string();
+      r.path = path;
+      r.body = req.body();
+      if (const auto c = req.find("X-Ik6r-Client"); c != req.end()) r.client = restClient(c->value());
+      const RestReply reply = shared_.rest->handle(r);
+      return jsonReply(req, reply.status, reply.body, reply.allow);
+    }
+    if (shared_.config.web_root.empty()) return jsonReply(req, 404, errorJson("path", "no such route (no --web-root)"));
+    if (!get) return jsonReply(req, 405, errorJson("method", "static files: use GET"), "GET, HEAD");
+    const auto file = resolveStaticPath(shared_.config.web_root, target);
+    if (!file) return jsonReply(req, 404, errorJson("path", "not found"));
+    beast::error_code ec;
+    http::file_body::value_type body;
+    body.open(file->c_str(), beast::file_mode::scan, ec);
+    if (ec) return jsonReply(req, 404, errorJson("path", "not readable"));
+    const auto size = body.size();
+    http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
+                                        std::make_tuple(http::status::ok, req.version())};
+    res.set(http::field::content_type, std::string(mimeType(*file)));
+    res.set(http::field::cache_control, "no-cache");
+    res.set("X-Content-Type-Options", "nosniff");
+    // The page may be opened as /?token=T: keep the token in a cookie, never in the URL.
+    if (shared_.tokenRequired())
+      if (const auto t = queryValue(target, "token"); t && sameSecret(*t, shared_.config.token))
+        res.set(http::field::set_cookie, "ik6r_token=" + shared_.config.token + "; Path=/; HttpOnly; SameSite=Strict");
+    if (req.method() == http::verb::head) {
+      http::response<http::empty_body> head{http::status::ok, req.version()};
+      head.set(http::field::content_type, std::string(mimeType(*file)));
+      head.content_length(size);
+      head.set(http::field::server, "ik6r-server");
+      head.keep_alive(req.keep_alive());
+      return http::message_generator(std::move(head));
+    }
+    res.content_length(size);
+    res.set(http::field::server, "ik6r-server");
+    res.keep_alive(req.keep_alive());
+    return http::message_generator(std::move(res));
+  }
+
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  Shared& shared_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::deque<http::message_generator> queue_;
+  bool closing_ = false;
+};
+
+// ---------------------------------------------------------------------------------------------
+struct Server::Impl {
+  Shared shared;
+  tcp::acceptor acceptor;
+  net::steady_timer state_timer;
+  net::steady_timer stop_timer;
+  std::uint64_t state_seq = 0;
+  std::once_flag shutdown_once;
+
+  Impl(ServerConfig c, const ArmDescription& arm, Supervisor& supervisor)
+      : shared(std::move(c), arm, supervisor), acceptor(shared.ioc), state_timer(shared.ioc), stop_timer(shared.ioc) {}
+
+  void accept() {
+    acceptor.async_accept(net::make_strand(shared.ioc), [this](beast::error_code ec, tcp::socket socket) {
+      if (ec) {
+        if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
+      } else if (shared.connections.load() >= shared.config.max_connections || shared.stopping) {
+        beast::error_code ignored;
+        socket.close(ignored);  // refuse fast: the lease holder's stream keeps its cadence
+      } else {
+        std::make_shared<HttpSession>(std::move(socket), shared)->run();
+      }
+      if (acceptor.is_open()) accept();
+    });
+  }
+
+  void scheduleState() {
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / shared.config.state_rate_hz));
+    state_timer.expires_after(period);
+    state_timer.async_wait([this](beast::error_code ec) {
+      if (ec || shared.stopping) return;
+      publishState();
+      scheduleState();
+    });
+  }
+
+  void publishState() {
+    for (const auto& e : shared.supervisor.takeEvents()) {
+      Json w = warningJson(e.code, e.message, e.value, e.joint);
+      w["op"] = "warning";
+      const auto msg = std::make_shared<const std::string>(w.dump());
+      for (auto& s : shared.liveSessions()) s->post(msg);
+    }
+    const auto sessions = shared.liveSessions();
+    if (sessions.empty()) return;
+    const SupervisorSnapshot snap = shared.supervisor.snapshot();
+    Json state = stateJson(shared.arm, snap, shared.stateContext(++state_seq), "");
+    state["op"] = "state";
+    const auto observer_frame = std::make_shared<const std::string>(state.dump());
+    std::shared_ptr<const std::string> controller_frame;
+    if (snap.controller) {
+      state["you_control"] = true;
+      controller_frame = std::make_shared<const std::string>(state.dump());
+    }
+    for (auto& s : sessions)
+      s->postState(snap.controller && s->id() == *snap.controller ? controller_frame : observer_frame);
+  }
+};
+
+Server::Server(ServerConfig config, const ArmDescription& arm, Supervisor& supervisor)
+    : impl_(std::make_unique<Impl>(std::move(config), arm, supervisor)) {
+  Shared& s = impl_->shared;
+  s.hello_robot = {{"name", arm.name}, {"joint_names", arm.joint_names}, {"limits", limitsJson(arm)}};
+  Json info = {{"name", "ik6r-server"},
+               {"version", PROJECT_VERSION_STRING},
+               {"robot", arm.name},
+               {"joint_names", arm.joint_names},
+               {"limits", limitsJson(arm)},
+               {"units", {{"length", "m"}, {"angle", "rad"}, {"time", "s"}}},
+               {"capabilities", {"ik", "fk", "move", "estop", "control", "ws", "variants"}},
+               {"serial", {{"port", s.config.serial_port}, {"kind", s.config.serial_kind}}},
+               {"stale_timeout_s", supervisor.config().stale_timeout_s},
+               {"tcp_speed_max", supervisor.config().tcp_speed_max},
+               {"token_required", !s.config.token.empty()}};
+  s.rest = std::make_unique<RestApi>(arm, supervisor, std::move(info), [&s] { return s.stateContext(0); });
+}
+
+Server::~Server() = default;
+
+void Server::listen() {
+  Shared& s = impl_->shared;
+  beast::error_code ec;
+  const auto address = net::ip::make_address(s.config.bind, ec);
+  if (ec) throw std::runtime_error("--bind " + s.config.bind + ": " + ec.message());
+  const tcp::endpoint endpoint{address, s.config.port};
+  auto& acc = impl_->acceptor;
+  acc.open(endpoint.protocol(), ec);
+  if (!ec) acc.set_option(net::socket_base::reuse_address(true), ec);
+  if (!ec) acc.bind(endpoint, ec);
+  if (!ec) acc.listen(net::socket_base::max_listen_connections, ec);
+  if (ec) throw std::runtime_error("cannot listen on " + s.config.bind + ":" + std::to_string(s.config.port) + ": " + ec.message());
+  s.bound_port = acc.local_endpoint().port();
+  const std::string port = std::to_string(s.bound_port);
+  for (const char* host : {"127.0.0.1", "localhost", "[::1]"}) {
+    s.origins.push_back(std::string("http://") + host + ":" + port);
+    s.hosts.push_back(std::string(host) + ":" + port);
+  }
+  if (!isLoopback(s.config.bind)) {
+    s.hosts.clear();  // reachable under names we cannot know; the token protects it instead
+    if (s.config.bind != "0.0.0.0" && s.config.bind != "::") s.origins.push_back("http://" + s.config.bind + ":" + port);
+  }
+  for (const auto& o : s.config.allowed_origins) s.origins.push_back(lower(o));
+}
+
+unsigned short Server::port() const noexcept { return impl_->shared.bound_port; }
+
+void Server::run(bool handle_signals) {
+  Shared& s = impl_->shared;
+  std::optional<net::signal_set> signals;
+  if (handle_signals) {
+    signals.emplace(s.ioc, SIGINT, SIGTERM);
+    signals->async_wait([this](beast::error_code ec, int) {
+      if (!ec) shutdown();
+    });
+  }
+  impl_->accept();
+  impl_->scheduleState();
+  std::vector<std::thread> threads;
+  for (int i = 1; i < std::max(1, s.config.io_threads); ++i) threads.emplace_back([&s] { s.ioc.run(); });
+  s.ioc.run();
+  for (auto& t : threads) t.join();
+}
+
+void Server::shutdown() {
+  std::call_once(impl_->shutdown_once, [this] {
+    Shared& s = impl_->shared;
+    // Order matters: first the arm holds, then the clients hear why, then the loop stops.
+    s.supervisor.shutdownHold();
+    s.stopping = true;
+    net::post(s.ioc, [this] {
+      Shared& sh = impl_->shared;
+      beast::error_code ec;
+      impl_->acceptor.close(ec);
+      impl_->state_timer.cancel();
+      for (auto& session : sh.liveSessions()) session->postClose();
+      // Give the close handshakes a moment; stop once every WebSocket is gone or time is up.
+      auto poll = std::make_shared<std::function<void(int)>>();
+      *poll = [this, poll](int left) {
+        Shared& sh2 = impl_->shared;
+        if (sh2.wsClients() == 0 || left == 0) {
+          sh2.ioc.stop();
+          return;
+        }
+        impl_->stop_timer.expires_after(std::chrono::milliseconds(20));
+        impl_->stop_timer.async_wait([poll, left](beast::error_code) { (*poll)(left - 1); });
+      };
+      (*poll)(75);  // at most 1.5 s
+    });
+  });
+}
+
+}  // namespace ik6r::server

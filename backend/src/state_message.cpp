@@ -1,0 +1,82 @@
+#include "ik6r/server/state_message.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ik6r::server {
+
+const char* linkStateName(dxl::LinkState s) noexcept {
+  switch (s) {
+    case dxl::LinkState::connecting: return "connecting";
+    case dxl::LinkState::connected: return "connected";
+    case dxl::LinkState::lost: return "lost";
+    case dxl::LinkState::reconnecting: return "reconnecting";
+    case dxl::LinkState::stopped: return "none";
+  }
+  return "lost";
+}
+
+Json activeWarnings(const SupervisorSnapshot& s) {
+  Json w = Json::array();
+  if (s.estop) w.push_back(warningJson("ESTOP", "e-stop latched"));
+  if (std::find(s.reasons.begin(), s.reasons.end(), "STALE_COMMAND") != s.reasons.end())
+    w.push_back(warningJson("STALE_COMMAND", "no fresh target: holding"));
+  if (s.has_driver && s.driver.link != dxl::LinkState::connected)
+    w.push_back(warningJson("LINK_LOST", std::string("serial link ") + linkStateName(s.driver.link) +
+                                             (s.driver.message.empty() ? "" : ": " + s.driver.message)));
+  if (s.has_driver)
+    for (std::size_t i = 0; i < 6; ++i)
+      if (s.driver.motor[i].hardware_error != 0 || s.driver.motor[i].alert)
+        w.push_back(warningJson("MOTOR_FAULT", "hardware error " + std::to_string(s.driver.motor[i].hardware_error),
+                                double(s.driver.motor[i].hardware_error), int(i) + 1));
+  return w;
+}
+
+Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const StateContext& c, const std::string& client) {
+  Joints<double> measured = s.commanded;
+  if (s.has_driver)
+    for (std::size_t i = 0; i < 6; ++i) measured[i] = s.driver.motor[i].position;
+  bool finite = true;
+  for (const double v : measured) finite = finite && std::isfinite(v);
+  if (!finite) measured = s.commanded;  // never serialise NaN (it would become null)
+
+  Json motors = Json::array();
+  for (std::size_t i = 0; i < 6; ++i)
+    motors.push_back({{"id", arm.motors[i].id},
+                      {"error", s.has_driver ? int(s.driver.motor[i].hardware_error) : 0},
+                      {"alert", s.has_driver && s.driver.motor[i].alert},
+                      {"torque", s.has_driver && s.driver.motor[i].torque_on}});
+  const bool controller_is_ws = s.controller && s.controller->rfind("ws-", 0) == 0;
+  Json reasons = Json::array();
+  for (const auto& r : s.reasons) reasons.push_back(r);
+  const double quality = std::isfinite(s.driver.link_quality) ? s.driver.link_quality : 0.0;
+  const double age = std::isfinite(s.driver.cycle_age_s) ? s.driver.cycle_age_s : 0.0;
+  return {{"seq", c.seq},
+          {"stamp", c.stamp_s},
+          {"mode", to_string(s.mode)},
+          {"reasons", std::move(reasons)},
+          {"estop", s.estop},
+          {"armed", s.armed},
+          {"live", s.live},
+          {"controller", s.controller ? Json(*s.controller) : Json(nullptr)},
+          {"you_control", s.controller && *s.controller == client},
+          {"observers", std::max(0, c.ws_clients - (controller_is_ws ? 1 : 0))},
+          {"commanded", jointStateJson(arm, s.commanded)},
+          {"measured", jointStateJson(arm, measured)},
+          {"tcp_pose", poseJson(forward(arm.arm, measured))},
+          {"target_pose", s.has_target ? poseJson(forward(arm.arm, s.target)) : Json(nullptr)},
+          {"link",
+           {{"state", linkStateName(s.driver.link)},
+            {"quality", s.has_driver ? quality : 0.0},
+            {"age_s", s.has_driver ? age : 0.0},
+            {"message", s.has_driver ? s.driver.message : "no serial link (--serial none)"}}},
+          {"motors", std::move(motors)},
+          {"warnings", activeWarnings(s)},
+          {"counters",
+           {{"refused_jumps", s.refused_jumps},
+            {"stale_holds", s.stale_holds},
+            {"dropped_state_frames", c.dropped_state_frames},
+            {"driver_cycles", s.driver.cycles}}}};
+}
+
+}  // namespace ik6r::server

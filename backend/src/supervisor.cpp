@@ -1,0 +1,389 @@
+#include "ik6r/server/supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ik6r/forward.hpp"
+
+namespace ik6r::server {
+namespace {
+
+constexpr std::size_t kMaxPendingEvents = 64;
+
+double maxAbsDiff(const Joints<double>& a, const Joints<double>& b) noexcept {
+  double m = 0;
+  for (std::size_t i = 0; i < 6; ++i) m = std::max(m, std::fabs(a[i] - b[i]));
+  return m;
+}
+
+Joints<double> presentPositions(const dxl::ArmState& s) noexcept {
+  Joints<double> q{};
+  for (std::size_t i = 0; i < 6; ++i) q[i] = s.motor[i].position;
+  return q;
+}
+
+const char* linkReason(dxl::LinkState s) noexcept {
+  switch (s) {
+    case dxl::LinkState::connecting: return "LINK_CONNECTING";
+    case dxl::LinkState::connected: return "";
+    case dxl::LinkState::lost: return "LINK_LOST";
+    case dxl::LinkState::reconnecting: return "LINK_RECONNECTING";
+    case dxl::LinkState::stopped: return "LINK_STOPPED";
+  }
+  return "LINK_LOST";
+}
+
+}  // namespace
+
+const char* to_string(Mode m) noexcept {
+  switch (m) {
+    case Mode::disarmed: return "disarmed";
+    case Mode::armed: return "armed";
+    case Mode::holding: return "holding";
+    case Mode::estop: return "estop";
+  }
+  return "unknown";
+}
+
+const char* to_string(Refusal r) noexcept {
+  switch (r) {
+    case Refusal::ok: return "ok";
+    case Refusal::not_controller: return "not_controller";
+    case Refusal::estopped: return "estopped";
+    case Refusal::disarmed: return "disarmed";
+    case Refusal::jump: return "jump";
+    case Refusal::limits: return "limits";
+    case Refusal::no_link: return "no_link";
+    case Refusal::driver_error: return "driver_error";
+  }
+  return "unknown";
+}
+
+Supervisor::Supervisor(const ArmDescription& arm, dxl::ArmDriver* driver, SupervisorConfig config)
+    : arm_(arm), driver_(driver), config_(config) {
+  for (std::size_t i = 0; i < 6; ++i) {
+    vmax_[i] = arm.max_velocity[i] > 0 ? arm.max_velocity[i] : config.default_velocity;
+    amax_[i] = arm.max_acceleration[i] > 0 ? arm.max_acceleration[i] : config.default_acceleration;
+  }
+  if (driver_ != nullptr) commanded_ = presentPositions(driver_->state());
+  target_ = commanded_;
+}
+
+void Supervisor::emitLocked(std::string code, std::string message, std::optional<double> value,
+                            std::optional<int> joint) {
+  // Bounded: if nobody drains the events, the oldest go (the state message still has the mode).
+  if (events_.size() >= kMaxPendingEvents) events_.erase(events_.begin());
+  events_.push_back({std::move(code), std::move(message), value, joint});
+}
+
+void Supervisor::holdLocked(const char* code, const std::string& message) {
+  armed_ = false;
+  kind_ = TargetKind::none;
+  stale_ = false;
+  velocity_ = {};
+  if (driver_ != nullptr) {
+    driver_->hold();
+    commanded_ = presentPositions(driver_->state());
+  }
+  target_ = commanded_;
+  if (code != nullptr) emitLocked(code, message);
+}
+
+bool Supervisor::requestControl(const std::string& client) {
+  std::lock_guard lock(mutex_);
+  if (shut_down_) return false;
+  if (controller_ && *controller_ != client) return false;
+  controller_ = client;
+  return true;
+}
+
+void Supervisor::releaseControl(const std::string& client) {
+  std::lock_guard lock(mutex_);
+  if (!controller_ || *controller_ != client) return;
+  controller_.reset();
+  if (armed_) holdLocked(nullptr, "");
+}
+
+void Supervisor::clientGone(const std::string& client) {
+  std::lock_guard lock(mutex_);
+  if (!controller_ || *controller_ != client) return;
+  controller_.reset();
+  if (armed_) holdLocked("CONTROLLER_GONE", "the controlling client left: holding, disarmed");
+}
+
+std::optional<std::string> Supervisor::controller() const {
+  std::lock_guard lock(mutex_);
+  return controller_;
+}
+
+Verdict Supervisor::arm(const std::string& client) {
+  {
+    std::lock_guard lock(mutex_);
+    if (shut_down_) return {Refusal::no_link, "server is shutting down"};
+    if (!controller_ || *controller_ != client) return {Refusal::not_controller, "request control first"};
+    if (estop_) return {Refusal::estopped, "e-stop is latched: reset it first"};
+    if (driver_ == nullptr) return {Refusal::no_link, "no serial link (server started with --serial none)"};
+    const dxl::ArmState s = driver_->state();
+    if (s.link != dxl::LinkState::connected) return {Refusal::no_link, std::string("link is ") + linkReason(s.link)};
+    if (s.fault) return {Refusal::no_link, "a motor reports a fault: " + s.message};
+    if (armed_) return {};
+  }
+  // Outside the lock: torque enable is a bus transaction.
+  std::string error;
+  const bool enabled = driver_->enableTorque(error);
+  std::lock_guard lock(mutex_);
+  if (!enabled) return {Refusal::driver_error, error.empty() ? "torque enable failed" : error};
+  if (estop_ || shut_down_ || !controller_ || *controller_ != client) {
+    driver_->hold();
+    return {estop_ ? Refusal::estopped : Refusal::not_controller, "state changed while arming"};
+  }
+  armed_ = true;
+  fault_hold_ = false;
+  fault_reason_.clear();
+  stale_ = false;
+  kind_ = TargetKind::none;
+  velocity_ = {};
+  commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
+  target_ = commanded_;
+  return {};
+}
+
+Verdict Supervisor::disarm(const std::string&) {
+  // Anyone may make the arm safer.
+  std::lock_guard lock(mutex_);
+  if (armed_) holdLocked(nullptr, "");
+  return {};
+}
+
+void Supervisor::estop(const std::string& client, const std::string& why) {
+  std::lock_guard lock(mutex_);
+  const bool was = estop_;
+  estop_ = true;
+  holdLocked(nullptr, "");
+  if (!was) emitLocked("ESTOP", "e-stop by " + client + (why.empty() ? "" : ": " + why));
+}
+
+Verdict Supervisor::resetEstop(const std::string& client) {
+  std::lock_guard lock(mutex_);
+  if (!controller_ || *controller_ != client) return {Refusal::not_controller, "request control first"};
+  estop_ = false;  // still disarmed: arming again is a separate, deliberate step
+  return {};
+}
+
+Verdict Supervisor::checkCommandLocked(const std::string& client) const {
+  if (shut_down_) return {Refusal::no_link, "server is shutting down"};
+  if (!controller_ || *controller_ != client)
+    return {Refusal::not_controller, controller_ ? "another client (" + *controller_ + ") holds control"
+                                                 : "request control first"};
+  if (estop_) return {Refusal::estopped, "e-stop is latched"};
+  if (!armed_) return {Refusal::disarmed, fault_hold_ ? "holding after " + fault_reason_ + ": arm again"
+                                                      : "the arm is disarmed"};
+  return {};
+}
+
+Verdict Supervisor::mayCommand(const std::string& client) const {
+  std::lock_guard lock(mutex_);
+  return checkCommandLocked(client);
+}
+
+namespace {
+Verdict checkLimits(const ArmDescription& arm, const Joints<double>& q) {
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (!std::isfinite(q[i])) return {Refusal::limits, arm.joint_names[i] + " is not finite"};
+    if (!arm.arm.continuous[i] && (q[i] < arm.arm.lower[i] || q[i] > arm.arm.upper[i]))
+      return {Refusal::limits, arm.joint_names[i] + " target is outside its limits"};
+  }
+  return {};
+}
+}  // namespace
+
+Verdict Supervisor::streamTarget(const std::string& client, const Joints<double>& q, int branch,
+                                 Clock::time_point received) {
+  std::lock_guard lock(mutex_);
+  if (Verdict v = checkCommandLocked(client); !v.ok()) return v;
+  if (Verdict v = checkLimits(arm_, q); !v.ok()) return v;
+  const bool streaming = kind_ == TargetKind::stream && !stale_;
+  const Joints<double>& reference = streaming ? target_ : commanded_;
+  const double step = maxAbsDiff(q, reference);
+  if (step > config_.jump_threshold_rad) {
+    ++refused_jumps_;
+    const std::string m = "joint step " + std::to_string(step) + " rad exceeds " +
+                          std::to_string(config_.jump_threshold_rad) + " rad";
+    emitLocked("JUMP_REFUSED", m, step);
+    return {Refusal::jump, m};
+  }
+  if (streaming && branch >= 0 && target_branch_ >= 0 && branch != target_branch_ &&
+      step > config_.branch_flip_threshold_rad) {
+    ++refused_jumps_;
+    const std::string m = "branch change " + std::to_string(target_branch_) + " -> " + std::to_string(branch) +
+                          " with a joint step of " + std::to_string(step) + " rad";
+    emitLocked("JUMP_REFUSED", m, step);
+    return {Refusal::jump, m};
+  }
+  target_ = q;
+  target_branch_ = branch;
+  kind_ = TargetKind::stream;
+  last_receive_ = received;
+  stale_ = false;
+  return {};
+}
+
+Verdict Supervisor::moveTarget(const std::string& client, const Joints<double>& q) {
+  std::lock_guard lock(mutex_);
+  if (Verdict v = checkCommandLocked(client); !v.ok()) return v;
+  if (Verdict v = checkLimits(arm_, q); !v.ok()) return v;
+  target_ = q;
+  target_branch_ = -1;
+  kind_ = TargetKind::move;
+  stale_ = false;
+  return {};
+}
+
+Joints<double> Supervisor::boundedStepLocked(double dt) {
+  Joints<double> step{};
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double err = target_[i] - commanded_[i];
+    const double v_stop = std::sqrt(2.0 * amax_[i] * std::fabs(err));  // still able to stop at the target
+    double v = std::clamp(err / dt, -vmax_[i], vmax_[i]);
+    if (std::fabs(v) > v_stop) v = std::copysign(v_stop, err);
+    v = std::clamp(v, velocity_[i] - amax_[i] * dt, velocity_[i] + amax_[i] * dt);
+    double s = v * dt;
+    if ((err >= 0 && s > err) || (err < 0 && s < err)) s = err;  // never overshoot
+    step[i] = s;
+  }
+  // TCP speed cap: scale the whole step so the flange moves at most tcp_speed_max * dt. The
+  // displacement is close to linear in a small step; the second pass absorbs the curvature.
+  const Vec3<double> p0 = forward(arm_.arm, commanded_).p;
+  const double limit = config_.tcp_speed_max * dt;
+  for (int pass = 0; pass < 2; ++pass) {
+    Joints<double> next = commanded_;
+    for (std::size_t i = 0; i < 6; ++i) next[i] += step[i];
+    const Vec3<double> d = forward(arm_.arm, next).p - p0;
+    const double dist = std::sqrt(dot(d, d));
+    if (!(dist > limit)) break;
+    const double scale = limit / dist * 0.999;
+    for (auto& s : step) s *= scale;
+  }
+  return step;
+}
+
+void Supervisor::tick(Clock::time_point now) {
+  std::lock_guard lock(mutex_);
+  if (shut_down_ || driver_ == nullptr) return;
+  const dxl::ArmState s = driver_->state();
+  if (armed_ && (s.link != dxl::LinkState::connected || s.fault || s.needs_rearm)) {
+    fault_hold_ = true;
+    fault_reason_ = s.link != dxl::LinkState::connected ? "LINK_LOST" : s.fault ? "MOTOR_FAULT" : "MOTOR_REBOOTED";
+    holdLocked(s.link != dxl::LinkState::connected ? "LINK_LOST" : "MOTOR_FAULT",
+               fault_reason_ + (s.message.empty() ? "" : ": " + s.message) + "; holding, arm again to continue");
+    return;
+  }
+  if (!armed_ || estop_ || kind_ == TargetKind::none || stale_) return;
+  if (kind_ == TargetKind::stream && now - last_receive_ > std::chrono::duration<double>(config_.stale_timeout_s)) {
+    stale_ = true;
+    ++stale_holds_;
+    target_ = commanded_;
+    velocity_ = {};
+    emitLocked("STALE_COMMAND", "no target for " + std::to_string(config_.stale_timeout_s) + " s: holding");
+    return;
+  }
+  const double dt = 1.0 / config_.control_hz;
+  const Joints<double> step = boundedStepLocked(dt);
+  bool moved = false;
+  for (std::size_t i = 0; i < 6; ++i) {
+    velocity_[i] = step[i] / dt;
+    if (step[i] != 0.0) moved = true;
+    commanded_[i] += step[i];
+  }
+  if (moved) driver_->command(commanded_);
+}
+
+void Supervisor::shutdownHold() {
+  std::lock_guard lock(mutex_);
+  holdLocked(nullptr, "");
+  shut_down_ = true;
+}
+
+SupervisorSnapshot Supervisor::snapshot() const {
+  std::lock_guard lock(mutex_);
+  SupervisorSnapshot s;
+  s.estop = estop_;
+  s.armed = armed_;
+  s.controller = controller_;
+  s.commanded = commanded_;
+  s.target = target_;
+  s.has_target = kind_ != TargetKind::none;
+  if (target_branch_ >= 0 && kind_ == TargetKind::stream) s.target_branch = target_branch_;
+  s.live = armed_ && kind_ != TargetKind::none && !stale_;
+  s.has_driver = driver_ != nullptr;
+  s.refused_jumps = refused_jumps_;
+  s.stale_holds = stale_holds_;
+  if (driver_ != nullptr) s.driver = driver_->state();
+  else s.driver.link = dxl::LinkState::stopped;
+
+  if (shut_down_) {
+    s.mode = Mode::holding;
+    s.reasons.push_back("SHUTDOWN");
+  } else if (estop_) {
+    s.mode = Mode::estop;
+    s.reasons.push_back("ESTOP");
+  } else if (armed_) {
+    s.mode = stale_ ? Mode::holding : Mode::armed;
+    if (stale_) s.reasons.push_back("STALE_COMMAND");
+  } else if (fault_hold_) {
+    s.mode = Mode::holding;
+    s.reasons.push_back(fault_reason_);
+  } else {
+    s.mode = Mode::disarmed;
+  }
+  if (driver_ == nullptr) {
+    s.reasons.push_back("NO_SERIAL_LINK");
+  } else {
+    if (s.driver.link != dxl::LinkState::connected) s.reasons.push_back(linkReason(s.driver.link));
+    if (s.driver.fault) s.reasons.push_back("MOTOR_FAULT");
+  }
+  return s;
+}
+
+std::vector<SupervisorEvent> Supervisor::takeEvents() {
+  std::lock_guard lock(mutex_);
+  std::vector<SupervisorEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+Joints<double> Supervisor::commanded() const {
+  std::lock_guard lock(mutex_);
+  return commanded_;
+}
+
+ControlLoop::ControlLoop(Supervisor& supervisor) : supervisor_(supervisor) {
+  thread_ = std::thread([this] {
+    const auto period = std::chrono::duration_cast<Supervisor::Clock::duration>(
+        std::chrono::duration<double>(1.0 / supervisor_.config().control_hz));
+    auto next = Supervisor::Clock::now();
+    std::unique_lock lock(mutex_);
+    while (!stopping_) {
+      lock.unlock();
+      supervisor_.tick(Supervisor::Clock::now());
+      lock.lock();
+      next += period;
+      const auto now = Supervisor::Clock::now();
+      if (next < now) next = now;  // late (loaded machine): no burst of catch-up ticks
+      wake_.wait_until(lock, next, [this] { return stopping_; });
+    }
+  });
+}
+
+ControlLoop::~ControlLoop() { stop(); }
+
+void ControlLoop::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+}  // namespace ik6r::server
