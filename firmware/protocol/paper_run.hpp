@@ -1,0 +1,72 @@
+#pragma once
+// The paper's protocol as one table run, shared by the Cortex-M7 firmware and its host twin
+// (firmware/host/) so the two run exactly the same steps: the same joint vectors (generated
+// in double, rounded to the scalar), the same evaluation, percentiles and formatting from
+// ik6r/paper_protocol.hpp. Neither allocates; the caller owns the scratch buffer.
+#include <cstddef>
+#include <cstdint>
+
+#include "ik6r/paper_protocol.hpp"
+
+namespace ik6r::firmware {
+
+template <class S>
+constexpr const char* scalarName() noexcept;
+template <>
+constexpr const char* scalarName<float>() noexcept { return "float"; }
+template <>
+constexpr const char* scalarName<double>() noexcept { return "double"; }
+
+template <class S>
+Joints<S> toScalar(const Joints<double>& q) noexcept {
+  Joints<S> r{};
+  for (std::size_t i = 0; i < 6; ++i) r[i] = static_cast<S>(q[i]);
+  return r;
+}
+
+struct VariantFigures {
+  double percentile[8];
+  double mean_error;
+  double worst_position;
+  double worst_rotation;
+  std::size_t samples;
+  std::size_t unsolved;
+  std::size_t non_finite;
+};
+
+// `max_errors` must hold `samples` values.
+template <class S>
+VariantFigures runVariant(Variant variant, std::size_t samples, std::uint64_t seed, S* max_errors) noexcept {
+  const BasicArm<S> arm = paperArm<S>();
+  const Options<S> options = paper::protocolOptions<S>(variant);
+  paper::Rng rng(seed);
+  paper::Summary<S> summary;
+  summary.max_errors = max_errors;
+  summary.capacity = samples;
+  for (std::size_t j = 0; j < samples; ++j) summary.add(paper::evaluate(arm, toScalar<S>(paper::randomJoints(rng)), options));
+  VariantFigures f{};
+  paper::percentiles(max_errors, summary.count, f.percentile);
+  f.mean_error = summary.meanError();
+  f.worst_position = static_cast<double>(summary.worst_position);
+  f.worst_rotation = static_cast<double>(summary.worst_rotation);
+  f.samples = summary.count;
+  f.unsolved = summary.unsolved;
+  f.non_finite = summary.non_finite;
+  return f;
+}
+
+// Prints the header and one block per variant for S. `write(const char*)` prints a line;
+// `cost(variant)` is the platform's per-call figure in `cost_unit`.
+template <class S, class Write, class Cost>
+void writeTables(Write& write, Cost& cost, const char* cost_unit, std::size_t samples, std::uint64_t seed,
+                 S* max_errors) noexcept {
+  char line[1024];
+  for (const Variant v : paper::kVariants) {
+    const VariantFigures f = runVariant<S>(v, samples, seed, max_errors);
+    paper::formatVariant(line, sizeof line, scalarName<S>(), v, f.percentile, f.mean_error, f.worst_position,
+                         f.worst_rotation, f.samples, f.unsolved, f.non_finite, cost(v), cost_unit);
+    write(line);
+  }
+}
+
+}  // namespace ik6r::firmware
