@@ -52,5 +52,7 @@ int main(int argc, char** argv) {
                                       errors_double.data());
   ik6r::firmware::writeTables<float>(write, no_cost, "not-timed", static_cast<std::size_t>(samples), seed,
                                      errors_float.data());
+  for (const ik6r::Variant v : ik6r::paper::kVariants)
+    ik6r::firmware::writeSolutions<double>(write, v, static_cast<std::size_t>(samples), seed);
   return 0;
 }

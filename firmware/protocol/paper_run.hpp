@@ -69,4 +69,25 @@ void writeTables(Write& write, Cost& cost, const char* cost_unit, std::size_t sa
   }
 }
 
+// One line per sample with the chosen solution (the nearest of the 8 to the generating
+// joints, as paper::evaluate picks it), printed with 17 significant digits so target and host
+// can be compared joint by joint, not only through their error statistics.
+template <class S, class Write>
+void writeSolutions(Write& write, Variant variant, std::size_t samples, std::uint64_t seed) noexcept {
+  const BasicArm<S> arm = paperArm<S>();
+  const Options<S> options = paper::protocolOptions<S>(variant);
+  paper::Rng rng(seed);
+  char line[320];
+  for (std::size_t j = 0; j < samples; ++j) {
+    const Joints<S> q = toScalar<S>(paper::randomJoints(rng));
+    const Nearest<S> best = nearestOf(inverse(arm, forward(arm, q), q, options), q);
+    const Joints<S>& r = best.solution.q;
+    std::snprintf(line, sizeof line, "SOLUTION scalar=%s variant=%s sample=%zu index=%d q=%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                  scalarName<S>(), to_string(variant), j, best.index, static_cast<double>(r[0]),
+                  static_cast<double>(r[1]), static_cast<double>(r[2]), static_cast<double>(r[3]),
+                  static_cast<double>(r[4]), static_cast<double>(r[5]));
+    write(line);
+  }
+}
+
 }  // namespace ik6r::firmware

@@ -231,6 +231,7 @@ extern "C" int firmware_main() {
   print(line);
   runScalar<double>(args, g_max_errors_double);
   runScalar<float>(args, g_max_errors_float);
+  for (const Variant v : paper::kVariants) firmware::writeSolutions<double>(print, v, args.samples, args.seed);
   print("DONE\n");
   return 0;
 }

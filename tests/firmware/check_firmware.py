@@ -17,6 +17,7 @@ import sys
 RESULT = re.compile(r"^RESULT (.*)$", re.M)
 COST = re.compile(r"^COST (.*)$", re.M)
 STACK = re.compile(r"^STACK (.*)$", re.M)
+SOLUTION = re.compile(r"^SOLUTION (.*)$", re.M)
 
 
 def fields(text):
@@ -42,7 +43,7 @@ def run_firmware(args, firmware_args):
 
 def firmware_output(args):
     done = run_firmware(args, [f"samples={args.samples}", f"seed={args.seed}"])
-    sys.stdout.write(done.stdout)
+    sys.stdout.write("\n".join(l for l in done.stdout.splitlines() if not l.startswith("SOLUTION ")) + "\n")
     if done.returncode != 0 or "DONE" not in done.stdout:
         sys.exit(f"FAIL: firmware exit status {done.returncode}\n{done.stderr}")
     return done.stdout
@@ -72,12 +73,41 @@ class Checker:
         print("PASS")
 
 
+def solutions(text):
+    out = {}
+    for line in SOLUTION.findall(text):
+        f = fields(line)
+        out[(f["scalar"], f["variant"], int(f["sample"]))] = (int(f["index"]), [float(v) for v in f["q"].split(",")])
+    return out
+
+
+def compare_solutions(target, host, args, check):
+    """Joint by joint: the chosen double solutions of target and host for every sample."""
+    variants = sorted({k[1] for k in host})
+    print("\ndouble, chosen solution target vs host: mean |dq| over all joints and samples, max |dq|, other slot")
+    for variant in variants:
+        diffs, other_slot, missing = [], 0, 0
+        for j in range(args.samples):
+            t, h = target.get(("double", variant, j)), host.get(("double", variant, j))
+            if t is None or h is None:
+                missing += 1
+                continue
+            other_slot += t[0] != h[0]
+            diffs.extend(abs(a - b) for a, b in zip(t[1], h[1]))
+        mean = sum(diffs) / len(diffs) if diffs else float("inf")
+        print(f"  {variant:10} mean {mean:.3e}  max {max(diffs, default=float('inf')):.3e}  other slot {other_slot}")
+        check.expect(missing == 0, f"double {variant}: a solution line for each of {args.samples} samples ({missing} missing)")
+        check.expect(mean <= 1e-15, f"double {variant}: target solutions equal the host's within 1e-15 mean ({mean:.2e})")
+
+
 def check_accuracy(args, check):
-    target = results(firmware_output(args))
+    target_text = firmware_output(args)
+    target = results(target_text)
     host_run = subprocess.run([args.host_twin, "--samples", str(args.samples), "--seed", str(args.seed)],
                               stdout=subprocess.PIPE, text=True, timeout=args.timeout)
     check.expect(host_run.returncode == 0, f"host twin exit status {host_run.returncode}")
     host = results(host_run.stdout)
+    compare_solutions(solutions(target_text), solutions(host_run.stdout), args, check)
     check.expect(len(target) == 12, f"target printed 12 result rows (got {len(target)})")
     check.expect(set(target) == set(host), "target and host printed the same (scalar, variant) rows")
     print("\nscalar variant      target mean     host mean       |diff|     target max      host max")
