@@ -40,6 +40,9 @@ bool prepareGoal(const BasicArm<S>& arm, const Pose<S>& pose, Goal<S>& g) noexce
     for (int j = 0; j < 3; ++j)
       if (!finite(pose.R.m[i][j])) return false;
   if (!finite(pose.p.x) || !finite(pose.p.y) || !finite(pose.p.z)) return false;
+  // Beyond this the squares of eq. 22 overflow; no arm of this class is a kilometre long.
+  const S far = S(1e6);
+  if (std::fabs(pose.p.x) > far || std::fabs(pose.p.y) > far || std::fabs(pose.p.z) > far) return false;
   if (!isRotation(pose.R, Tolerances<S>::rotation)) return false;
   const Pose<S> t06 = pose * inverse(arm.tool);
   g.R = t06.R;

@@ -1,0 +1,73 @@
+// The hot path must not touch the heap: a counting global operator new proves it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "ik6r/forward.hpp"
+#include "ik6r/inverse.hpp"
+#include "ik6r/paper_protocol.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace ik6r {
+namespace {
+
+template <class S>
+void exercise(const BasicArm<S>& arm) {
+  paper::Rng rng(3);
+  volatile S sink = S(0);
+  for (int i = 0; i < 2000; ++i) {
+    Joints<S> q{};
+    const Joints<double> qd = paper::randomJoints(rng);
+    for (std::size_t k = 0; k < 6; ++k) q[k] = static_cast<S>(qd[k]);
+    const Pose<S> pose = forward(arm, q);
+    for (Variant v : paper::kVariants) {
+      Options<S> o;
+      o.variant = v;
+      const Solutions<S> all = inverse(arm, pose, q, o);
+      const Nearest<S> best = nearest(arm, pose, q, o);
+      sink = sink + all.slot[3].q[2] + best.solution.q[1] + nearestOf(all, q).solution.q[0];
+    }
+    sink = sink + forwardFrames(arm, q).frame[4].p.x;
+  }
+}
+
+TEST(NoAllocation, ForwardInverseAndNearestNeverAllocate) {
+  const Arm arm = paperArm<double>();
+  const BasicArm<float> armf = paperArm<float>();
+  const BasicArm<double> kuka = kukaKr6R700<double>();
+  const long before = g_allocations.load();
+  exercise(arm);
+  exercise(armf);
+  exercise(kuka);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(NoAllocation, TheCounterCounts) {
+  const long before = g_allocations.load();
+  int* p = new int(3);
+  EXPECT_EQ(g_allocations.load() - before, 1);
+  delete p;
+}
+
+}  // namespace
+}  // namespace ik6r
