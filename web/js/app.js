@@ -614,7 +614,7 @@ async function main() {
   setInterval(() => { if (conn && connected()) conn.send(pingMessage(newId('p'), performance.now())); }, 1000);
 }
 
-window.ik6r = { stats, page, get view() { return view; } };
+window.ik6r = { stats, page, coalescer, get view() { return view; } };
 main().catch((e) => {
   setBanner(`The page failed to start: ${e.message}`);
   throw e;

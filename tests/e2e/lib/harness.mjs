@@ -111,7 +111,7 @@ export async function launchBrowser() {
 
 // Opens the page and records console errors and page errors.
 export async function openPage(context, url) {
-  const page = context.pages()[0] || await context.newPage();
+  const page = await context.newPage();
   const errors = [];
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));

@@ -1,0 +1,80 @@
+// Figures for the closing note, printed, not asserted (speed is a benchmark, not a test):
+// first render of the arm after navigation, frames per second while dragging the gizmo in
+// headless chromium, and slider -> new ghosts on screen latency (p50/p95) on loopback.
+// It asserts only that each measurement really happened (the drag engaged, replies came).
+import assert from 'node:assert/strict';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider } from './lib/harness.mjs';
+import { percentile } from '../../web/js/history.js';
+
+const SLIDER_MOVES = Number(process.env.IK6R_E2E_SLIDER_MOVES || 60);
+const DRAG_MS = Number(process.env.IK6R_E2E_DRAG_MS || 3000);
+
+run('measure page figures', async () => {
+  const server = await startServer();
+  const { context } = await launchBrowser();
+
+  const firstRenders = [];
+  let page;
+  for (let i = 0; i < 3; ++i) {
+    if (page) await page.close();
+    ({ page } = await openPage(context, `${server.url}/`));
+    await page.waitForFunction(() => window.ik6r && window.ik6r.stats.firstArmRenderMs !== null, null, { timeout: 20000, polling: 20 });
+    firstRenders.push(await page.evaluate(() => window.ik6r.stats.firstArmRenderMs));
+  }
+  await pageReady(page);
+
+  // Drag the gizmo from its centre in a circle.
+  const at = await page.evaluate(() => {
+    const v = window.ik6r.view;
+    const p = v.target.position.clone().project(v.camera);
+    const r = v.renderer.domElement.getBoundingClientRect();
+    return { x: r.left + (p.x + 1) / 2 * r.width, y: r.top + (1 - p.y) / 2 * r.height, target: { ...window.ik6r.page.target } };
+  });
+  await page.mouse.move(at.x, at.y);
+  await page.mouse.move(at.x + 1, at.y + 1);
+  await page.mouse.down();
+  const t0 = await page.evaluate(() => performance.now());
+  const wall0 = Date.now();
+  let k = 0;
+  let engaged = false;
+  while (Date.now() - wall0 < DRAG_MS) {
+    const a = (k++ / 40) * 2 * Math.PI;
+    await page.mouse.move(at.x + 40 * Math.cos(a) - 40, at.y + 40 * Math.sin(a));
+    if (!engaged) engaged = await page.evaluate(() => window.ik6r.view.dragging);
+  }
+  const drag = await page.evaluate((start) => {
+    const s = window.ik6r.stats;
+    const now = performance.now();
+    const frames = s.renders.filter((t) => t >= start && t <= now);
+    const gaps = frames.slice(1).map((t, i) => t - frames[i]);
+    return { fps: frames.length / ((now - start) / 1000), worstGapMs: gaps.length ? Math.max(...gaps) : NaN, target: { ...window.ik6r.page.target } };
+  }, t0);
+  await page.mouse.up();
+  assert.ok(engaged, 'the gizmo drag engaged');
+  assert.ok(Math.hypot(drag.target.x - at.target.x, drag.target.y - at.target.y, drag.target.z - at.target.z) > 1e-3, 'the drag moved the target');
+
+  // Slider -> ghosts latency.
+  await page.evaluate(() => { window.ik6r.stats.latencies.length = 0; });
+  const solveUs = [];
+  const x0 = drag.target.x;
+  for (let i = 0; i < SLIDER_MOVES; ++i) {
+    const n = await page.evaluate(() => window.ik6r.stats.latencies.length);
+    await setSlider(page, 'x', x0 + 0.02 * Math.sin(i / 5));
+    await page.waitForFunction((m) => window.ik6r.stats.latencies.length > m, n, { timeout: 5000, polling: 5 });
+    solveUs.push(await page.evaluate(() => window.ik6r.page.ik.solve_us));
+  }
+  const lat = await page.evaluate(() => window.ik6r.stats.latencies.slice());
+  assert.ok(lat.length >= SLIDER_MOVES);
+
+  const figures = {
+    first_render_ms: firstRenders.map((v) => Number(v.toFixed(0))),
+    drag_fps: Number(drag.fps.toFixed(1)),
+    drag_worst_frame_gap_ms: Number(drag.worstGapMs.toFixed(1)),
+    slider_to_ghosts_ms: { p50: Number(percentile(lat, 50).toFixed(1)), p95: Number(percentile(lat, 95).toFixed(1)), max: Number(Math.max(...lat).toFixed(1)), n: lat.length },
+    server_solve_us_median: Number.isFinite(solveUs[0]) ? Number(percentile(solveUs, 50).toFixed(1)) : null,
+  };
+  console.log(`FIGURES ${JSON.stringify(figures)}`);
+  console.log(`first render (navigation -> arm drawn): ${figures.first_render_ms.join(', ')} ms (target <= 1000)`);
+  console.log(`gizmo drag: ${figures.drag_fps} fps, worst frame gap ${figures.drag_worst_frame_gap_ms} ms (target >= 30 fps)`);
+  console.log(`slider -> new ghosts on screen: p50 ${figures.slider_to_ghosts_ms.p50} ms, p95 ${figures.slider_to_ghosts_ms.p95} ms (target p95 <= 50 ms)`);
+});

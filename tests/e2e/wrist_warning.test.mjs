@@ -1,0 +1,38 @@
+// A wrist-singular target (phi5 = 0, the pose typed into the number fields) shows the wrist
+// singularity warning with its distance, and the wrist bar at the red end of the ramp.
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, postJson } from './lib/harness.mjs';
+
+run('wrist-singular target shows the wrist warning', async () => {
+  const server = await startServer();
+  const robot = await getJson(`${server.url}/api/v1/robot`);
+  const q = robot.home.position.slice();
+  q[4] = -robot.offset[4] / robot.direction[4];  // phi5 = direction*q5 + offset = 0
+  const fk = await postJson(`${server.url}/api/v1/fk`, { joint_state: { name: robot.joint_names, position: q } });
+  assert.equal(fk.status, 200, fk.text);
+  const { context } = await launchBrowser();
+  const { page, errors } = await openPage(context, `${server.url}/`);
+  await pageReady(page);
+  await page.selectOption('#unit-length', 'm');
+  await page.selectOption('#unit-angle', 'rad');
+  const p = fk.json.pose.position, r = fk.json.rpy;
+  for (const [k, v] of [['x', p.x], ['y', p.y], ['z', p.z], ['roll', r.roll], ['pitch', r.pitch], ['yaw', r.yaw]]) {
+    await page.fill(`#num-${k}`, v.toPrecision(15));
+    await page.locator(`#num-${k}`).blur();
+  }
+  await page.waitForSelector('#warnings li[data-code="NEAR_WRIST_SINGULARITY"]', { timeout: 5000 });
+  const shown = await page.evaluate(() => ({
+    text: document.querySelector('#warnings li[data-code="NEAR_WRIST_SINGULARITY"]').textContent,
+    bar: document.querySelector('#singularity-bars [data-kind="wrist"]')?.textContent,
+    barColour: document.querySelector('#singularity-bars [data-kind="wrist"] i')?.style.background,
+    wrist: window.ik6r.page.ik.solutions[window.ik6r.page.chosen].singularity.wrist,
+  }));
+  assert.match(shown.text, /Wrist singularity/);
+  assert.match(shown.text, /\|sin φ5\| 0\.0/);
+  assert.ok(Math.abs(shown.wrist) < 1e-3, `chosen slot wrist distance ${shown.wrist}`);
+  assert.match(shown.bar, /wrist/);
+  assert.match(shown.barColour, /rgb\(2[0-9]{2}, [0-9]{1,2}, [0-9]{1,2}\)/, `wrist bar is red: ${shown.barColour}`);
+  await page.screenshot({ path: path.join(screenshotDir(), 'wrist_warning.png') });
+  assert.deepEqual(errors, []);
+});
