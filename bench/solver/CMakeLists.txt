@@ -1,0 +1,12 @@
+# Solver speed: ns per pose for all 8 solutions and for nearest, float and double, beside
+# KDL's numerical solvers on the same poses in the same run (bench/README.md).
+find_package(orocos_kdl QUIET)
+add_executable(bench_solver bench_solver.cpp)
+target_link_libraries(bench_solver PRIVATE ik6r::solver benchmark::benchmark)
+if(orocos_kdl_FOUND)
+  target_compile_definitions(bench_solver PRIVATE IK6R_HAVE_KDL=1)
+  target_include_directories(bench_solver SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(bench_solver PRIVATE ${orocos_kdl_LIBRARIES})
+else()
+  message(STATUS "bench_solver: KDL not found, the KDL comparison is left out")
+endif()

@@ -1,0 +1,237 @@
+// Solver benchmark: the paper's joint distribution (uniform in [-pi, pi]), one fixed data set
+// of poses for every solver, Google Benchmark timings, then a table of ratios against KDL's
+// numerical solvers from the same run and the worst single pose.
+//   build/bench/solver/bench_solver [--benchmark_repetitions=5] [--benchmark_min_time=0.5]
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ik6r/forward.hpp"
+#include "ik6r/inverse.hpp"
+#include "ik6r/paper_protocol.hpp"
+
+#ifdef IK6R_HAVE_KDL
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
+#endif
+
+namespace {
+
+using namespace ik6r;
+
+constexpr std::size_t kPoses = 4096;
+
+template <class S>
+struct DataSet {
+  BasicArm<S> arm;
+  std::vector<Joints<S>> joints;
+  std::vector<Pose<S>> poses;
+};
+
+template <class S>
+const DataSet<S>& dataSet() {
+  static const DataSet<S> d = [] {
+    DataSet<S> s;
+    s.arm = paperArm<double>().cast<S>();
+    paper::Rng rng(2024);
+    for (std::size_t i = 0; i < kPoses; ++i) {
+      const Joints<double> q = paper::randomJoints(rng);
+      Joints<S> qs{};
+      for (std::size_t k = 0; k < 6; ++k) qs[k] = static_cast<S>(q[k]);
+      s.joints.push_back(qs);
+      s.poses.push_back(forward(s.arm, qs));
+    }
+    return s;
+  }();
+  return d;
+}
+
+template <class S>
+void BM_InverseAll(benchmark::State& state) {
+  const DataSet<S>& d = dataSet<S>();
+  Options<S> opt;
+  opt.check_limits = false;  // the paper's protocol ignores limits
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Solutions<S> s = inverse(d.arm, d.poses[i], d.joints[i], opt);
+    benchmark::DoNotOptimize(s);
+    i = (i + 1) % kPoses;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
+template <class S>
+void BM_Nearest(benchmark::State& state) {
+  const DataSet<S>& d = dataSet<S>();
+  Options<S> opt;
+  opt.check_limits = false;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Nearest<S> n = nearest(d.arm, d.poses[i], d.joints[i], opt);
+    benchmark::DoNotOptimize(n);
+    i = (i + 1) % kPoses;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
+template <class S>
+void BM_Forward(benchmark::State& state) {
+  const DataSet<S>& d = dataSet<S>();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Pose<S> p = forward(d.arm, d.joints[i]);
+    benchmark::DoNotOptimize(p);
+    i = (i + 1) % kPoses;
+  }
+}
+
+BENCHMARK(BM_InverseAll<double>)->Name("inverse_all/double");
+BENCHMARK(BM_Nearest<double>)->Name("nearest/double");
+BENCHMARK(BM_InverseAll<float>)->Name("inverse_all/float");
+BENCHMARK(BM_Nearest<float>)->Name("nearest/float");
+BENCHMARK(BM_Forward<double>)->Name("forward/double");
+
+#ifdef IK6R_HAVE_KDL
+// The paper arm as a KDL chain from its Denavit-Hartenberg table (Table 1).
+KDL::Chain paperChain() {
+  const double pi = kPi<double>;
+  const double a[6] = {0.077, 0.520, 0.066, 0, 0, 0};
+  const double alpha[6] = {-pi / 2, pi, pi / 2, -pi / 2, pi / 2, 0};
+  const double d[6] = {0.081, 0, 0, 0.409, 0, 0.180};
+  const double offset[6] = {0, -pi, -pi / 2, 0, 0, 0};
+  KDL::Chain c;
+  for (int i = 0; i < 6; ++i)
+    c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ, 1.0, offset[i]), KDL::Frame::DH(a[i], alpha[i], d[i], 0.0)));
+  return c;
+}
+
+struct KdlData {
+  KDL::Chain chain = paperChain();
+  std::vector<KDL::Frame> targets;
+  std::vector<KDL::JntArray> seeds;
+  KdlData() {
+    KDL::ChainFkSolverPos_recursive fk(chain);
+    paper::Rng noise(7);
+    const DataSet<double>& ds = dataSet<double>();
+    for (std::size_t i = 0; i < kPoses; ++i) {
+      KDL::JntArray q(6), seed(6);
+      for (unsigned k = 0; k < 6; ++k) {
+        q(k) = ds.joints[i][k];
+        seed(k) = q(k) + noise.uniform(-0.1, 0.1);  // generating joints plus 0.1 rad noise
+      }
+      KDL::Frame f;
+      fk.JntToCart(q, f);
+      targets.push_back(f);
+      seeds.push_back(seed);
+    }
+  }
+};
+const KdlData& kdlData() {
+  static const KdlData d;
+  return d;
+}
+
+void BM_KdlLma(benchmark::State& state) {
+  const KdlData& d = kdlData();
+  KDL::ChainIkSolverPos_LMA solver(d.chain, 1e-10, 500, 1e-15);
+  KDL::JntArray out(6);
+  std::size_t i = 0, converged = 0, calls = 0;
+  for (auto _ : state) {
+    const int rc = solver.CartToJnt(d.seeds[i], d.targets[i], out);
+    converged += rc >= 0 ? 1 : 0;
+    ++calls;
+    i = (i + 1) % kPoses;
+  }
+  state.counters["converged"] = static_cast<double>(converged) / static_cast<double>(calls);
+}
+
+void BM_KdlNrJl(benchmark::State& state) {
+  const KdlData& d = kdlData();
+  KDL::JntArray lo(6), hi(6);
+  for (unsigned k = 0; k < 6; ++k) {
+    lo(k) = -kPi<double> - 0.2;
+    hi(k) = kPi<double> + 0.2;
+  }
+  KDL::ChainFkSolverPos_recursive fk(d.chain);
+  KDL::ChainIkSolverVel_pinv vel(d.chain);
+  KDL::ChainIkSolverPos_NR_JL solver(d.chain, lo, hi, fk, vel, 500, 1e-10);
+  KDL::JntArray out(6);
+  std::size_t i = 0, converged = 0, calls = 0;
+  for (auto _ : state) {
+    const int rc = solver.CartToJnt(d.seeds[i], d.targets[i], out);
+    converged += rc >= 0 ? 1 : 0;
+    ++calls;
+    i = (i + 1) % kPoses;
+  }
+  state.counters["converged"] = static_cast<double>(converged) / static_cast<double>(calls);
+}
+
+BENCHMARK(BM_KdlLma)->Name("kdl_lma/double");
+BENCHMARK(BM_KdlNrJl)->Name("kdl_nr_jl/double");
+#endif
+
+// Keeps the console table and remembers each benchmark's time per iteration.
+class RecordingReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> ns;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
+      const std::string name = r.run_name.function_name;
+      ns[name] = r.GetAdjustedCPUTime() * (r.time_unit == benchmark::kMicrosecond ? 1e3 : r.time_unit == benchmark::kMillisecond ? 1e6 : 1.0);
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+
+// Slowest single pose of the data set: min over trials of a pose's own time, max over poses.
+template <class F>
+double worstPoseNs(F&& call) {
+  double worst = 0;
+  for (std::size_t i = 0; i < kPoses; ++i) {
+    double best = 1e300;
+    for (int trial = 0; trial < 5; ++trial) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < 16; ++k) call(i);
+      const double t = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / 16;
+      best = std::min(best, t);
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RecordingReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+
+  std::printf("\nRatios from this run (CPU time of the row / CPU time of the column; CPU time, because the machine is shared):\n");
+  const char* ours[] = {"inverse_all/double", "nearest/double", "inverse_all/float", "nearest/float"};
+  const char* theirs[] = {"kdl_lma/double", "kdl_nr_jl/double"};
+  for (const char* t : theirs) {
+    if (!reporter.ns.count(t)) continue;
+    for (const char* o : ours)
+      if (reporter.ns.count(o)) std::printf("  %-18s / %-20s = %8.0fx\n", t, o, reporter.ns[t] / reporter.ns[o]);
+  }
+  const DataSet<double>& d = dataSet<double>();
+  Options<double> opt;
+  opt.check_limits = false;
+  volatile double sink = 0;
+  const double worst_all = worstPoseNs([&](std::size_t i) { sink = sink + inverse(d.arm, d.poses[i], d.joints[i], opt).slot[0].q[0]; });
+  const double worst_near = worstPoseNs([&](std::size_t i) { sink = sink + nearest(d.arm, d.poses[i], d.joints[i], opt).solution.q[0]; });
+  std::printf("\nWorst single pose of %zu (double): inverse_all %.0f ns, nearest %.0f ns\n", kPoses, worst_all, worst_near);
+  benchmark::Shutdown();
+  return 0;
+}
