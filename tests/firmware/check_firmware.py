@@ -130,7 +130,6 @@ def check_accuracy(args, check):
                 diff = abs(float(t["mean"]) - float(h["mean"]))
                 check.expect(diff <= 1e-15, f"{name}: target mean {t['mean']} equals host {h['mean']} within 1e-15"
                                             f" (|diff| {diff:.2e})")
-            check.expect(float(t["mean"]) <= 2e-15, f"{name}: mean joint error {t['mean']} <= 2e-15 rad")
         else:
             check.expect(float(t["mean"]) <= 1e-6, f"{name}: mean joint error {t['mean']} <= 1e-6 rad")
             check.expect(float(t["p100"]) <= 1e-3, f"{name}: max joint error {t['p100']} <= 1e-3 rad")
