@@ -50,7 +50,8 @@ ExternalProject_Add(ik6r_firmware
     -DIK6R_WERROR=${IK6R_WERROR}
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
-  BUILD_BYPRODUCTS ${ik6r_firmware_dir}/ik6r-firmware.elf ${ik6r_firmware_dir}/ik6r-solver-float.elf)
+  BUILD_BYPRODUCTS ${ik6r_firmware_dir}/ik6r-firmware.elf ${ik6r_firmware_dir}/ik6r-solver-float.elf
+                   ${ik6r_firmware_dir}/ik6r-solver-double.elf)
 
 # The host twin: the firmware's protocol steps on the build machine, for the comparison.
 add_executable(ik6r-firmware-host-twin host/paper_table_host.cpp)

@@ -54,5 +54,8 @@ target_compile_definitions(ik6r-firmware PRIVATE
   IK6R_FIRMWARE_SAMPLES=${IK6R_FIRMWARE_SAMPLES} IK6R_FIRMWARE_SEED=${IK6R_FIRMWARE_SEED})
 add_custom_command(TARGET ik6r-firmware POST_BUILD COMMAND ${CMAKE_SIZE} -t $<TARGET_FILE:ik6r_solver_m7> VERBATIM)
 
-# Only for its map: what the float solver adds to an application.
-ik6r_firmware_image(ik6r-solver-float solver_float_size.cpp)
+# Only for their maps and profiles: what the solver in one scalar adds to an application.
+foreach(scalar float double)
+  ik6r_firmware_image(ik6r-solver-${scalar} solver_probe.cpp)
+  target_compile_definitions(ik6r-solver-${scalar} PRIVATE IK6R_PROBE_SCALAR=${scalar})
+endforeach()
