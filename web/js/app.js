@@ -303,6 +303,11 @@ function onIk(msg) {
   if (inputAt !== null) page.pendingLatencyInput = page.pendingLatencyInput ?? inputAt;
 }
 
+// Slot flags in a few words: "near_wrist_singularity" -> "near wrist".
+function flagWord(flag) {
+  return String(flag).replace(/_singularity$/, '').replace(/_singular$/, ' singular').replace(/_/g, ' ');
+}
+
 function renderSolutionTable() {
   const ik = page.ik;
   if (!ik) return;
@@ -312,7 +317,7 @@ function renderSolutionTable() {
     tr.dataset.valid = String(Boolean(s.valid));
     tr.dataset.chosen = String(i === page.chosen);
     tr.dataset.locked = String(i === page.lockedBranch);
-    const status = s.valid ? (s.flags && s.flags.length ? s.flags.map((f) => f.replace(/_/g, ' ')).join(', ') : 'ok') : slotReason(s);
+    const status = s.valid ? (s.flags && s.flags.length ? s.flags.map(flagWord).join(', ') : 'ok') : slotReason(s);
     const dq = Number.isFinite(s.distance_from_seed) ? formatAngle(s.distance_from_seed, page.units.angle) : '—';
     tr.innerHTML = `<td>${i}</td><td>${branchLabel(s.branch || branchOf(i))}</td><td class="status"></td><td>${dq}</td><td></td>`;
     tr.querySelector('.status').textContent = status;

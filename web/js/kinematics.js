@@ -62,9 +62,10 @@ export function armFromRobot(robot) {
   return { geometry, direction, offset, tool, limits, names };
 }
 
-// The joint frames as transforms: [0] base, [1] after joint 1, [2] after joint 2,
-// [3] after joint 3, [4] after joint 4 (at the wrist point), [5] wrist point after joint 5,
-// [6] flange (tool applied). Also the elbow corner point, so links draw as the real offsets.
+// The joint frames as transforms, as the solver's forwardFrames (solver/src/forward.cpp)
+// defines them: [0] base, [1] after joint 1, [2] after joint 2, [3] after joint 3 (elbow),
+// [4] after joint 4, placed where the forearm leaves the elbow offset a3, [5] the wrist
+// point after joint 5, [6] the flange (tool applied). frame6 is the origin before the tool.
 export function forwardFrames(arm, q) {
   finiteArray(q, 6, 'joints');
   const { d1, a1, a2, a3, d4, d6 } = arm.geometry;
@@ -73,19 +74,19 @@ export function forwardFrames(arm, q) {
   const f1 = mul(trans(0, 0, d1), rot('z', phi[0]));
   const f2 = mul(mul(f1, trans(a1, 0, 0)), rot('y', phi[1]));
   const f3 = mul(mul(f2, trans(-a2, 0, 0)), rot('y', -phi[2]));
-  const f4 = mul(mul(f3, trans(d4, 0, a3)), rot('x', phi[3]));
-  const f5 = mul(f4, rot('y', -phi[4]));
-  const f6 = mul(mul(mul(f5, trans(d6, 0, 0)), rot('x', phi[5])), arm.tool);
-  const elbowCorner = mul(f3, trans(0, 0, a3)).p;
-  const frame6 = mul(mul(f5, trans(d6, 0, 0)), rot('x', phi[5])).p;
-  return { frames: [f0, f1, f2, f3, f4, f5, f6], elbowCorner, frame6 };
+  const f4 = mul(mul(f3, trans(0, 0, a3)), rot('x', phi[3]));
+  // Trans(d4,0,0) runs along joint 4's axis, so it commutes with Rot(x, phi4).
+  const f5 = mul(mul(f4, trans(d4, 0, 0)), rot('y', -phi[4]));
+  const f6bare = mul(mul(f5, trans(d6, 0, 0)), rot('x', phi[5]));
+  const f6 = mul(f6bare, arm.tool);
+  return { frames: [f0, f1, f2, f3, f4, f5, f6], frame6: f6bare.p };
 }
 
 // The polyline the page draws as the arm's links: base, shoulder, upper arm, elbow, the
 // a3 offset, wrist point, frame 6, flange.
 export function linkPoints(arm, q) {
-  const { frames, elbowCorner, frame6 } = forwardFrames(arm, q);
-  const pts = [frames[0].p, frames[1].p, frames[2].p, frames[3].p, elbowCorner, frames[5].p, frame6, frames[6].p];
+  const { frames, frame6 } = forwardFrames(arm, q);
+  const pts = [frames[0].p, frames[1].p, frames[2].p, frames[3].p, frames[4].p, frames[5].p, frame6, frames[6].p];
   // Drop zero-length segments (a1 = 0, a3 = 0, no tool) so cylinders are not degenerate.
   const out = [pts[0]];
   for (let i = 1; i < pts.length; ++i) {

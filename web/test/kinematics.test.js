@@ -54,13 +54,19 @@ test('link lengths stay the geometry for any joints; rotations stay orthonormal'
   const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
   for (let k = 0; k < 200; ++k) {
     const q = Array.from({ length: 6 }, () => (rnd() * 2 - 1) * Math.PI);
-    const { frames, elbowCorner, frame6 } = forwardFrames(arm, q);
+    const { frames, frame6 } = forwardFrames(arm, q);
+    const elbowCorner = frames[4].p;
     close(dist(frames[1].p, frames[0].p), g.d1, 1e-12, 'd1');
     close(dist(frames[2].p, frames[1].p), g.a1, 1e-12, 'a1');
     close(dist(frames[3].p, frames[2].p), g.a2, 1e-12, 'a2');
     close(dist(elbowCorner, frames[3].p), g.a3, 1e-12, 'a3');
     close(dist(frames[5].p, elbowCorner), g.d4, 1e-12, 'd4');
     close(dist(frame6, frames[5].p), g.d6, 1e-12, 'd6');
+    // Joint 4 turns about the forearm: it moves neither frame 4 nor the wrist point.
+    const q4 = q.slice(); q4[3] += 0.7;
+    const f4 = forwardFrames(arm, q4).frames;
+    close(dist(f4[4].p, frames[4].p), 0, 1e-12, 'joint 4 moves frame 4');
+    close(dist(f4[5].p, frames[5].p), 0, 1e-12, 'joint 4 moves the wrist point');
     // Joint 6 turns about the tool axis: it never moves the flange origin (tool identity).
     const q2 = q.slice(); q2[5] += 1.0;
     const p2 = forwardFrames(arm, q2).frames[6].p;

@@ -61,7 +61,8 @@ export async function startServer({ timeoutMs = 30000, extraArgs = [] } = {}) {
   if (process.env.IK6R_E2E_URL) return { url: process.env.IK6R_E2E_URL.replace(/\/$/, ''), proc: null, output: () => '' };
   const bin = serverBinary();
   if (!fs.existsSync(bin)) skip(`server binary ${bin} is not built`);
-  const args = ['--serial', 'mock', '--port', '0', '--web-root', WEB_ROOT, ...extraArgs];
+  // IK6R_E2E_SERIAL=none runs the tests that need no motors against a server built without the bridge.
+  const args = ['--serial', process.env.IK6R_E2E_SERIAL || 'mock', '--port', '0', '--web-root', WEB_ROOT, ...extraArgs];
   const proc = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
   liveChildren.add(proc);
   let out = '';
