@@ -75,7 +75,8 @@ if(IK6R_BUILD_TESTS)
            COMMAND ${ik6r_firmware_check} --check cost
                    --max-float-nearest 3600 --max-float-inverse 8000 --max-stack 2048 --max-solver-text 12288
                    --size-tool ${IK6R_ARM_SIZE} --solver-library ${ik6r_firmware_dir}/libik6r_solver_m7.a
-                   --size-map ${ik6r_firmware_dir}/ik6r-solver-float.map)
+                   --size-map ${ik6r_firmware_dir}/ik6r-solver-float.map
+                   --size-map ${ik6r_firmware_dir}/ik6r-solver-double.map)
   # A bad command line is an error status, never a hang.
   add_test(NAME firmware.bad_arguments
            COMMAND ${ik6r_firmware_check} --check bad-arguments)

@@ -135,9 +135,9 @@ def check_accuracy(args, check):
             check.expect(float(t["p100"]) <= 1e-3, f"{name}: max joint error {t['p100']} <= 1e-3 rad")
 
 
-def solver_sizes(args):
-    """Bytes the float solver adds to an application, from the size probe's link map."""
-    text = open(args.size_map).read()
+def solver_sizes(map_path):
+    """Bytes the solver adds to an application, from a probe image's link map."""
+    text = open(map_path).read()
     text = text[text.find("Linker script and memory map"):]
     sizes = {}
     pending = None
@@ -194,16 +194,18 @@ def check_cost(args, check):
     objects = subprocess.run([args.size_tool, "-t", args.solver_library], stdout=subprocess.PIPE, text=True)
     print("\narm-none-eabi-size of the solver objects (float and double, all variants):")
     print(objects.stdout)
-    sizes = solver_sizes(args)
-    print("Linked into a float-only application (ik6r-solver-float.elf), bytes:")
-    for owner in ("solver", "libc+libm", "libgcc", "board+main"):
-        print(f"  {owner:11} text {sizes.get((owner, 'text'), 0):6}  data {sizes.get((owner, 'data'), 0):5}"
-              f"  bss {sizes.get((owner, 'bss'), 0):6}")
-    solver_text = sizes.get(("solver", "text"), 0)
-    check.expect(0 < solver_text <= args.max_solver_text,
-                 f"float solver text {solver_text} bytes <= {args.max_solver_text}")
-    check.expect(sizes.get(("solver", "data"), 0) + sizes.get(("solver", "bss"), 0) == 0,
-                 "solver has no static data (data + bss == 0)")
+    for map_path in args.size_map:
+        sizes = solver_sizes(map_path)
+        image = re.sub(r"\.map$", ".elf", map_path.split("/")[-1])
+        print(f"Linked into a one-scalar application ({image}: FK, inverse, nearest), bytes:")
+        for owner in ("solver", "libc+libm", "libgcc", "board+main"):
+            print(f"  {owner:11} text {sizes.get((owner, 'text'), 0):6}  data {sizes.get((owner, 'data'), 0):5}"
+                  f"  bss {sizes.get((owner, 'bss'), 0):6}")
+        solver_text = sizes.get(("solver", "text"), 0)
+        check.expect(0 < solver_text <= args.max_solver_text,
+                     f"{image}: solver text {solver_text} bytes <= {args.max_solver_text}")
+        check.expect(sizes.get(("solver", "data"), 0) + sizes.get(("solver", "bss"), 0) == 0,
+                     f"{image}: solver has no static data (data + bss == 0)")
 
 
 def check_bad_arguments(args, check):
@@ -224,7 +226,7 @@ def main():
     p.add_argument("--host-twin")
     p.add_argument("--size-tool")
     p.add_argument("--solver-library")
-    p.add_argument("--size-map")
+    p.add_argument("--size-map", action="append", help="link map of a probe image (repeatable)")
     p.add_argument("--max-float-nearest", type=float, default=3000)
     p.add_argument("--max-float-inverse", type=float, default=8000)
     p.add_argument("--max-stack", type=int, default=2048)
