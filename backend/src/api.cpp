@@ -290,7 +290,7 @@ IkAnswer solveIk(const ArmDescription& arm, const Pose<double>& pose, const Join
   IkAnswer a;
   a.seed = seed;
   a.solutions = inverse(arm.arm, pose, seed, options);
-  a.best = nearestOf(a.solutions, seed);
+  a.best = nearest(arm.arm, pose, seed, options);  // the solver's pick (paper section 6.2)
   return a;
 }
 

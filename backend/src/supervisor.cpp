@@ -240,30 +240,44 @@ Verdict Supervisor::moveTarget(const std::string& client, const Joints<double>& 
 }
 
 Joints<double> Supervisor::boundedStepLocked(double dt) {
+  const Vec3<double> p0 = forward(arm_.arm, commanded_).p;
+  const double tcp_limit = config_.tcp_speed_max * dt;
+  // Scales `step` so that the flange moves at most tcp_limit. The displacement is close to
+  // linear in a small step; the second pass absorbs the curvature.
+  auto capTcp = [&](Joints<double>& step) {
+    for (int pass = 0; pass < 2; ++pass) {
+      Joints<double> next = commanded_;
+      for (std::size_t i = 0; i < 6; ++i) next[i] += step[i];
+      const Vec3<double> d = forward(arm_.arm, next).p - p0;
+      const double dist = std::sqrt(dot(d, d));
+      if (!(dist > tcp_limit)) return;
+      const double scale = tcp_limit / dist * 0.999;
+      for (auto& s : step) s *= scale;
+    }
+  };
+  // 1. The step each joint wants: at most v_max, and slow enough to stop at the target with
+  //    decelerations of a_max per cycle (n cycles of braking cover a*dt^2*n(n+1)/2).
   Joints<double> step{};
   for (std::size_t i = 0; i < 6; ++i) {
     const double err = target_[i] - commanded_[i];
-    const double v_stop = std::sqrt(2.0 * amax_[i] * std::fabs(err));  // still able to stop at the target
-    double v = std::clamp(err / dt, -vmax_[i], vmax_[i]);
-    if (std::fabs(v) > v_stop) v = std::copysign(v_stop, err);
-    v = std::clamp(v, velocity_[i] - amax_[i] * dt, velocity_[i] + amax_[i] * dt);
+    const double a_dt = amax_[i] * dt;
+    const double n = 0.5 * (std::sqrt(1.0 + 8.0 * std::fabs(err) / (a_dt * dt)) - 1.0);
+    const double v = std::min({std::fabs(err) / dt, vmax_[i], a_dt * n});
+    step[i] = std::copysign(v * dt, err);
+  }
+  // 2. The TCP cap on the wanted step, so that the acceleration bound below starts from it.
+  capTcp(step);
+  // 3. Acceleration bound against the previous cycle's velocity, never past the target.
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double err = target_[i] - commanded_[i];
+    const double a_dt = amax_[i] * dt;
+    double v = std::clamp(step[i] / dt, velocity_[i] - a_dt, velocity_[i] + a_dt);
     double s = v * dt;
-    if ((err >= 0 && s > err) || (err < 0 && s < err)) s = err;  // never overshoot
+    if ((err >= 0 && s > err) || (err < 0 && s < err)) s = err;
     step[i] = s;
   }
-  // TCP speed cap: scale the whole step so the flange moves at most tcp_speed_max * dt. The
-  // displacement is close to linear in a small step; the second pass absorbs the curvature.
-  const Vec3<double> p0 = forward(arm_.arm, commanded_).p;
-  const double limit = config_.tcp_speed_max * dt;
-  for (int pass = 0; pass < 2; ++pass) {
-    Joints<double> next = commanded_;
-    for (std::size_t i = 0; i < 6; ++i) next[i] += step[i];
-    const Vec3<double> d = forward(arm_.arm, next).p - p0;
-    const double dist = std::sqrt(dot(d, d));
-    if (!(dist > limit)) break;
-    const double scale = limit / dist * 0.999;
-    for (auto& s : step) s *= scale;
-  }
+  // 4. The TCP cap once more: it wins over the acceleration bound (safety first).
+  capTcp(step);
   return step;
 }
 

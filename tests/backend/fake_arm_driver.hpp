@@ -1,0 +1,77 @@
+#pragma once
+// A scriptable ArmDriver for supervisor unit tests: records every goal it is given and lets
+// the test set the link state, faults and present positions. Test-only by design.
+#include <mutex>
+#include <vector>
+
+#include "ik6r/dxl/arm_driver.hpp"
+
+namespace ik6r::test {
+
+class FakeArmDriver : public dxl::ArmDriver {
+ public:
+  FakeArmDriver() {
+    state_.link = dxl::LinkState::connected;
+    state_.needs_rearm = true;
+  }
+  bool start(std::string&) override { return true; }
+  void stop() override {}
+  dxl::ArmState state() const override {
+    std::lock_guard lock(mutex_);
+    return state_;
+  }
+  bool enableTorque(std::string& error) override {
+    std::lock_guard lock(mutex_);
+    if (refuse_torque) {
+      error = "refused by the test";
+      return false;
+    }
+    for (std::size_t i = 0; i < 6; ++i) state_.goal[i] = state_.motor[i].position;
+    state_.torque_on = true;
+    state_.needs_rearm = false;
+    return true;
+  }
+  bool disableTorque(std::string&) override {
+    std::lock_guard lock(mutex_);
+    state_.torque_on = false;
+    return true;
+  }
+  void command(const std::array<double, 6>& goal) override {
+    std::lock_guard lock(mutex_);
+    goals.push_back(goal);
+    state_.goal = goal;
+  }
+  void hold() override {
+    std::lock_guard lock(mutex_);
+    ++holds;
+    for (std::size_t i = 0; i < 6; ++i) state_.goal[i] = state_.motor[i].position;
+  }
+
+  void setPresent(const std::array<double, 6>& q) {
+    std::lock_guard lock(mutex_);
+    for (std::size_t i = 0; i < 6; ++i) state_.motor[i].position = q[i];
+  }
+  void setLink(dxl::LinkState s) {
+    std::lock_guard lock(mutex_);
+    state_.link = s;
+  }
+  void setFault(bool f) {
+    std::lock_guard lock(mutex_);
+    state_.fault = f;
+    state_.needs_rearm = f || state_.needs_rearm;
+  }
+  std::size_t goalCount() const {
+    std::lock_guard lock(mutex_);
+    return goals.size();
+  }
+
+  std::vector<std::array<double, 6>> goals;
+  int holds = 0;
+  bool refuse_torque = false;
+
+ private:
+  mutable std::mutex mutex_;
+  dxl::ArmState state_{};
+};
+
+}  // namespace ik6r::test

@@ -1,0 +1,96 @@
+#include "ik6r/server/rest_api.hpp"
+
+#include <gtest/gtest.h>
+
+#include "fake_arm_driver.hpp"
+#include "ik6r/server/openapi.hpp"
+
+using namespace ik6r;
+using namespace ik6r::server;
+
+namespace {
+
+class RestApiTest : public ::testing::Test {
+ protected:
+  RestApiTest()
+      : arm(paperArmDescription()),
+        sup(arm, &driver, {}),
+        api(arm, sup, Json{{"version", "test"}}, [] { return StateContext{}; }) {
+    driver.setPresent({0, 1.2, 1.5, 0, 0.4, 0});
+  }
+  RestReply call(const char* method, const char* path, const std::string& body = "", const std::string& client = "rest") {
+    RestRequest r;
+    r.method = method;
+    r.path = path;
+    r.body = body;
+    r.client = client;
+    return api.handle(r);
+  }
+  ArmDescription arm;
+  test::FakeArmDriver driver;
+  Supervisor sup;
+  RestApi api;
+};
+
+constexpr const char* kIk = R"({"pose":{"position":{"x":0.6,"y":0.1,"z":0.4},"orientation":{"x":0,"y":0.7071068,"z":0,"w":0.7071068}}})";
+
+TEST_F(RestApiTest, RoutesAndMethods) {
+  EXPECT_EQ(call("GET", "/api/v1/info").status, 200u);
+  EXPECT_EQ(call("GET", "/api/v1/robot").body["joint_names"].size(), 6u);
+  EXPECT_EQ(call("GET", "/api/v1/state").body["mode"], "disarmed");
+  EXPECT_EQ(call("POST", "/api/v1/ik", kIk).status, 200u);
+  EXPECT_EQ(call("POST", "/ik", kIk).status, 200u);
+  EXPECT_EQ(call("GET", "/api/v1/ik").status, 405u);
+  EXPECT_EQ(call("GET", "/api/v1/ik").allow, "POST");
+  EXPECT_EQ(call("GET", "/api/v1/nothing").status, 404u);
+  EXPECT_EQ(call("POST", "/api/v1/fk", R"({"joint_state":{"position":[0,1,1,0,0,0]}})").status, 200u);
+}
+
+TEST_F(RestApiTest, BadInputIs400NamingTheField) {
+  const RestReply r = call("POST", "/api/v1/fk", R"({"joint_state":{"position":[0,1,1,0,0]}})");
+  EXPECT_EQ(r.status, 400u);
+  EXPECT_EQ(r.body["error"]["field"], "joint_state.position");
+  EXPECT_EQ(call("POST", "/api/v1/ik", "").body["error"]["field"], "body");
+  EXPECT_EQ(call("POST", "/api/v1/ik", "{}").body["error"]["field"], "pose");
+  EXPECT_EQ(call("POST", "/api/v1/ik", "{\"pose\": NaN}").status, 400u);
+}
+
+TEST_F(RestApiTest, MoveNeedsControlArmingAndNoEstop) {
+  const std::string move = R"({"joint_state":{"position":[0.1,1.2,1.5,0,0.4,0]}})";
+  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 409u);
+  EXPECT_EQ(call("POST", "/api/v1/control/request").body["you"], true);
+  EXPECT_EQ(call("POST", "/api/v1/control/request", "", "rest:other").status, 409u);
+  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 409u);  // disarmed
+  EXPECT_EQ(call("POST", "/api/v1/arm").body["armed"], true);
+  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 202u);
+  EXPECT_EQ(call("POST", "/api/v1/move", move, "rest:other").status, 409u);
+  EXPECT_EQ(call("POST", "/api/v1/move", R"({"joint_state":{"position":[0.1,-1,1.5,0,0.4,0]}})").status, 422u);
+  EXPECT_EQ(call("POST", "/api/v1/move", R"({"pose":{"position":{"x":5,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}}})").status, 422u);
+  EXPECT_EQ(call("POST", "/api/v1/move", kIk).status, 202u);
+  EXPECT_EQ(call("POST", "/api/v1/estop", "", "rest:other").body["estop"], true);
+  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 423u);
+  EXPECT_EQ(call("POST", "/api/v1/estop/reset", "", "rest:other").status, 409u);
+  EXPECT_EQ(call("POST", "/api/v1/estop/reset").body["estop"], false);
+  EXPECT_EQ(call("GET", "/api/v1/state").body["mode"], "disarmed");
+  EXPECT_EQ(call("POST", "/api/v1/control/release").body["owner"], nullptr);
+}
+
+// Every documented operation answers with one of its documented status codes.
+TEST_F(RestApiTest, EveryOpenApiOperationAnswersAsDocumented) {
+  const Json doc = openApiDocument(arm, "test");
+  int operations = 0;
+  for (const auto& [path, item] : doc["paths"].items()) {
+    for (const auto& [method, op] : item.items()) {
+      std::string body;
+      if (op.contains("requestBody")) body = op["requestBody"]["content"]["application/json"]["example"].dump();
+      std::string upper = method;
+      for (auto& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      const RestReply r = call(upper.c_str(), path.c_str(), body);
+      EXPECT_TRUE(op["responses"].contains(std::to_string(r.status))) << upper << " " << path << " -> " << r.status;
+      ++operations;
+    }
+  }
+  EXPECT_GE(operations, 15);
+}
+
+}  // namespace

@@ -1,0 +1,275 @@
+#include "ik6r/server/supervisor.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fake_arm_driver.hpp"
+#include "ik6r/forward.hpp"
+
+using namespace ik6r;
+using namespace ik6r::server;
+using Clock = Supervisor::Clock;
+
+namespace {
+
+constexpr Joints<double> kStart{0.0, 1.2, 1.5, 0.0, 0.4, 0.0};
+constexpr auto kTick = std::chrono::milliseconds(10);
+
+class SupervisorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    arm = paperArmDescription();
+    driver.setPresent(kStart);
+    sup = std::make_unique<Supervisor>(arm, &driver, config);
+  }
+  void armFor(const std::string& client) {
+    ASSERT_TRUE(sup->requestControl(client));
+    ASSERT_TRUE(sup->arm(client).ok());
+  }
+  // Ticks n cycles of 10 ms from `t`, advancing it.
+  void run(int n) {
+    for (int i = 0; i < n; ++i) {
+      t += kTick;
+      sup->tick(t);
+    }
+  }
+  Joints<double> offset(double d, std::size_t joint = 0) const {
+    Joints<double> q = kStart;
+    q[joint] += d;
+    return q;
+  }
+
+  ArmDescription arm;
+  SupervisorConfig config;
+  test::FakeArmDriver driver;
+  std::unique_ptr<Supervisor> sup;
+  Clock::time_point t = Clock::now();
+};
+
+TEST_F(SupervisorTest, DisarmedByDefaultSendsNothing) {
+  ASSERT_TRUE(sup->requestControl("a"));
+  EXPECT_EQ(sup->snapshot().mode, Mode::disarmed);
+  const Verdict v = sup->streamTarget("a", offset(0.1), -1, t);
+  EXPECT_EQ(v.refusal, Refusal::disarmed);
+  EXPECT_EQ(sup->moveTarget("a", offset(0.1)).refusal, Refusal::disarmed);
+  run(20);
+  EXPECT_EQ(driver.goalCount(), 0u);
+}
+
+TEST_F(SupervisorTest, ArmingNeedsControlNoEstopAndALink) {
+  EXPECT_EQ(sup->arm("a").refusal, Refusal::not_controller);
+  ASSERT_TRUE(sup->requestControl("a"));
+  EXPECT_FALSE(sup->requestControl("b"));
+  sup->estop("b", "test");
+  EXPECT_EQ(sup->arm("a").refusal, Refusal::estopped);
+  EXPECT_EQ(sup->resetEstop("b").refusal, Refusal::not_controller);
+  EXPECT_TRUE(sup->resetEstop("a").ok());
+  driver.setLink(dxl::LinkState::lost);
+  EXPECT_EQ(sup->arm("a").refusal, Refusal::no_link);
+  driver.setLink(dxl::LinkState::connected);
+  driver.refuse_torque = true;
+  EXPECT_EQ(sup->arm("a").refusal, Refusal::driver_error);
+  driver.refuse_torque = false;
+  EXPECT_TRUE(sup->arm("a").ok());
+  EXPECT_EQ(sup->snapshot().mode, Mode::armed);
+}
+
+TEST_F(SupervisorTest, NoDriverMeansNoArming) {
+  Supervisor alone(arm, nullptr, config);
+  ASSERT_TRUE(alone.requestControl("a"));
+  EXPECT_EQ(alone.arm("a").refusal, Refusal::no_link);
+  const auto s = alone.snapshot();
+  EXPECT_EQ(s.mode, Mode::disarmed);
+  ASSERT_FALSE(s.reasons.empty());
+  EXPECT_EQ(s.reasons.back(), "NO_SERIAL_LINK");
+}
+
+TEST_F(SupervisorTest, EveryStepRespectsSpeedAccelerationAndTcpLimits) {
+  armFor("a");
+  Joints<double> target = kStart;
+  target[0] += 0.4;
+  target[1] += 0.3;
+  target[3] -= 0.45;
+  ASSERT_TRUE(sup->moveTarget("a", target).ok());
+  run(300);
+  ASSERT_GT(driver.goals.size(), 10u);
+  const double dt = 0.01;
+  Joints<double> prev = kStart, prev_v{};
+  std::size_t capped_steps = 0;
+  for (const auto& g : driver.goals) {
+    const Vec3<double> d = forward(arm.arm, g).p - forward(arm.arm, prev).p;
+    const double tcp = std::sqrt(dot(d, d));
+    EXPECT_LE(tcp, config.tcp_speed_max * dt * 1.001);
+    // Where the TCP cap binds it wins over the acceleration bound (it may have to slow joints
+    // faster than a_max as the arm's geometry changes); everywhere else both bounds hold.
+    const bool capped = tcp >= config.tcp_speed_max * dt * 0.99;
+    if (capped) ++capped_steps;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const double v = (g[i] - prev[i]) / dt;
+      EXPECT_LE(std::fabs(v), arm.max_velocity[i] * 1.0001) << "joint " << i;
+      // The arrival step lands exactly on the target (within a_max*dt^2 of it), so it may
+      // brake a little harder than a_max; the next cycle is at rest.
+      const bool arrival = g[i] == target[i] && prev[i] != target[i];
+      if (!capped && !arrival) {
+        EXPECT_LE(std::fabs(v - prev_v[i]), arm.max_acceleration[i] * dt * 1.0001 + 1e-9) << "joint " << i;
+      }
+      prev_v[i] = v;
+    }
+    prev = g;
+  }
+  EXPECT_GT(capped_steps, 0u);  // the move is fast enough for the TCP cap to matter
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(driver.goals.back()[i], target[i], 1e-9);
+}
+
+TEST_F(SupervisorTest, StaleStreamHoldsWithinTimeoutPlusOneCycle) {
+  armFor("a");
+  Clock::time_point last{};
+  for (int k = 1; k <= 20; ++k) {
+    t += kTick;
+    last = t;
+    ASSERT_TRUE(sup->streamTarget("a", offset(0.004 * k), -1, t).ok());
+    sup->tick(t);
+  }
+  const std::size_t before = driver.goalCount();
+  ASSERT_GT(before, 0u);
+  // The target keeps the arm moving for a while; after the timeout nothing new is sent.
+  std::size_t at_deadline = 0;
+  for (int k = 0; k < 50; ++k) {
+    t += kTick;
+    sup->tick(t);
+    if (t - last <= std::chrono::duration<double>(config.stale_timeout_s) + kTick) at_deadline = driver.goalCount();
+  }
+  EXPECT_EQ(driver.goalCount(), at_deadline);
+  const auto s = sup->snapshot();
+  EXPECT_EQ(s.mode, Mode::holding);
+  EXPECT_EQ(s.reasons.front(), "STALE_COMMAND");
+  EXPECT_EQ(s.stale_holds, 1u);
+  // A fresh target from the controller resumes streaming.
+  ASSERT_TRUE(sup->streamTarget("a", offset(0.09), -1, t).ok());
+  run(1);
+  EXPECT_EQ(sup->snapshot().mode, Mode::armed);
+}
+
+TEST_F(SupervisorTest, JumpGuardRefusesLargeStepsAndBranchFlips) {
+  armFor("a");
+  const Verdict far = sup->streamTarget("a", offset(0.6), 0, t);
+  EXPECT_EQ(far.refusal, Refusal::jump);
+  ASSERT_TRUE(sup->streamTarget("a", offset(0.05), 0, t).ok());
+  EXPECT_EQ(sup->streamTarget("a", offset(0.2), 1, t).refusal, Refusal::jump);  // branch change, 0.15 rad
+  EXPECT_TRUE(sup->streamTarget("a", offset(0.06), 1, t).ok());                  // branch change, tiny step
+  EXPECT_EQ(sup->snapshot().refused_jumps, 2u);
+  const auto events = sup->takeEvents();
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].code, "JUMP_REFUSED");
+}
+
+TEST_F(SupervisorTest, TargetsOutsideLimitsAreRefused) {
+  armFor("a");
+  Joints<double> q = kStart;
+  q[1] = -0.01;  // joint2 lower limit is 0
+  EXPECT_EQ(sup->moveTarget("a", q).refusal, Refusal::limits);
+  q[1] = std::nan("");
+  EXPECT_EQ(sup->streamTarget("a", q, -1, t).refusal, Refusal::limits);
+}
+
+TEST_F(SupervisorTest, EstopFromAnObserverLatches) {
+  armFor("a");
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.3)).ok());
+  run(5);
+  const std::size_t before = driver.goalCount();
+  sup->estop("observer", "test");
+  EXPECT_GE(driver.holds, 1);
+  run(20);
+  EXPECT_EQ(driver.goalCount(), before);
+  EXPECT_EQ(sup->snapshot().mode, Mode::estop);
+  EXPECT_EQ(sup->moveTarget("a", offset(0.3)).refusal, Refusal::estopped);
+  EXPECT_EQ(sup->resetEstop("observer").refusal, Refusal::not_controller);
+  ASSERT_TRUE(sup->resetEstop("a").ok());
+  EXPECT_EQ(sup->snapshot().mode, Mode::disarmed);  // never resumes by itself
+  run(20);
+  EXPECT_EQ(driver.goalCount(), before);
+}
+
+TEST_F(SupervisorTest, LinkLossHoldsAndNeedsARearm) {
+  armFor("a");
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.3)).ok());
+  run(5);
+  driver.setLink(dxl::LinkState::lost);
+  run(1);
+  const std::size_t before = driver.goalCount();
+  auto s = sup->snapshot();
+  EXPECT_EQ(s.mode, Mode::holding);
+  EXPECT_FALSE(s.armed);
+  driver.setLink(dxl::LinkState::connected);
+  run(20);
+  EXPECT_EQ(driver.goalCount(), before);
+  s = sup->snapshot();
+  EXPECT_EQ(s.mode, Mode::holding);
+  EXPECT_EQ(s.reasons.front(), "LINK_LOST");
+  EXPECT_TRUE(sup->arm("a").ok());
+  EXPECT_EQ(sup->snapshot().mode, Mode::armed);
+}
+
+TEST_F(SupervisorTest, MotorFaultHolds) {
+  armFor("a");
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.3)).ok());
+  run(3);
+  driver.setFault(true);
+  run(1);
+  const std::size_t before = driver.goalCount();
+  run(10);
+  EXPECT_EQ(driver.goalCount(), before);
+  EXPECT_EQ(sup->snapshot().mode, Mode::holding);
+  EXPECT_EQ(sup->arm("a").refusal, Refusal::no_link);
+}
+
+TEST_F(SupervisorTest, ControllerLeavingDisarms) {
+  armFor("a");
+  ASSERT_TRUE(sup->streamTarget("a", offset(0.1), -1, t).ok());
+  sup->clientGone("b");  // not the controller: nothing happens
+  EXPECT_TRUE(sup->snapshot().armed);
+  sup->clientGone("a");
+  const auto s = sup->snapshot();
+  EXPECT_FALSE(s.armed);
+  EXPECT_FALSE(s.controller.has_value());
+  EXPECT_TRUE(sup->requestControl("b"));
+}
+
+TEST_F(SupervisorTest, ShutdownHoldsAndRefusesEverything) {
+  armFor("a");
+  sup->shutdownHold();
+  EXPECT_FALSE(sup->snapshot().armed);
+  EXPECT_EQ(sup->snapshot().mode, Mode::holding);
+  EXPECT_FALSE(sup->moveTarget("a", offset(0.1)).ok());
+  EXPECT_FALSE(sup->requestControl("b"));
+}
+
+TEST_F(SupervisorTest, EventsAreBounded) {
+  armFor("a");
+  for (int i = 0; i < 500; ++i) (void)sup->streamTarget("a", offset(0.9), -1, t);
+  EXPECT_LE(sup->takeEvents().size(), 64u);
+}
+
+TEST(ControlLoop, TicksUntilStopped) {
+  const ArmDescription arm = paperArmDescription();
+  test::FakeArmDriver driver;
+  driver.setPresent(kStart);
+  Supervisor sup(arm, &driver, {});
+  ASSERT_TRUE(sup.requestControl("a"));
+  ASSERT_TRUE(sup.arm("a").ok());
+  Joints<double> target = kStart;
+  target[0] += 0.05;
+  ASSERT_TRUE(sup.moveTarget("a", target).ok());
+  {
+    ControlLoop loop(sup);
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (driver.goalCount() < 3 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_GE(driver.goalCount(), 3u);
+  const std::size_t after = driver.goalCount();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(driver.goalCount(), after);
+}
+
+}  // namespace
