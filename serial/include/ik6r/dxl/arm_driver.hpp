@@ -23,6 +23,13 @@ struct DriverConfig {
   double max_step_rad = 0.05;     // last line of defence: |goal_k - goal_{k-1}| per cycle
   int retries = 1;                // per transaction
   ik6r::ArmDescription arm;       // motor IDs, models, directions, zero offsets, limits
+  // Added by serial/ (all optional; the defaults suit a U2D2/OpenCR at 1 Mbps and the mock):
+  double reply_margin_s = 0.02;   // reply deadline = wire time of the bytes + this margin
+  double reconnect_initial_s = 0.1;  // reopen backoff, doubling up to reconnect_max_s
+  double reconnect_max_s = 1.0;
+  int status_every_cycles = 5;    // Torque Enable + Hardware Error Status poll (reboot detection)
+  int goal_repeat_cycles = 2;     // a changed goal is sent, then repeated this many cycles, then
+                                  // nothing until it changes again (no frames while idle)
 };
 
 struct MotorState {
@@ -34,6 +41,9 @@ struct MotorState {
   bool torque_on = false;
   std::uint32_t errors = 0;       // failed transactions with this motor
 };
+// MotorState units: position rad and velocity rad/s in joint space (direction applied);
+// current in A at the motor (Present Current x 16.11328 mA on H54, x 4.02832 mA on H42),
+// sign as the joint direction.
 
 struct ArmState {
   LinkState link = LinkState::connecting;
@@ -47,6 +57,11 @@ struct ArmState {
   double cycle_age_s = 0;         // seconds since the last good cycle, at the time of the snapshot
   std::uint64_t stamp_ns = 0;     // steady clock of the last good read
   std::string message;            // last error in words ("" if none)
+  // Added by serial/:
+  std::uint64_t ignored_commands = 0;  // command() calls dropped (disarmed, link down, NaN, ...)
+  std::uint64_t limited_steps = 0;     // goals shortened by max_step_rad or the joint limits
+  std::uint64_t reconnects = 0;        // successful re-opens after a loss
+  std::uint64_t goal_frames = 0;       // sync writes of Goal Position sent
 };
 
 class ArmDriver {
@@ -75,6 +90,14 @@ class ArmDriver {
   virtual void command(const std::array<double, 6>& goal) = 0;
   // goal := present position now; the next cycle sends it.
   virtual void hold() = 0;
+
+  // Added by serial/: sends Reboot to every motor that reports a hardware error (the only way
+  // to clear a PRO shutdown). Torque is off afterwards and needs_rearm stays set. A default so
+  // test doubles of this interface need not implement it.
+  virtual bool rebootFaulted(std::string& error) {
+    error = "reboot not supported by this driver";
+    return false;
+  }
 };
 
 // tty, pty or tcp:// from config.port.

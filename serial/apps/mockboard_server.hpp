@@ -1,0 +1,33 @@
+#pragma once
+// The mock board process: a SimBus served on a pty master or a TCP socket, with a text control
+// socket for fault injection and a JSON-lines record of every instruction received.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ik6r/dxl/joint_mapping.hpp"
+#include "ik6r/dxl/sim_bus.hpp"
+
+namespace ik6r::mockboard {
+
+struct Options {
+  bool use_pty = true;
+  std::string listen_url;      // tcp://host:port when !use_pty
+  std::string link_path;       // pty only: a symlink kept pointing at the current slave
+  std::string arm = "paper";
+  std::vector<double> initial_deg;  // empty: the arm's default pose
+  std::string control_path;
+  std::string record_path;
+  std::uint64_t seed = 1;
+  bool quiet = false;
+  bool echo = false;           // echo every instruction back first (a half-duplex adapter)
+  double latency_ms = 0;
+  int drop = 0;
+  int corrupt = 0;
+};
+
+// Runs until SIGTERM/SIGINT. Returns the process exit code (0 clean, 1 on a start-up failure).
+int runMockBoard(const Options& options, const ik6r::dxl::JointMotors& joints,
+                 const std::vector<ik6r::dxl::SimMotorSetup>& motors);
+
+}  // namespace ik6r::mockboard

@@ -1,0 +1,698 @@
+#include "ik6r/dxl/arm_driver.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "ik6r/dxl/bus.hpp"
+#include "ik6r/dxl/control_table.hpp"
+#include "ik6r/dxl/joint_mapping.hpp"
+#include "ik6r/dxl/transport.hpp"
+
+namespace ik6r::dxl {
+
+const char* to_string(LinkState s) noexcept {
+  switch (s) {
+    case LinkState::connecting: return "connecting";
+    case LinkState::connected: return "connected";
+    case LinkState::lost: return "lost";
+    case LinkState::reconnecting: return "reconnecting";
+    case LinkState::stopped: return "stopped";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Joints6 = std::array<double, 6>;
+
+std::string jointName(std::size_t i, const JointMotor& j) {
+  return "joint " + std::to_string(i + 1) + " (ID " + std::to_string(j.id) + ")";
+}
+
+// Link quality over the last kWindow cycles: good replies / requests.
+class QualityWindow {
+ public:
+  void add(std::uint32_t requests, std::uint32_t good) {
+    total_requests_ -= ring_[next_].first;  // the oldest entry leaves (zero until the ring fills)
+    total_good_ -= ring_[next_].second;
+    ring_[next_] = {requests, good};
+    total_requests_ += requests;
+    total_good_ += good;
+    next_ = (next_ + 1) % kWindow;
+  }
+  double quality() const {
+    return total_requests_ == 0 ? 0.0 : double(total_good_) / double(total_requests_);
+  }
+
+ private:
+  static constexpr std::size_t kWindow = 100;
+  std::array<std::pair<std::uint32_t, std::uint32_t>, kWindow> ring_{};
+  std::size_t next_ = 0;
+  std::uint64_t total_requests_ = 0;
+  std::uint64_t total_good_ = 0;
+};
+
+class DxlArmDriver final : public ArmDriver {
+ public:
+  explicit DxlArmDriver(const DriverConfig& config) : config_(config) {}
+  ~DxlArmDriver() override { stop(); }
+
+  bool start(std::string& error) override;
+  void stop() override;
+  ArmState state() const override;
+  bool enableTorque(std::string& error) override { return request([this](std::string& e) { return doEnable(e); }, error); }
+  bool disableTorque(std::string& error) override { return request([this](std::string& e) { return doDisable(e); }, error); }
+  bool rebootFaulted(std::string& error) override { return request([this](std::string& e) { return doReboot(e); }, error); }
+  void command(const Joints6& goal) override;
+  void hold() override;
+
+ private:
+  struct Request {
+    std::function<bool(std::string&)> run;
+    std::promise<std::pair<bool, std::string>> done;
+  };
+
+  // --- configuration and connection (cycle thread, or the caller before the thread starts)
+  bool validateConfig(std::string& error) const;
+  bool open(std::string& error);
+  bool handshake(std::string& error);
+  bool readFeedback(bool retry, std::array<bool, 6>& ok);
+  bool pollStatus();
+  void goalFromPresent();
+
+  // --- cycle thread
+  void loop();
+  void runCycle();
+  void onLinkDown(const std::string& why);
+  void tryReconnect();
+  void processRequests();
+  bool request(std::function<bool(std::string&)> run, std::string& error);
+  bool doEnable(std::string& error);
+  bool doDisable(std::string& error);
+  bool doReboot(std::string& error);
+  bool writeTorqueAll(std::uint8_t value, std::string& error);
+  bool sendGoals(const Joints6& q);
+  void publish();
+  void noteTransaction(std::size_t joint, bool good);
+
+  const DriverConfig config_;
+  JointMotors joints_{};
+  std::vector<std::uint8_t> ids_;
+  std::unique_ptr<Transport> transport_;
+  std::unique_ptr<Bus> bus_;
+
+  // Owned by the cycle thread (or start() before it exists).
+  ArmState work_;
+  Joints6 goal_{};    // last goal sent (or present after a reset)
+  Joints6 target_{};  // where the goal is stepping to
+  int repeats_left_ = 0;
+  int failed_cycles_ = 0;
+  bool tx_link_down_ = false;
+  std::uint32_t cycle_requests_ = 0;
+  std::uint32_t cycle_good_ = 0;
+  QualityWindow quality_;
+  Clock::time_point next_reconnect_{};
+  double backoff_s_ = 0;
+  std::uint64_t cycle_index_ = 0;
+  Clock::time_point last_good_{};
+
+  // Shared with callers.
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  ArmState published_;
+  std::optional<Joints6> command_;
+  bool hold_requested_ = false;
+  std::uint64_t ignored_commands_ = 0;
+  std::deque<std::shared_ptr<Request>> requests_;
+  bool running_ = false;
+  std::thread thread_;
+};
+
+bool DxlArmDriver::validateConfig(std::string& error) const {
+  if (!(config_.cycle_hz > 0 && config_.cycle_hz <= 2000)) error = "cycle_hz must be in (0, 2000]";
+  else if (config_.lost_after_failed_cycles < 1) error = "lost_after_failed_cycles must be at least 1";
+  else if (!(config_.max_step_rad > 0) || !std::isfinite(config_.max_step_rad)) error = "max_step_rad must be > 0";
+  else if (config_.retries < 0 || config_.retries > 10) error = "retries must be in 0..10";
+  else if (!(config_.reply_margin_s > 0 && config_.reply_margin_s <= 5)) error = "reply_margin_s must be in (0, 5]";
+  else if (!(config_.reconnect_initial_s > 0) || config_.reconnect_max_s < config_.reconnect_initial_s)
+    error = "reconnect backoff must be positive and max >= initial";
+  else if (config_.status_every_cycles < 1) error = "status_every_cycles must be at least 1";
+  else if (config_.goal_repeat_cycles < 0) error = "goal_repeat_cycles must be >= 0";
+  else return true;
+  return false;
+}
+
+bool DxlArmDriver::open(std::string& error) {
+  bus_.reset();
+  transport_ = openTransport(config_.port, config_.baud, error);
+  if (!transport_) return false;
+  bus_ = std::make_unique<Bus>(*transport_, std::chrono::microseconds(long(config_.reply_margin_s * 1e6)));
+  tx_link_down_ = false;
+  return true;
+}
+
+void DxlArmDriver::noteTransaction(std::size_t joint, bool good) {
+  ++cycle_requests_;
+  if (good) ++cycle_good_;
+  else ++work_.motor[joint].errors;
+}
+
+// Pings every ID, checks the model, reads torque, hardware error and present position, and
+// (when every motor's torque is off, so EEPROM is writable) sets Return Delay Time 0 and the
+// position limits. Nothing is ever written that could move the arm.
+bool DxlArmDriver::handshake(std::string& error) {
+  const int attempts = 1 + std::max(config_.retries, 2);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const JointMotor& j = joints_[i];
+    Reply r;
+    for (int a = 0; a < attempts && !r.ok(); ++a) {
+      r = bus_->ping(j.id);
+      if (r.status == TxStatus::link_down) break;
+    }
+    if (!r.ok()) {
+      error = jointName(i, j) + ": no answer to ping on " + transport_->describe() + " (" + to_string(r.status) + ")";
+      return false;
+    }
+    const std::uint16_t number = readLe16(r.data.data());
+    const ModelSpec* found = findModelByNumber(number);
+    if (found == nullptr) {
+      error = jointName(i, j) + ": model number " + std::to_string(number) +
+              " is not a legacy Dynamixel PRO this bridge drives (supported: " + supportedModelsText() +
+              "; PRO(A) and PRO+ use another control table)";
+      return false;
+    }
+    if (found != j.model) {
+      error = jointName(i, j) + ": found " + found->name + " (" + std::to_string(found->number) +
+              ") but the arm description says " + j.model->name + " (" + std::to_string(j.model->number) + ")";
+      return false;
+    }
+  }
+  if (!pollStatus()) {
+    error = "cannot read Torque Enable / Hardware Error Status of every motor";
+    return false;
+  }
+  bool any_torque = false;
+  for (const MotorState& m : work_.motor) any_torque = any_torque || m.torque_on;
+  if (!any_torque) {
+    for (std::size_t i = 0; i < 6; ++i) {
+      const JointMotor& j = joints_[i];
+      std::vector<std::uint8_t> limits = le32(j.max_pulse);
+      const std::vector<std::uint8_t> min = le32(j.min_pulse);
+      limits.insert(limits.end(), min.begin(), min.end());  // Max(36) then Min(40): one write
+      Reply r;
+      for (int a = 0; a < attempts && !r.ok(); ++a) r = bus_->write(j.id, pro::kReturnDelayTime, {0});
+      if (r.ok() && (r.error & kErrorNumberMask) == 0) {
+        r = Reply{};
+        for (int a = 0; a < attempts && !r.ok(); ++a) r = bus_->write(j.id, pro::kMaxPositionLimit, limits);
+      }
+      if (!r.ok() || (r.error & kErrorNumberMask) != 0) {
+        error = jointName(i, j) + ": cannot write Return Delay Time / position limits (" +
+                (r.ok() ? errorNumberName(r.error) : to_string(r.status)) + ")";
+        return false;
+      }
+    }
+  } else {
+    work_.message = "torque already on at connect: EEPROM (return delay, position limits) left as it is";
+  }
+  std::array<bool, 6> ok{};
+  if (!readFeedback(true, ok)) {
+    error = "cannot read the present positions of every motor";
+    return false;
+  }
+  goalFromPresent();
+  return true;
+}
+
+// Sync read of position, velocity and current; missing motors are asked again `retries` times.
+bool DxlArmDriver::readFeedback(bool retry, std::array<bool, 6>& ok) {
+  ok.fill(false);
+  std::vector<Reply> replies;
+  const int rounds = 1 + (retry ? config_.retries : 0);
+  for (int round = 0; round < rounds; ++round) {
+    std::vector<std::uint8_t> ask;
+    std::vector<std::size_t> which;
+    for (std::size_t i = 0; i < 6; ++i)
+      if (!ok[i]) {
+        ask.push_back(joints_[i].id);
+        which.push_back(i);
+      }
+    if (ask.empty()) break;
+    if (bus_->syncRead(pro::kFeedbackBlock, pro::kFeedbackBlockLength, ask, replies) == TxStatus::link_down) {
+      tx_link_down_ = true;
+      return false;
+    }
+    for (std::size_t k = 0; k < which.size(); ++k) {
+      const std::size_t i = which[k];
+      const Reply& r = replies[k];
+      noteTransaction(i, r.ok());
+      if (!r.ok()) continue;
+      ok[i] = true;
+      const JointMotor& j = joints_[i];
+      MotorState& m = work_.motor[i];
+      const auto pulses = static_cast<std::int32_t>(readLe32(r.data.data()));
+      const auto velocity = static_cast<std::int32_t>(readLe32(r.data.data() + 4));
+      const auto current = static_cast<std::int16_t>(readLe16(r.data.data() + 10));
+      m.position = j.toJoint(pulses);
+      m.velocity = double(j.direction) * velocityUnitsToRadPerSecond(*j.model, velocity);
+      m.current = double(j.direction) * currentUnitsToAmpere(*j.model, current);
+      m.alert = (r.error & kErrorAlert) != 0;
+    }
+  }
+  return std::all_of(ok.begin(), ok.end(), [](bool b) { return b; });
+}
+
+// Torque Enable and Hardware Error Status of every motor; false if any did not answer.
+bool DxlArmDriver::pollStatus() {
+  std::vector<Reply> torque, hw;
+  if (bus_->syncRead(pro::kTorqueEnable, 1, ids_, torque) == TxStatus::link_down ||
+      bus_->syncRead(pro::kHardwareErrorStatus, 1, ids_, hw) == TxStatus::link_down) {
+    tx_link_down_ = true;
+    return false;
+  }
+  bool all = true;
+  for (std::size_t i = 0; i < 6; ++i) {
+    noteTransaction(i, torque[i].ok());
+    noteTransaction(i, hw[i].ok());
+    if (torque[i].ok()) work_.motor[i].torque_on = torque[i].data[0] != 0;
+    if (hw[i].ok()) {
+      work_.motor[i].hardware_error = hw[i].data[0];
+      work_.motor[i].alert = (hw[i].error & kErrorAlert) != 0 || hw[i].data[0] != 0;
+    }
+    all = all && torque[i].ok() && hw[i].ok();
+  }
+  return all;
+}
+
+void DxlArmDriver::goalFromPresent() {
+  for (std::size_t i = 0; i < 6; ++i) goal_[i] = work_.motor[i].position;
+  target_ = goal_;
+  repeats_left_ = 0;
+  work_.goal = goal_;
+}
+
+bool DxlArmDriver::start(std::string& error) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (running_) {
+      error = "driver already started";
+      return false;
+    }
+  }
+  if (!validateConfig(error) || !mapJoints(config_.arm, joints_, error)) return false;
+  ids_.clear();
+  for (const JointMotor& j : joints_) ids_.push_back(j.id);
+  work_ = ArmState{};
+  if (!open(error)) return false;
+  if (!handshake(error)) {
+    bus_.reset();
+    transport_.reset();
+    return false;
+  }
+  work_.link = LinkState::connected;
+  work_.needs_rearm = true;
+  work_.torque_on = std::all_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.torque_on; });
+  work_.fault = std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+  last_good_ = Clock::now();
+  quality_.add(cycle_requests_, cycle_good_);
+  cycle_requests_ = cycle_good_ = 0;
+  publish();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_ = true;
+  }
+  thread_ = std::thread([this] { loop(); });
+  return true;
+}
+
+void DxlArmDriver::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!running_) return;
+    running_ = false;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  std::deque<std::shared_ptr<Request>> left;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    left.swap(requests_);
+    published_.link = LinkState::stopped;
+  }
+  for (auto& r : left) r->done.set_value({false, "driver stopped"});
+  bus_.reset();
+  transport_.reset();
+}
+
+ArmState DxlArmDriver::state() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ArmState s = published_;
+  s.ignored_commands = ignored_commands_;
+  if (s.stamp_ns != 0) {
+    const auto now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+    s.cycle_age_s = double(std::uint64_t(now_ns) - s.stamp_ns) * 1e-9;
+  }
+  return s;
+}
+
+void DxlArmDriver::command(const Joints6& goal) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool finite = std::all_of(goal.begin(), goal.end(), [](double v) { return std::isfinite(v); });
+  const ArmState& s = published_;
+  if (!finite || !running_ || s.link != LinkState::connected || !s.torque_on || s.needs_rearm || s.fault) {
+    ++ignored_commands_;
+    return;
+  }
+  command_ = goal;  // latest wins
+}
+
+void DxlArmDriver::hold() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  hold_requested_ = true;
+  command_.reset();
+}
+
+bool DxlArmDriver::request(std::function<bool(std::string&)> run, std::string& error) {
+  auto r = std::make_shared<Request>();
+  r->run = std::move(run);
+  auto done = r->done.get_future();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!running_) {
+      error = "driver not running";
+      return false;
+    }
+    requests_.push_back(r);
+  }
+  wake_.notify_all();
+  // Generous: a request waits for the current cycle and a few transactions of its own.
+  const auto limit = std::chrono::milliseconds(2000) + std::chrono::milliseconds(long(40 * config_.reply_margin_s * 1000));
+  if (done.wait_for(limit) != std::future_status::ready) {
+    error = "driver did not answer in time";
+    return false;
+  }
+  auto [ok, message] = done.get();
+  if (!ok) error = message;
+  return ok;
+}
+
+void DxlArmDriver::processRequests() {
+  for (;;) {
+    std::shared_ptr<Request> r;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (requests_.empty()) return;
+      r = requests_.front();
+      requests_.pop_front();
+    }
+    std::string error;
+    const bool ok = r->run(error);
+    publish();  // before the caller sees the result: a command() right after enable is accepted
+    r->done.set_value({ok, error});
+  }
+}
+
+bool DxlArmDriver::writeTorqueAll(std::uint8_t value, std::string& error) {
+  Bus::Entries entries;
+  for (std::uint8_t id : ids_) entries.push_back({id, {value}});
+  for (int attempt = 0; attempt <= config_.retries; ++attempt) {
+    if (bus_->syncWrite(pro::kTorqueEnable, 1, entries) == TxStatus::link_down) {
+      tx_link_down_ = true;
+      error = "link lost while writing Torque Enable";
+      return false;
+    }
+    if (pollStatus()) {
+      bool all = true;
+      for (const MotorState& m : work_.motor) all = all && m.torque_on == (value != 0);
+      if (all) return true;
+    }
+    if (tx_link_down_) break;
+  }
+  for (std::size_t i = 0; i < 6; ++i)
+    if (work_.motor[i].torque_on != (value != 0)) {
+      error = jointName(i, joints_[i]) + ": Torque Enable did not become " + std::to_string(value);
+      return false;
+    }
+  error = "cannot confirm Torque Enable on every motor";
+  return false;
+}
+
+bool DxlArmDriver::doEnable(std::string& error) {
+  if (work_.link != LinkState::connected) {
+    error = std::string("link is ") + to_string(work_.link);
+    return false;
+  }
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (work_.motor[i].alert || work_.motor[i].hardware_error != 0) {
+      error = jointName(i, joints_[i]) + " reports a hardware error (" +
+              hardwareErrorText(work_.motor[i].hardware_error) + "): reboot it first";
+      return false;
+    }
+  }
+  std::array<bool, 6> ok{};
+  if (!readFeedback(true, ok)) {
+    error = "cannot read the present positions before enabling torque";
+    return false;
+  }
+  goalFromPresent();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    command_.reset();
+    hold_requested_ = false;
+  }
+  if (!sendGoals(goal_)) {  // goal := present, then torque: nothing can jump
+    error = "link lost while writing goals";
+    return false;
+  }
+  if (!writeTorqueAll(1, error)) return false;
+  work_.torque_on = true;
+  work_.needs_rearm = false;
+  work_.fault = false;
+  work_.message.clear();
+  return true;
+}
+
+bool DxlArmDriver::doDisable(std::string& error) {
+  if (work_.link != LinkState::connected) {
+    error = std::string("link is ") + to_string(work_.link);
+    return false;
+  }
+  const bool ok = writeTorqueAll(0, error);
+  work_.torque_on = false;
+  work_.needs_rearm = true;
+  goalFromPresent();
+  return ok;
+}
+
+bool DxlArmDriver::doReboot(std::string& error) {
+  if (work_.link != LinkState::connected) {
+    error = std::string("link is ") + to_string(work_.link);
+    return false;
+  }
+  bool any = false;
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (!work_.motor[i].alert && work_.motor[i].hardware_error == 0) continue;
+    any = true;
+    const Reply r = bus_->reboot(joints_[i].id);
+    noteTransaction(i, r.ok());
+    if (r.status == TxStatus::link_down) tx_link_down_ = true;
+    if (!r.ok()) {
+      error = jointName(i, joints_[i]) + ": reboot not acknowledged (" + to_string(r.status) + ")";
+      return false;
+    }
+  }
+  if (!any) {
+    error = "no motor reports a hardware error";
+    return false;
+  }
+  work_.needs_rearm = true;
+  work_.torque_on = false;
+  pollStatus();
+  work_.fault = std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+  goalFromPresent();
+  return true;
+}
+
+bool DxlArmDriver::sendGoals(const Joints6& q) {
+  Bus::Entries entries;
+  for (std::size_t i = 0; i < 6; ++i) entries.push_back({joints_[i].id, le32(joints_[i].toPulses(q[i]))});
+  ++work_.goal_frames;
+  if (bus_->syncWrite(pro::kGoalPosition, 4, entries) == TxStatus::link_down) {
+    tx_link_down_ = true;
+    return false;
+  }
+  return true;
+}
+
+void DxlArmDriver::publish() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  work_.goal = goal_;
+  work_.link_quality = quality_.quality();
+  work_.stamp_ns = std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(last_good_.time_since_epoch()).count());
+  const std::uint64_t ignored = ignored_commands_;
+  published_ = work_;
+  published_.ignored_commands = ignored;
+}
+
+void DxlArmDriver::onLinkDown(const std::string& why) {
+  bus_.reset();
+  transport_.reset();
+  work_.link = LinkState::lost;
+  work_.needs_rearm = true;
+  work_.message = "link lost: " + why;
+  goalFromPresent();  // the last known present: nothing is sent until re-armed anyway
+  failed_cycles_ = 0;
+  backoff_s_ = config_.reconnect_initial_s;
+  next_reconnect_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(backoff_s_));
+  std::lock_guard<std::mutex> lock(mutex_);
+  command_.reset();
+  hold_requested_ = false;
+}
+
+void DxlArmDriver::tryReconnect() {
+  if (Clock::now() < next_reconnect_) return;
+  work_.link = LinkState::reconnecting;
+  std::string error;
+  if (open(error) && handshake(error)) {
+    work_.link = LinkState::connected;
+    work_.needs_rearm = true;  // the transport came back; motion does not
+    work_.torque_on = std::all_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.torque_on; });
+    work_.fault = std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+    ++work_.reconnects;
+    if (work_.message.rfind("torque already on", 0) != 0) work_.message = "reconnected: re-arm to move";
+    last_good_ = Clock::now();
+    failed_cycles_ = 0;
+    return;
+  }
+  bus_.reset();
+  transport_.reset();
+  work_.message = "reconnecting: " + error;
+  backoff_s_ = std::min(backoff_s_ * 2, config_.reconnect_max_s);
+  next_reconnect_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(backoff_s_));
+}
+
+void DxlArmDriver::runCycle() {
+  ++cycle_index_;
+  std::optional<Joints6> command;
+  bool hold = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    command.swap(command_);
+    hold = hold_requested_;
+    hold_requested_ = false;
+  }
+  const bool armed = work_.torque_on && !work_.needs_rearm && !work_.fault;
+  if (hold) {
+    for (std::size_t i = 0; i < 6; ++i) target_[i] = work_.motor[i].position;
+  } else if (command && armed) {
+    target_ = *command;
+  }
+  if (armed) {
+    Joints6 next = goal_;
+    bool changed = false;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const double step = std::clamp(target_[i] - goal_[i], -config_.max_step_rad, config_.max_step_rad);
+      double q = goal_[i] + step;
+      // Snap to what the motor can represent inside its limits (the value actually sent).
+      const std::int32_t pulses = joints_[i].toPulses(q);
+      const double sent = joints_[i].toJoint(pulses);
+      if (step != target_[i] - goal_[i] || std::fabs(sent - q) > joints_[i].pulseToRadians()) ++work_.limited_steps;
+      q = sent;
+      if (pulses != joints_[i].toPulses(goal_[i])) changed = true;
+      next[i] = q;
+    }
+    if (changed) repeats_left_ = config_.goal_repeat_cycles;
+    if (changed || repeats_left_ > 0) {
+      if (!changed) --repeats_left_;
+      goal_ = next;
+      sendGoals(goal_);
+    }
+  }
+  std::array<bool, 6> ok{};
+  bool good = !tx_link_down_ && readFeedback(true, ok);
+  const bool poll = (cycle_index_ % std::uint64_t(config_.status_every_cycles)) == 0 ||
+                    std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+  if (good && poll) good = pollStatus();
+  quality_.add(cycle_requests_, cycle_good_);
+  cycle_requests_ = cycle_good_ = 0;
+  if (tx_link_down_) {
+    onLinkDown("the port reported end of file or an I/O error");
+    return;
+  }
+  if (!good) {
+    ++failed_cycles_;
+    if (failed_cycles_ >= config_.lost_after_failed_cycles) {
+      onLinkDown(std::to_string(failed_cycles_) + " cycles without a reply from every motor");
+      return;
+    }
+  } else {
+    failed_cycles_ = 0;
+    ++work_.cycles;
+    last_good_ = Clock::now();
+  }
+  // Faults and torque losses: hold where the arm is, and require a deliberate re-arm.
+  for (std::size_t i = 0; i < 6; ++i) {
+    const MotorState& m = work_.motor[i];
+    const bool faulted = m.alert || m.hardware_error != 0;
+    if (faulted && !work_.fault) {
+      work_.fault = true;
+      work_.needs_rearm = true;
+      work_.message = jointName(i, joints_[i]) + ": hardware error (" + hardwareErrorText(m.hardware_error) + ")";
+      goalFromPresent();
+    }
+    if (work_.torque_on && poll && !m.torque_on) {
+      work_.torque_on = false;
+      work_.needs_rearm = true;
+      if (!faulted) work_.message = jointName(i, joints_[i]) + ": torque went off (motor rebooted or shut down)";
+      goalFromPresent();
+    }
+  }
+  if (work_.fault && std::none_of(work_.motor.begin(), work_.motor.end(),
+                                  [](const MotorState& m) { return m.alert || m.hardware_error != 0; }))
+    work_.fault = false;  // cleared by a reboot; needs_rearm stays
+  if (!work_.torque_on || work_.needs_rearm) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    command_.reset();
+  }
+}
+
+void DxlArmDriver::loop() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / config_.cycle_hz));
+  auto next = Clock::now();
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait_until(lock, next, [this] { return !running_ || !requests_.empty(); });
+      if (!running_) return;
+    }
+    if (work_.link == LinkState::connected) {
+      processRequests();
+      if (work_.link == LinkState::connected && !tx_link_down_ && Clock::now() >= next) runCycle();
+      else if (tx_link_down_) onLinkDown("the port reported end of file or an I/O error");
+    } else {
+      processRequests();
+      tryReconnect();
+    }
+    publish();
+    const auto now = Clock::now();
+    if (now >= next) {
+      next += period;
+      if (next < now) next = now + period;  // overrun: no burst of catch-up cycles
+    }
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<ArmDriver> makeArmDriver(const DriverConfig& config) { return std::make_unique<DxlArmDriver>(config); }
+
+}  // namespace ik6r::dxl

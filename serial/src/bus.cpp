@@ -1,0 +1,187 @@
+#include "ik6r/dxl/bus.hpp"
+
+namespace ik6r::dxl {
+namespace {
+
+constexpr std::size_t kStatusOverhead = 11;  // header 7 + instruction + error + CRC 2
+
+}  // namespace
+
+const char* to_string(TxStatus s) noexcept {
+  switch (s) {
+    case TxStatus::ok: return "ok";
+    case TxStatus::timeout: return "timeout";
+    case TxStatus::corrupt: return "corrupt reply";
+    case TxStatus::link_down: return "link down";
+    case TxStatus::invalid: return "invalid request";
+  }
+  return "unknown";
+}
+
+Bus::Bus(Transport& transport, std::chrono::microseconds reply_margin)
+    : transport_(transport), margin_(reply_margin) {}
+
+Transport::Clock::time_point Bus::deadlineFor(std::size_t wire_bytes) const {
+  const double wire_s = transport_.secondsPerByte() * double(wire_bytes);
+  return Transport::Clock::now() + margin_ +
+         std::chrono::duration_cast<Transport::Clock::duration>(std::chrono::duration<double>(wire_s));
+}
+
+TxStatus Bus::send(const Packet& packet, std::size_t& sent_bytes) {
+  if (encode(packet, frame_) != EncodeStatus::ok) return TxStatus::invalid;
+  ++counters_.transactions;
+  transport_.discardInput();
+  parser_.clear();
+  sent_bytes = frame_.size();
+  const IoResult r = transport_.writeAll(frame_.data(), frame_.size(), deadlineFor(frame_.size()));
+  if (r == IoResult::link_down) return TxStatus::link_down;
+  if (r == IoResult::timeout) {
+    ++counters_.timeouts;
+    return TxStatus::timeout;
+  }
+  return TxStatus::ok;
+}
+
+Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time_point deadline) {
+  Reply reply;
+  bool saw_corrupt = false;
+  std::uint8_t chunk[512];
+  Packet packet;
+  for (;;) {
+    const ParseResult r = parser_.next(packet);
+    if (r == ParseResult::packet) {
+      if (!packet.isStatus()) {
+        ++counters_.echoes;
+        continue;
+      }
+      if (packet.id != id) {
+        ++counters_.foreign;
+        continue;
+      }
+      if (expected_length >= 0 && packet.params.size() != static_cast<std::size_t>(expected_length)) {
+        // A late reply to an earlier request, or a short status (SDK PR #665): never data.
+        ++counters_.wrong_length;
+        saw_corrupt = true;
+        continue;
+      }
+      reply.status = TxStatus::ok;
+      reply.error = packet.error;
+      reply.data = std::move(packet.params);
+      return reply;
+    }
+    if (r == ParseResult::bad_crc || r == ParseResult::malformed) {
+      if (r == ParseResult::bad_crc) ++counters_.bad_crc;
+      saw_corrupt = true;
+      continue;
+    }
+    std::size_t got = 0;
+    const IoResult io = transport_.readSome(chunk, sizeof chunk, got, deadline);
+    if (io == IoResult::link_down) {
+      reply.status = TxStatus::link_down;
+      return reply;
+    }
+    if (io == IoResult::timeout) {
+      ++counters_.timeouts;
+      reply.status = saw_corrupt ? TxStatus::corrupt : TxStatus::timeout;
+      return reply;
+    }
+    parser_.feed(chunk, got);
+  }
+}
+
+Reply Bus::transact(const Packet& packet, long expected_length) {
+  std::size_t sent = 0;
+  const TxStatus s = send(packet, sent);
+  if (s != TxStatus::ok) {
+    Reply failed;
+    failed.status = s;
+    return failed;
+  }
+  if (packet.id == kBroadcastId) return Reply{TxStatus::ok, 0, {}};
+  const std::size_t reply_bytes = kStatusOverhead + (expected_length > 0 ? std::size_t(expected_length) : 4);
+  return receive(packet.id, expected_length, deadlineFor(sent + reply_bytes));
+}
+
+Reply Bus::ping(std::uint8_t id) { return transact(pingPacket(id), 3); }
+
+Reply Bus::read(std::uint8_t id, std::uint16_t address, std::uint16_t length) {
+  return transact(readPacket(id, address, length), length);
+}
+
+Reply Bus::write(std::uint8_t id, std::uint16_t address, const std::vector<std::uint8_t>& data) {
+  return transact(writePacket(id, address, data), 0);
+}
+
+Reply Bus::reboot(std::uint8_t id) { return transact(rebootPacket(id), 0); }
+
+TxStatus Bus::syncWrite(std::uint16_t address, std::uint16_t length, const Entries& entries) {
+  std::size_t sent = 0;
+  return send(syncWritePacket(address, length, entries), sent);
+}
+
+TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const std::vector<std::uint8_t>& ids,
+                       std::vector<Reply>& replies) {
+  replies.assign(ids.size(), Reply{});
+  std::size_t sent = 0;
+  const TxStatus s = send(syncReadPacket(address, length, ids), sent);
+  if (s != TxStatus::ok) {
+    for (Reply& r : replies) r.status = s;
+    return s == TxStatus::link_down ? s : TxStatus::ok;
+  }
+  // One deadline for the whole group, as the motors answer back to back.
+  const auto deadline = deadlineFor(sent + ids.size() * (kStatusOverhead + length));
+  std::size_t pending = ids.size();
+  bool saw_corrupt = false;
+  std::uint8_t chunk[512];
+  Packet packet;
+  while (pending > 0) {
+    const ParseResult r = parser_.next(packet);
+    if (r == ParseResult::packet) {
+      if (!packet.isStatus()) {
+        ++counters_.echoes;
+        continue;
+      }
+      std::size_t slot = ids.size();
+      for (std::size_t k = 0; k < ids.size(); ++k)
+        if (ids[k] == packet.id && replies[k].status == TxStatus::timeout) slot = k;
+      if (slot == ids.size()) {
+        ++counters_.foreign;
+        continue;
+      }
+      if (packet.params.size() != length) {
+        ++counters_.wrong_length;
+        saw_corrupt = true;
+        continue;
+      }
+      --pending;
+      Reply& reply = replies[slot];
+      reply.error = packet.error;
+      reply.status = TxStatus::ok;
+      reply.data = std::move(packet.params);
+      continue;
+    }
+    if (r == ParseResult::bad_crc || r == ParseResult::malformed) {
+      if (r == ParseResult::bad_crc) ++counters_.bad_crc;
+      saw_corrupt = true;
+      continue;
+    }
+    std::size_t got = 0;
+    const IoResult io = transport_.readSome(chunk, sizeof chunk, got, deadline);
+    if (io == IoResult::link_down) {
+      for (Reply& reply : replies)
+        if (reply.status == TxStatus::timeout) reply.status = TxStatus::link_down;
+      return TxStatus::link_down;
+    }
+    if (io == IoResult::timeout) {
+      ++counters_.timeouts;
+      if (saw_corrupt)
+        for (Reply& reply : replies)
+          if (reply.status == TxStatus::timeout) reply.status = TxStatus::corrupt;
+      return TxStatus::ok;
+    }
+    parser_.feed(chunk, got);
+  }
+  return TxStatus::ok;
+}
+
+}  // namespace ik6r::dxl

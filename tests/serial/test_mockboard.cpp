@@ -1,0 +1,172 @@
+// The command-line contract of ik6r-mockboard (the server and the backend tests rely on it).
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+
+#include <cmath>
+
+#include "ik6r/dxl/bus.hpp"
+#include "ik6r/dxl/control_table.hpp"
+#include "ik6r/dxl/transport.hpp"
+#include "mockboard_process.hpp"
+
+namespace ik6r::dxl {
+namespace {
+
+using test::jsonField;
+using test::jsonNumbers;
+using test::MockBoardProcess;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+TEST(MockBoardCli, HelpExitsZero) {
+  const auto r = test::runToEnd({"--help"}, std::chrono::seconds(20));
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--pty"), std::string::npos);
+  EXPECT_NE(r.out.find("--control"), std::string::npos);
+}
+
+TEST(MockBoardCli, BadFlagsExitTwoWithALine) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--bogus"}, {"--initial-deg", "1,2,3"}, {"--initial-deg", "a,b,c,d,e,f"},
+        {"--pty", "--listen", "tcp://127.0.0.1:0"}, {"--arm", "no-such-arm"}, {"--seed", "-4"},
+        {"--listen"}}) {
+    const auto r = test::runToEnd(args, std::chrono::seconds(20));
+    EXPECT_EQ(r.exit_code, 2) << args[0];
+    EXPECT_FALSE(r.err.empty()) << args[0];
+  }
+}
+
+TEST(MockBoardCli, PtyPrintsTheSlavePathFirstAndServesTheBus) {
+  MockBoardProcess mock;
+  EXPECT_EQ(mock.endpoint().rfind("/dev/pts/", 0), 0u) << mock.endpoint();
+  struct stat st {};
+  EXPECT_EQ(::lstat(mock.link().c_str(), &st), 0);
+  std::string error;
+  auto transport = openTransport(mock.endpoint(), 1000000, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  for (std::uint8_t id = 1; id <= 6; ++id) {
+    const Reply r = bus.ping(id);
+    ASSERT_TRUE(r.ok()) << int(id) << " " << to_string(r.status);
+  }
+  EXPECT_EQ(readLe16(bus.ping(2).data.data()), 54024);
+  EXPECT_EQ(readLe16(bus.ping(6).data.data()), 51200);
+  EXPECT_FALSE(bus.ping(7).ok());
+}
+
+TEST(MockBoardCli, DefaultAndGivenInitialPositions) {
+  MockBoardProcess mock;
+  const auto present = jsonNumbers(jsonField(mock.control("stats"), "present_rad"));
+  ASSERT_EQ(present.size(), 6u);
+  const double expected[6] = {0, 90, 90, 0, 45, 0};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(present[std::size_t(i)], expected[i] * kDeg, 1e-4) << i;
+
+  MockBoardProcess other({"--initial-deg", "10,20,30,-40,50,-60"});
+  const auto given = jsonNumbers(jsonField(other.control("stats"), "present_rad"));
+  const double want[6] = {10, 20, 30, -40, 50, -60};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(given[std::size_t(i)], want[i] * kDeg, 1e-4) << i;
+}
+
+TEST(MockBoardCli, ListenServesTcpAndANewClientReplacesTheOld) {
+  MockBoardProcess mock({}, true);
+  EXPECT_EQ(mock.endpoint().rfind("tcp://127.0.0.1:", 0), 0u) << mock.endpoint();
+  std::string error;
+  auto first = openTransport(mock.endpoint(), 1000000, error);
+  ASSERT_TRUE(first) << error;
+  Bus bus1(*first, std::chrono::milliseconds(200));
+  ASSERT_TRUE(bus1.ping(1).ok());
+  auto second = openTransport(mock.endpoint(), 1000000, error);
+  ASSERT_TRUE(second) << error;
+  Bus bus2(*second, std::chrono::milliseconds(500));
+  ASSERT_TRUE(test::waitUntil([&] { return bus2.ping(3).ok(); }));
+  EXPECT_EQ(bus1.ping(1).status, TxStatus::link_down);  // the old connection was closed
+}
+
+TEST(MockBoardCli, ControlCommandsReplyOkOrError) {
+  MockBoardProcess mock;
+  EXPECT_EQ(mock.control("drop 0"), "ok");
+  EXPECT_EQ(mock.control("corrupt 0"), "ok");
+  EXPECT_EQ(mock.control("latency 0"), "ok");
+  EXPECT_EQ(mock.control("fault 3"), "ok");
+  EXPECT_EQ(mock.control("reboot 3"), "ok");
+  EXPECT_EQ(mock.control("path"), mock.endpoint());
+  EXPECT_EQ(mock.control("fault 99").rfind("error ", 0), 0u);
+  EXPECT_EQ(mock.control("latency -1").rfind("error ", 0), 0u);
+  EXPECT_EQ(mock.control("frobnicate").rfind("error ", 0), 0u);
+  const std::string stats = mock.control("stats");
+  for (const char* key : {"goal_writes", "torque", "present_rad", "goal_rad", "instructions"})
+    EXPECT_FALSE(jsonField(stats, key).empty()) << key << " in " << stats;
+}
+
+TEST(MockBoardCli, FaultSetsAlertAndHardwareErrorUntilReboot) {
+  MockBoardProcess mock;
+  std::string error;
+  auto transport = openTransport(mock.endpoint(), 1000000, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  ASSERT_EQ(mock.control("fault 2"), "ok");
+  Reply r = bus.read(2, pro::kHardwareErrorStatus, 1);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.error & kErrorAlert, kErrorAlert);
+  EXPECT_EQ(r.data.at(0), pro::kErrorOverload);
+  ASSERT_EQ(mock.control("reboot 2"), "ok");
+  r = bus.read(2, pro::kHardwareErrorStatus, 1);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.error, 0);
+  EXPECT_EQ(r.data.at(0), 0);
+}
+
+TEST(MockBoardCli, UnplugClosesThePtyAndPlugMakesANewOneBehindTheLink) {
+  MockBoardProcess mock;
+  std::string error;
+  auto transport = openTransport(mock.link(), 1000000, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  ASSERT_TRUE(bus.ping(1).ok());
+  ASSERT_EQ(mock.control("unplug"), "ok");
+  EXPECT_EQ(bus.ping(1).status, TxStatus::link_down);
+  EXPECT_EQ(jsonField(mock.control("stats"), "plugged"), "false");
+  ASSERT_EQ(mock.control("plug"), "ok");
+  EXPECT_FALSE(mock.readLine(std::chrono::seconds(10)).empty());  // the new slave path
+  auto again = openTransport(mock.link(), 1000000, error);
+  ASSERT_TRUE(again) << error;
+  Bus bus2(*again, std::chrono::milliseconds(200));
+  EXPECT_TRUE(bus2.ping(1).ok());
+}
+
+TEST(MockBoardCli, RecordsEveryInstructionAsJsonLines) {
+  MockBoardProcess mock;
+  std::string error;
+  auto transport = openTransport(mock.endpoint(), 1000000, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  ASSERT_TRUE(bus.ping(1).ok());
+  ASSERT_EQ(bus.syncWrite(pro::kGoalPosition, 4, {{1, le32(1000)}, {2, le32(2000)}}), TxStatus::ok);
+  std::vector<Reply> replies;
+  ASSERT_EQ(bus.syncRead(pro::kPresentPosition, 4, {1, 2}, replies), TxStatus::ok);
+  std::vector<std::string> lines;
+  ASSERT_TRUE(test::waitUntil([&] {
+    lines = mock.recordLines();
+    return lines.size() >= 3;
+  }));
+  EXPECT_NE(lines[0].find("\"inst\":\"ping\""), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("\"goal\":false"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find("\"inst\":\"sync_write\""), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("\"goal\":true"), std::string::npos) << lines[1];
+  const auto goals = jsonNumbers(jsonField(lines[1], "goal_rad"));
+  ASSERT_EQ(goals.size(), 2u);
+  EXPECT_NEAR(goals[0], 1000 * 3.14159265358979323846 / 250961, 1e-9);
+  EXPECT_NE(lines[2].find("\"inst\":\"sync_read\""), std::string::npos) << lines[2];
+  EXPECT_FALSE(jsonField(lines[2], "t").empty());
+}
+
+TEST(MockBoardCli, SigtermExitsCleanly) {
+  MockBoardProcess mock;
+  mock.kill(SIGTERM);
+  EXPECT_TRUE(WIFEXITED(mock.lastExitStatus()));
+  EXPECT_EQ(WEXITSTATUS(mock.lastExitStatus()), 0);
+}
+
+}  // namespace
+}  // namespace ik6r::dxl

@@ -1,0 +1,135 @@
+#include "ik6r/dxl/transport.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cstdlib>
+
+namespace ik6r::dxl {
+namespace {
+
+using Clock = Transport::Clock;
+
+// A pty pair made here: the test plays the board on the master.
+struct PtyPair {
+  int master = -1;
+  std::string slave;
+  PtyPair() {
+    master = ::posix_openpt(O_RDWR | O_NOCTTY);
+    ::grantpt(master);
+    ::unlockpt(master);
+    slave = ::ptsname(master);
+  }
+  ~PtyPair() {
+    if (master >= 0) ::close(master);
+  }
+};
+
+TEST(Transport, RefusesTwelveHundredBaudBeforeOpening) {
+  std::string error;
+  EXPECT_EQ(openTransport("/dev/this-does-not-exist", 1200, error), nullptr);
+  EXPECT_NE(error.find("1200"), std::string::npos) << error;
+  EXPECT_NE(error.find("bootloader"), std::string::npos) << error;
+}
+
+TEST(Transport, SupportedRates) {
+  for (int baud : {9600, 57600, 115200, 1000000, 2000000, 3000000, 4000000, 4500000})
+    EXPECT_TRUE(isSupportedBaud(baud)) << baud;
+  for (int baud : {0, -1, 1200, 300, 12345}) EXPECT_FALSE(isSupportedBaud(baud)) << baud;
+}
+
+TEST(Transport, ClearErrorsForMissingPortsAndNonTtys) {
+  std::string error;
+  EXPECT_EQ(openTransport("/dev/ik6r-no-such-port", 1000000, error), nullptr);
+  EXPECT_NE(error.find("/dev/ik6r-no-such-port"), std::string::npos);
+  EXPECT_EQ(openTransport("/dev/null", 1000000, error), nullptr);
+  EXPECT_NE(error.find("not a tty"), std::string::npos) << error;
+  EXPECT_EQ(openTransport("", 1000000, error), nullptr);
+  EXPECT_EQ(openTransport("tcp://nohost", 1000000, error), nullptr);
+  EXPECT_NE(error.find("tcp://host:port"), std::string::npos) << error;
+}
+
+TEST(Transport, ParsesTcpUrls) {
+  std::string host, port;
+  EXPECT_TRUE(parseTcpUrl("tcp://127.0.0.1:5555", host, port));
+  EXPECT_EQ(host, "127.0.0.1");
+  EXPECT_EQ(port, "5555");
+  EXPECT_TRUE(parseTcpUrl("tcp://[::1]:80", host, port));
+  EXPECT_EQ(host, "::1");
+  EXPECT_FALSE(parseTcpUrl("tcp://host:", host, port));
+  EXPECT_FALSE(parseTcpUrl("tcp://host:99999", host, port));
+  EXPECT_FALSE(parseTcpUrl("udp://host:1", host, port));
+  EXPECT_FALSE(parseTcpUrl("tcp://host:12a", host, port));
+}
+
+TEST(Transport, PtyRoundTripTimeoutAndHangUp) {
+  PtyPair pty;
+  std::string error;
+  auto t = openTransport(pty.slave, 1000000, error);
+  ASSERT_TRUE(t) << error;
+  EXPECT_DOUBLE_EQ(t->secondsPerByte(), 1e-5);
+  const std::uint8_t out[] = {1, 2, 3};
+  ASSERT_EQ(t->writeAll(out, 3, Clock::now() + std::chrono::seconds(5)), IoResult::ok);
+  std::uint8_t in[8] = {};
+  ASSERT_EQ(::read(pty.master, in, sizeof in), 3);  // raw mode: no echo, no translation
+  EXPECT_EQ(in[2], 3);
+  std::size_t got = 0;
+  EXPECT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::milliseconds(20)), IoResult::timeout);
+  const std::uint8_t reply[] = {0xFF, 0x0A, 0x0D};
+  ASSERT_EQ(::write(pty.master, reply, 3), 3);
+  ASSERT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5)), IoResult::ok);
+  EXPECT_EQ(got, 3u);
+  EXPECT_EQ(in[1], 0x0A);
+  // The board side goes away: EOF/hang-up is link loss, on read and on write.
+  ::close(pty.master);
+  pty.master = -1;
+  EXPECT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
+  EXPECT_EQ(t->writeAll(out, 3, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
+}
+
+TEST(Transport, NonStandardRateOnAPty) {
+  PtyPair pty;
+  std::string error;
+  auto t = openTransport(pty.slave, 4500000, error);
+  ASSERT_TRUE(t) << error;
+  EXPECT_NEAR(t->secondsPerByte(), 10.0 / 4500000, 1e-15);
+}
+
+TEST(Transport, TcpConnectEchoAndPeerClose) {
+  const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(listener, 1), 0);
+  socklen_t len = sizeof addr;
+  ::getsockname(listener, reinterpret_cast<sockaddr*>(&addr), &len);
+  const std::string url = "tcp://127.0.0.1:" + std::to_string(ntohs(addr.sin_port));
+  std::string error;
+  auto t = openTransport(url, 1000000, error);
+  ASSERT_TRUE(t) << error;
+  const int peer = ::accept(listener, nullptr, nullptr);
+  ASSERT_GE(peer, 0);
+  const std::uint8_t out[] = {9, 8, 7};
+  ASSERT_EQ(t->writeAll(out, 3, Clock::now() + std::chrono::seconds(5)), IoResult::ok);
+  std::uint8_t in[8];
+  ASSERT_EQ(::recv(peer, in, 3, MSG_WAITALL), 3);
+  ASSERT_EQ(::send(peer, in, 3, 0), 3);
+  std::size_t got = 0;
+  ASSERT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5)), IoResult::ok);
+  EXPECT_EQ(in[0], 9);
+  ::close(peer);
+  EXPECT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
+  ::close(listener);
+  // Nobody listening any more: a clear refusal.
+  EXPECT_EQ(openTransport(url, 1000000, error), nullptr);
+  EXPECT_NE(error.find(url), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace ik6r::dxl
