@@ -31,7 +31,7 @@ const page = {
   targetPose: null,
   targetTouched: false,
   ik: null, chosen: -1, lockedBranch: null, drawnSeq: 0,
-  state: null, lastStateAt: null,
+  state: null, lastStateAt: null, drawnMeasured: null,
   you: false, owner: null, session: null,
   linkStatus: 'connecting',
   live: false,
@@ -258,8 +258,9 @@ function refreshJointValues() {
     };
     for (const [id, q] of [[`jt-${i}`, chosenQ], [`jc-${i}`, cmd], [`jm-${i}`, meas]]) {
       const el = $(id);
-      el.textContent = fmt(q);
-      el.className = cls(q);
+      setText(el, fmt(q));
+      const c = cls(q);
+      if (el.className !== c) el.className = c;
     }
     if (cmd) markAt($(`mark-c-${i}`), cmd[i], i);
     if (meas) markAt($(`mark-m-${i}`), meas[i], i);
@@ -308,33 +309,44 @@ function flagWord(flag) {
   return String(flag).replace(/_singularity$/, '').replace(/_singular$/, ' singular').replace(/_/g, ' ');
 }
 
-function renderSolutionTable() {
-  const ik = page.ik;
-  if (!ik) return;
-  const rows = ik.solutions.map((s, i) => {
+// The 8 rows are built once; replies only rewrite what changed (a reply per drag event).
+let solutionRows = null;
+function buildSolutionRows() {
+  solutionRows = Array.from({ length: 8 }, (_, i) => {
     const tr = document.createElement('tr');
     tr.dataset.index = String(i);
-    tr.dataset.valid = String(Boolean(s.valid));
-    tr.dataset.chosen = String(i === page.chosen);
-    tr.dataset.locked = String(i === page.lockedBranch);
-    const status = s.valid ? (s.flags && s.flags.length ? s.flags.map(flagWord).join(', ') : 'ok') : slotReason(s);
-    const dq = Number.isFinite(s.distance_from_seed) ? formatAngle(s.distance_from_seed, page.units.angle) : '—';
-    tr.innerHTML = `<td>${i}</td><td>${branchLabel(s.branch || branchOf(i))}</td><td class="status"></td><td>${dq}</td><td></td>`;
-    tr.querySelector('.status').textContent = status;
-    const use = document.createElement('button');
-    use.textContent = i === page.lockedBranch ? 'locked' : 'use';
-    use.className = 'use-branch';
-    use.disabled = !s.valid || page.live || i === page.lockedBranch;
-    use.title = page.live ? 'turn live off to switch branch' : 'switch to this branch and lock it';
+    tr.innerHTML = `<td>${i}</td><td>${branchLabel(branchOf(i))}</td><td class="status"></td><td></td><td><button class="use-branch">use</button></td>`;
+    const use = tr.querySelector('button');
     use.addEventListener('click', () => {
       page.lockedBranch = i;
       $('branch-lock').checked = true;
+      renderSolutionTable();
       submitTarget();
     });
-    tr.lastChild.appendChild(use);
-    return tr;
+    return { tr, status: tr.children[2], dq: tr.children[3], use };
   });
-  $('solutions').tBodies[0].replaceChildren(...rows);
+  $('solutions').tBodies[0].replaceChildren(...solutionRows.map((r) => r.tr));
+}
+
+function setText(el, text) {
+  if (el.textContent !== text) el.textContent = text;
+}
+
+function renderSolutionTable() {
+  const ik = page.ik;
+  if (!ik || !solutionRows) return;
+  ik.solutions.forEach((s, i) => {
+    const row = solutionRows[i];
+    const d = row.tr.dataset;
+    d.valid = String(Boolean(s.valid));
+    d.chosen = String(i === page.chosen);
+    d.locked = String(i === page.lockedBranch);
+    setText(row.status, s.valid ? (s.flags && s.flags.length ? s.flags.map(flagWord).join(', ') : 'ok') : slotReason(s));
+    setText(row.dq, Number.isFinite(s.distance_from_seed) ? formatAngle(s.distance_from_seed, page.units.angle) : '—');
+    setText(row.use, i === page.lockedBranch ? 'locked' : 'use');
+    row.use.disabled = !s.valid || page.live || i === page.lockedBranch;
+    row.use.title = page.live ? 'turn live off to switch branch' : 'switch to this branch and lock it';
+  });
 }
 
 function renderWarnings() {
@@ -387,7 +399,11 @@ function onState(msg) {
   page.owner = msg.controller ?? null;
   const meas = positionsInArmOrder(msg.measured);
   if (meas) {
-    view.setMeasured(linkPoints(page.arm, meas));
+    // Redraw only on motion: a still arm at 50 states/s must not cost 50 frames/s.
+    if (!page.drawnMeasured || meas.some((v, i) => Math.abs(v - page.drawnMeasured[i]) > 1e-6)) {
+      view.setMeasured(linkPoints(page.arm, meas));
+      page.drawnMeasured = meas;
+    }
     history.push(page.lastStateAt / 1000, meas);
   }
   if (first && !page.targetTouched) {
@@ -425,7 +441,9 @@ function updateButtons() {
   const s = page.state || {};
   $('take-control').disabled = !up || page.you;
   $('release-control').disabled = !up || !page.you;
-  $('arm').disabled = !up || !page.you || s.armed || s.estop;
+  const motorsUp = Boolean(s.link && s.link.state === 'connected');
+  $('arm').disabled = !up || !page.you || s.armed || s.estop || !motorsUp;
+  $('arm').title = motorsUp ? '' : 'the motor link is not connected';
   $('disarm').disabled = !up || !page.you || !s.armed;
   $('estop-reset').disabled = !up || !page.you || !s.estop;
   const blocker = liveBlocker();
@@ -525,9 +543,9 @@ function tick() {
   coalescer.tick(now, page.live ? page.staleTimeoutS * 1000 / 3 : null);
   if (now - lastPlot > 100) {
     lastPlot = now;
-    $('state-age').textContent = page.lastStateAt === null ? '—' : formatMs((now - page.lastStateAt) / 1000);
+    setText($('state-age'), page.lastStateAt === null ? '—' : formatMs((now - page.lastStateAt) / 1000));
     $('state-age').className = page.lastStateAt !== null && now - page.lastStateAt > 500 ? 'stale' : '';
-    $('rtt').textContent = page.rttMs === null ? '—' : formatMs(page.rttMs / 1000);
+    setText($('rtt'), page.rttMs === null ? '—' : formatMs(page.rttMs / 1000));
     if (page.arm) drawJointPlot($('plot'), history, now / 1000, PLOT_WINDOW_S, page.units.angle);
   }
 }
@@ -601,6 +619,7 @@ async function main() {
   const q0 = home || [0, 0, 0, 0, 0, 0];
   buildTargetRows();
   buildJointRows();
+  buildSolutionRows();
   setTargetPose(flangePose(page.arm, q0));
   view.setSolid(linkPoints(page.arm, q0));
   bindControls();

@@ -57,24 +57,26 @@ const liveChildren = new Set();
 
 // Starts the server and resolves {url, proc, output()} once it prints its first line
 // `listening on http://127.0.0.1:PORT`. IK6R_E2E_URL runs against a server already up.
-export async function startServer({ timeoutMs = 30000, extraArgs = [] } = {}) {
+export async function startServer({ timeoutMs = 30000, extraArgs = [], port = 0 } = {}) {
   if (process.env.IK6R_E2E_URL) return { url: process.env.IK6R_E2E_URL.replace(/\/$/, ''), proc: null, output: () => '' };
   const bin = serverBinary();
   if (!fs.existsSync(bin)) skip(`server binary ${bin} is not built`);
   // IK6R_E2E_SERIAL=none runs the tests that need no motors against a server built without the bridge.
-  const args = ['--serial', process.env.IK6R_E2E_SERIAL || 'mock', '--port', '0', '--web-root', WEB_ROOT, ...extraArgs];
+  const args = ['--serial', process.env.IK6R_E2E_SERIAL || 'mock', '--port', String(port), '--web-root', WEB_ROOT, ...extraArgs];
   const proc = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
   liveChildren.add(proc);
   let out = '';
   proc.stderr.on('data', (d) => { out += d; });
-  cleanups.push(async () => {
+  const stop = async () => {
     if (proc.exitCode === null && proc.signalCode === null) {
+      const exited = new Promise((r) => proc.once('exit', () => r(true)));
       proc.kill('SIGTERM');
-      const gone = await Promise.race([new Promise((r) => proc.once('exit', () => r(true))), new Promise((r) => setTimeout(() => r(false), 3000))]);
-      if (!gone) proc.kill('SIGKILL');
+      const gone = await Promise.race([exited, new Promise((r) => setTimeout(() => r(false), 3000))]);
+      if (!gone) { proc.kill('SIGKILL'); await exited; }
     }
     liveChildren.delete(proc);
-  });
+  };
+  cleanups.push(stop);
   const url = await new Promise((resolve, reject) => {
     let line = '';
     const timer = setTimeout(() => reject(new Error(`server printed no 'listening on' line within ${timeoutMs} ms; output:\n${out}`)), timeoutMs);
@@ -92,7 +94,7 @@ export async function startServer({ timeoutMs = 30000, extraArgs = [] } = {}) {
     proc.once('exit', (code, sig) => { clearTimeout(timer); reject(new Error(`server exited (${code ?? sig}) before listening; output:\n${out}`)); });
   });
   proc.stdout.on('data', () => {});  // keep draining so the server never blocks on a full pipe
-  return { url, proc, output: () => out };
+  return { url, proc, output: () => out, stop };
 }
 
 // Launches chromium with a fresh profile; returns {browser, context}.
