@@ -41,6 +41,17 @@ run('page loads', async () => {
   assert.equal(view.joints, 6, 'six joint sliders');
   assert.ok(view.estopVisible, 'e-stop on screen');
   await page.screenshot({ path: path.join(screenshotDir(), 'page_loads.png') });
+
+  // Units are display only: the fields change, the SI target and the wire do not.
+  const before = await page.evaluate(() => ({ x: window.ik6r.page.target.x, seq: window.ik6r.coalescer.seq, num: document.getElementById('num-x').value }));
+  await page.selectOption('#unit-length', 'm');
+  await page.selectOption('#unit-angle', 'rad');
+  const after = await page.evaluate(() => ({ x: window.ik6r.page.target.x, seq: window.ik6r.coalescer.seq, num: document.getElementById('num-x').value,
+    unit: document.getElementById('unit-x').textContent, yawUnit: document.getElementById('unit-yaw').textContent }));
+  assert.equal(after.x, before.x, 'target unchanged by the units toggle');
+  assert.equal(after.seq, before.seq, 'nothing sent for a units change');
+  assert.ok(Math.abs(Number(after.num) - before.x) < 1e-4 && Math.abs(Number(before.num) / 1000 - before.x) < 1e-4, `fields ${before.num} mm / ${after.num} m`);
+  assert.deepEqual([after.unit, after.yawUnit], ['m', 'rad']);
   assert.deepEqual(foreign, [], 'no request leaves the server (no CDN)');
   assert.deepEqual(errors, [], 'no console errors');
 });

@@ -2,7 +2,7 @@
 // drawn (ghosts and table) soon after the input. The latency is measured input -> frame.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, postJson, until } from './lib/harness.mjs';
 
 // Best-of-N against this limit: it shows the path has no built-in delay, and a loaded CI
 // machine cannot make the best of ten slow. The p95 figure is printed (and reported by
@@ -35,5 +35,27 @@ run('slider updates the IK view', async () => {
   console.log(`slider -> ghosts latency ms: min ${latencies[0].toFixed(1)} median ${latencies[5].toFixed(1)} max ${latencies[9].toFixed(1)}`);
   assert.ok(latencies[0] <= LIMIT_MS, `best slider -> ghost latency ${latencies[0].toFixed(1)} ms > ${LIMIT_MS} ms`);
   await page.screenshot({ path: path.join(screenshotDir(), 'slider_ik.png') });
+
+  // A joint slider: the target pose follows by FK (the server's /fk agrees) and the IK view
+  // answers with a solution at those joints.
+  const q = await page.evaluate(() => {
+    const p = window.ik6r.page;
+    const i = 0;
+    const el = document.getElementById(`joint-${i}`);
+    const lo = Number(el.min), hi = Number(el.max);
+    el.value = String(lo + 0.3 * (hi - lo));
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+    return p.names.map((_, j) => Number(document.getElementById(`joint-${j}`).value));
+  });
+  const fk = await postJson(`${server.url}/api/v1/fk`, { joint_state: { position: q } });
+  assert.equal(fk.status, 200, fk.text);
+  const shown = await page.evaluate(() => window.ik6r.page.targetPose.position);
+  const fp = fk.json.pose.position;
+  assert.ok(Math.hypot(shown.x - fp.x, shown.y - fp.y, shown.z - fp.z) < 1e-6, 'target = FK(joint sliders)');
+  await until('an IK solution at the slider joints', () => page.evaluate((want) => {
+    const p = window.ik6r.page;
+    if (!p.ik) return false;
+    return p.ik.solutions.some((s) => s.valid && s.joint_state.position.every((v, j) => Math.abs(Math.atan2(Math.sin(v - want[j]), Math.cos(v - want[j]))) < 1e-6));
+  }, q), 5000);
   assert.deepEqual(errors, []);
 });
