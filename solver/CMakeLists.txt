@@ -1,11 +1,27 @@
 # solver/: the paper's geometric IK. The core depends on the C++ standard library only, so the
 # same sources cross-build for a Cortex-M7 (firmware/).
-add_library(ik6r_solver src/forward.cpp src/inverse.cpp)
+add_library(ik6r_solver src/forward.cpp src/inverse.cpp src/atan2_batch.cpp)
 add_library(ik6r::solver ALIAS ik6r_solver)
+# Host builds batch their atan2s through SLEEF's AVX2 kernels (chosen at run time); the
+# portable build, the one the firmware uses, needs nothing but libm.
+if(IK6R_USE_SLEEF AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  find_library(SLEEF_LIBRARY sleef)
+  find_path(SLEEF_INCLUDE_DIR sleef.h)
+  if(SLEEF_LIBRARY AND SLEEF_INCLUDE_DIR)
+    target_sources(ik6r_solver PRIVATE src/atan2_batch_sleef.cpp)
+    set_source_files_properties(src/atan2_batch_sleef.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+    target_include_directories(ik6r_solver SYSTEM PRIVATE ${SLEEF_INCLUDE_DIR})
+    target_compile_definitions(ik6r_solver PRIVATE IK6R_SOLVER_SLEEF=1)
+    target_link_libraries(ik6r_solver PRIVATE ${SLEEF_LIBRARY})
+    message(STATUS "solver: atan2 batches through SLEEF (${SLEEF_LIBRARY})")
+  else()
+    message(STATUS "solver: SLEEF not found, atan2 batches through libm")
+  endif()
+endif()
 target_include_directories(ik6r_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(ik6r_solver PUBLIC cxx_std_17)
 # The hot path must never throw or need RTTI; -fno-math-errno lets sqrt/atan2 inline.
-target_compile_options(ik6r_solver PRIVATE -fno-exceptions -fno-rtti -fno-math-errno)
+target_compile_options(ik6r_solver PRIVATE -O3 -fno-exceptions -fno-rtti -fno-math-errno)
 ik6r_strict_warnings(ik6r_solver)
 
 # Arm description files (JSON): the configuration edge, allowed to allocate and throw.

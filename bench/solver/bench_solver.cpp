@@ -82,6 +82,18 @@ void BM_Nearest(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
+// The server's default options: joint limits checked, turns chosen near the current joints.
+void BM_NearestWithLimits(benchmark::State& state) {
+  const DataSet<double>& d = dataSet<double>();
+  const Options<double> opt;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Nearest<double> n = nearest(d.arm, d.poses[i], d.joints[i], opt);
+    benchmark::DoNotOptimize(n);
+    i = (i + 1) % kPoses;
+  }
+}
+
 template <class S>
 void BM_Forward(benchmark::State& state) {
   const DataSet<S>& d = dataSet<S>();
@@ -97,6 +109,7 @@ BENCHMARK(BM_InverseAll<double>)->Name("inverse_all/double");
 BENCHMARK(BM_Nearest<double>)->Name("nearest/double");
 BENCHMARK(BM_InverseAll<float>)->Name("inverse_all/float");
 BENCHMARK(BM_Nearest<float>)->Name("nearest/float");
+BENCHMARK(BM_NearestWithLimits)->Name("nearest_limits/double");
 BENCHMARK(BM_Forward<double>)->Name("forward/double");
 
 #ifdef IK6R_HAVE_KDL

@@ -1,9 +1,13 @@
 // Inverse kinematics of the paper (sections 5 and 6), split into the three subgroups of
-// section 5.1 so that inverse() can run all of them and nearest() only what its choice needs.
+// section 5.1. Each subgroup first does its algebra, collecting the arguments of every atan2
+// it needs; the atan2s then run as one batch (SIMD on the host, a loop on a microcontroller).
+// inverse() evaluates all subgroups; nearest() only the branches its choice needs (6.2).
 #include "ik6r/inverse.hpp"
 
 #include <algorithm>
 #include <limits>
+
+#include "atan2_batch.hpp"
 
 namespace ik6r {
 namespace {
@@ -12,13 +16,36 @@ template <class S>
 struct Tolerances;
 template <>
 struct Tolerances<double> {
-  static constexpr double rotation = 1e-6;  // the boundary (server) checks 1e-9; this only rejects garbage
+  static constexpr double rotation = 1e-6;  // the server checks 1e-9; this only rejects garbage
   static constexpr double limit = 1e-9;     // a joint this far past a limit still counts as inside
 };
 template <>
 struct Tolerances<float> {
   static constexpr float rotation = 1e-3f;
   static constexpr float limit = 1e-5f;
+};
+
+// Arguments of the atan2s of one stage, evaluated together.
+template <class S>
+struct Atan2Batch {
+  static constexpr int kCapacity = 16;
+  S y[kCapacity], x[kCapacity], out[kCapacity];
+  int n = 0;
+  int push(S yy, S xx) noexcept {
+    y[n] = yy;
+    x[n] = xx;
+    return n++;
+  }
+  void run() noexcept {
+    int m = n;
+    while (m % 4) {  // pad with a harmless lane
+      y[m] = S(0);
+      x[m] = S(1);
+      ++m;
+    }
+    detail::atan2Batch(y, x, out, m);
+  }
+  S operator[](int i) const noexcept { return out[i]; }
 };
 
 // The goal after the tool is removed: columns m, n, o of 0R6 (eq. 9) and the wrist point (eq. 13).
@@ -44,7 +71,9 @@ bool prepareGoal(const BasicArm<S>& arm, const Pose<S>& pose, Goal<S>& g) noexce
   const S far = S(1e6);
   if (std::fabs(pose.p.x) > far || std::fabs(pose.p.y) > far || std::fabs(pose.p.z) > far) return false;
   if (!isRotation(pose.R, Tolerances<S>::rotation)) return false;
-  const Pose<S> t06 = pose * inverse(arm.tool);
+  const bool plain_tool = arm.tool.p.x == S(0) && arm.tool.p.y == S(0) && arm.tool.p.z == S(0) &&
+                          arm.tool.R.m[0][0] == S(1) && arm.tool.R.m[1][1] == S(1) && arm.tool.R.m[2][2] == S(1);
+  const Pose<S> t06 = plain_tool ? pose : pose * inverse(arm.tool);
   g.R = t06.R;
   g.m = t06.R.col(0);
   g.n = t06.R.col(1);
@@ -54,104 +83,102 @@ bool prepareGoal(const BasicArm<S>& arm, const Pose<S>& pose, Goal<S>& g) noexce
   return true;
 }
 
-// Subgroup 1 (eq. 14). The back branch is the front one turned by pi.
+// ---- subgroup 1 (eq. 14): phi1 towards the wrist point; the back branch is turned by pi ----
+
 template <class S>
-struct ShoulderSolution {
-  S phi1[2];
+struct Shoulder {
   S c1[2], s1[2];
+  S phi1[2];
   bool singular;
 };
 
+// Algebra only; phi1 itself comes from the batch (index returned), or is held.
 template <class S>
-ShoulderSolution<S> solveShoulder(const BasicArm<S>& arm, const Goal<S>& g, const Joints<S>& current,
-                                  const Options<S>& opt) noexcept {
-  ShoulderSolution<S> r{};
-  S phi, c, s;
+int shoulderAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Joints<S>& current, const Options<S>& opt,
+                    Shoulder<S>& sh, Atan2Batch<S>& batch) noexcept {
+  S c, s;
+  int index = -1;
   if (g.shoulder_distance <= opt.shoulder_threshold) {
     // Section 6.4.1: phi1 is undefined on axis 1; keep the current one.
-    phi = arm.toModel(0, current[0]);
-    c = std::cos(phi);
-    s = std::sin(phi);
-    r.singular = true;
+    sh.singular = true;
+    sh.phi1[0] = arm.toModel(0, current[0]);
+    c = std::cos(sh.phi1[0]);
+    s = std::sin(sh.phi1[0]);
   } else {
-    phi = std::atan2(g.p05.y, g.p05.x);
+    sh.singular = false;
     c = g.p05.x / g.shoulder_distance;
     s = g.p05.y / g.shoulder_distance;
-    r.singular = false;
+    index = batch.push(g.p05.y, g.p05.x);
   }
-  r.phi1[0] = phi;
-  r.c1[0] = c;
-  r.s1[0] = s;
-  r.phi1[1] = phi + kPi<S>;
-  r.c1[1] = -c;
-  r.s1[1] = -s;
-  return r;
+  sh.c1[0] = c;
+  sh.s1[0] = s;
+  sh.c1[1] = -c;
+  sh.s1[1] = -s;
+  return index;
 }
 
-// Subgroup 2 (eq. 19-33) for one shoulder branch; outside the workspace eq. 63-64.
 template <class S>
-struct ElbowSolution {
+void shoulderAngles(Shoulder<S>& sh, int index, const Atan2Batch<S>& batch) noexcept {
+  if (index >= 0) sh.phi1[0] = batch[index];
+  sh.phi1[1] = sh.phi1[0] + kPi<S>;
+}
+
+// ---- subgroup 2 (eq. 19-33) for one shoulder branch; outside the workspace eq. 63-64 ----
+
+enum class Reach : std::uint8_t { exact, stretched, folded_eq64, folded_triangle };
+
+template <class S>
+struct Elbow {
+  Reach reach;
+  bool singular;   // at a bound: up == down
+  bool past_fold;  // between the triangle bound and the fold limit of eq. 62
+  S distance;      // to the nearer reach bound, < 0 outside
+  int i_beta2 = -1, i_alpha2 = -1, i_beta3 = -1, i_phi23[2] = {-1, -1};
   S phi2[2], phi3[2];  // [up, down]
   S c23[2], s23[2];    // cos, sin of phi2 - phi3
-  S distance;          // to the nearer reach bound, < 0 outside
-  bool reachable;      // an exact solution exists (within reach_tolerance)
-  bool singular;       // at a bound: up == down
-  bool past_fold;      // between the triangle bound and the fold limit of eq. 62
+  bool reachable() const noexcept { return reach == Reach::exact; }
 };
 
 template <class S>
-ElbowSolution<S> solveElbow(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1, const Options<S>& opt) noexcept {
-  ElbowSolution<S> e{};
+void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1, const Options<S>& opt, Elbow<S>& e,
+                  Atan2Batch<S>& batch) noexcept {
+  const S a2 = arm.a2;
   const S x1 = g.p05.x * c1 + g.p05.y * s1 - arm.a1;  // eq. 26
   const S y1 = g.p05.y * c1 - g.p05.x * s1;           // 0 unless phi1 was held
   const S z1 = g.p05.z - arm.d1;                      // eq. 27
-  const S l25sq = x1 * x1 + y1 * y1 + z1 * z1;        // eq. 22
-  const S l25 = std::sqrt(l25sq);
-  const S l35sq = arm.d4 * arm.d4 + arm.a3 * arm.a3;  // eq. 24
-  const S l35 = std::sqrt(l35sq);
-  const S beta2 = std::atan2(z1, x1);                 // eq. 28
-  const S beta3 = std::atan2(arm.a3, arm.d4);         // eq. 31
-  const S l_max = arm.a2 + l35;                                                       // eq. 60
-  const S l_tri = std::fabs(arm.a2 - l35);                                            // eq. 61
-  const S l_fold = std::sqrt((arm.a2 - arm.d4) * (arm.a2 - arm.d4) + arm.a3 * arm.a3);  // eq. 62
+  const S l25 = std::sqrt(x1 * x1 + y1 * y1 + z1 * z1);  // eq. 22
+  const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3);  // eq. 24
+  const S l_max = a2 + l35;                                                         // eq. 60
+  const S l_tri = std::fabs(a2 - l35);                                              // eq. 61
+  const S l_fold = std::sqrt((a2 - arm.d4) * (a2 - arm.d4) + arm.a3 * arm.a3);      // eq. 62
   const S l_min = opt.fold_limit ? std::max(l_tri, l_fold) : l_tri;
   e.distance = std::min(l_max - l25, l25 - l_min);
   e.past_fold = opt.fold_limit && l25 < l_fold && l25 >= l_tri - opt.reach_tolerance;
-  const bool outside = l25 > l_max + opt.reach_tolerance || l25 < l_tri - opt.reach_tolerance;
-  if (outside) {
-    e.reachable = false;
-    if (l25 > l_max) {  // eq. 63: stretched towards the wrist point
-      e.phi2[0] = e.phi2[1] = kPi<S> - beta2;
-      e.phi3[0] = e.phi3[1] = kPi<S> - beta3;
-    } else if (opt.fold_limit) {  // eq. 64, written with atan2 so it also holds for d4 > a2
-      e.phi2[0] = e.phi2[1] = std::atan2(arm.a3, arm.d4 - arm.a2) - beta2;
-      e.phi3[0] = e.phi3[1] = S(0);
-    } else {  // folded onto the triangle's lower bound
-      const S a2_side = arm.a2 >= l35 ? S(0) : kPi<S>;
-      e.phi2[0] = e.phi2[1] = kPi<S> - a2_side - beta2;
-      e.phi3[0] = e.phi3[1] = -beta3;
-    }
-    for (int k = 0; k < 2; ++k) {
-      e.c23[k] = std::cos(e.phi2[k] - e.phi3[k]);
-      e.s23[k] = std::sin(e.phi2[k] - e.phi3[k]);
-    }
-    return e;
+  e.i_beta2 = batch.push(z1, x1);  // eq. 28
+  if (l25 > l_max + opt.reach_tolerance) {
+    e.reach = Reach::stretched;
+  } else if (l25 < l_tri - opt.reach_tolerance) {
+    e.reach = opt.fold_limit ? Reach::folded_eq64 : Reach::folded_triangle;
+  } else {
+    e.reach = Reach::exact;
   }
-  e.reachable = true;
-  e.singular = e.distance <= opt.reach_tolerance && (l25 >= l_max - opt.reach_tolerance || l25 <= l_tri + opt.reach_tolerance);
-  // eq. 29 and 32 in half-angle form (tan(a/2) from the triangle's side differences): the
-  // same angles, but the small difference near a stretched or folded arm is formed once,
-  // exactly, instead of inside an arccos argument.
-  const S a2 = arm.a2;
+  e.singular = e.reachable() && e.distance <= opt.reach_tolerance &&
+               (l25 >= l_max - opt.reach_tolerance || l25 <= l_tri + opt.reach_tolerance);
+  if (!e.reachable()) {
+    if (e.reach != Reach::folded_eq64) e.i_beta3 = batch.push(arm.a3, arm.d4);  // eq. 31
+    if (e.reach == Reach::folded_eq64) e.i_beta3 = batch.push(arm.a3, arm.d4 - a2);
+    return;
+  }
+  // eq. 29 in half-angle form (tan(a/2) from the triangle's side differences): the same
+  // angle, but the small difference near a stretched or folded arm is formed once, exactly,
+  // instead of inside an arccos argument.
   const S k2n = std::max(S(0), (l35 - a2 + l25) * (l35 + a2 - l25));
   const S k2d = std::max(S(0), (a2 + l25 - l35) * (a2 + l25 + l35));
-  const S alpha2 = S(2) * std::atan2(std::sqrt(k2n), std::sqrt(k2d));
-  e.phi2[0] = kPi<S> - alpha2 - beta2;  // eq. 30
-  e.phi2[1] = kPi<S> + alpha2 - beta2;
+  e.i_alpha2 = batch.push(std::sqrt(k2n), std::sqrt(k2d));
   // Joint 3 from the forearm that joint 2 actually leaves, p35 = p25 - p23 (frame 1), rather
-  // than from an independent alpha3 (eq. 32-33, same angle in exact arithmetic): near a
-  // stretched or folded arm alpha2 and alpha3 are both ill-conditioned, and computing them
-  // apart would let the elbow miss the wrist point. cos/sin of phi2 - phi3 fall out for eq. 36.
+  // than from an independent alpha3 (eq. 32-33, the same angle in exact arithmetic): near a
+  // stretched or folded arm alpha2 and alpha3 are both ill-conditioned, and taking them apart
+  // would let the elbow miss the wrist point. cos/sin of phi2 - phi3 fall out for eq. 36.
   const S sum2 = k2d + k2n;
   const S ca2 = sum2 > S(0) ? (k2d - k2n) / sum2 : S(1);
   const S sa2 = sum2 > S(0) ? S(2) * std::sqrt(k2n * k2d) / sum2 : S(0);
@@ -164,158 +191,239 @@ ElbowSolution<S> solveElbow(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1
     const S s2 = sa * cb2 + ca2 * sb2;     // sin(pi -+ alpha2 - beta2)
     const S fx = x1 + a2 * c2, fz = z1 - a2 * s2;
     const S c = arm.d4 * fx + arm.a3 * fz, s = arm.a3 * fx - arm.d4 * fz;
-    const S n = std::sqrt(c * c + s * s);
-    e.c23[k] = n > S(0) ? c / n : S(1);
-    e.s23[k] = n > S(0) ? s / n : S(0);
-    e.phi3[k] = e.phi2[k] - std::atan2(e.s23[k], e.c23[k]);
+    const S nrm = std::sqrt(c * c + s * s);
+    e.c23[k] = nrm > S(0) ? c / nrm : S(1);
+    e.s23[k] = nrm > S(0) ? s / nrm : S(0);
+    e.i_phi23[k] = batch.push(e.s23[k], e.c23[k]);
   }
-  return e;
 }
 
-// Subgroup 3 (eq. 34-48, 57-59) for one shoulder/elbow pair; the flipped wrist follows from
-// Rot(x,phi4+pi) Rot(y,phi5) Rot(x,phi6+pi) = Rot(x,phi4) Rot(y,-phi5) Rot(x,phi6).
 template <class S>
-struct WristSolution {
-  S phi4, phi5, phi6;  // noflip
-  S sin5;              // |sin phi5|
-  bool singular;
-};
+void elbowAngles(Elbow<S>& e, const Atan2Batch<S>& batch) noexcept {
+  const S beta2 = batch[e.i_beta2];
+  switch (e.reach) {
+    case Reach::exact: {
+      const S alpha2 = S(2) * batch[e.i_alpha2];
+      e.phi2[0] = kPi<S> - alpha2 - beta2;  // eq. 30
+      e.phi2[1] = kPi<S> + alpha2 - beta2;
+      for (int k = 0; k < 2; ++k) e.phi3[k] = e.phi2[k] - batch[e.i_phi23[k]];
+      return;
+    }
+    case Reach::stretched:  // eq. 63: stretched towards the wrist point
+      e.phi2[0] = e.phi2[1] = kPi<S> - beta2;
+      e.phi3[0] = e.phi3[1] = kPi<S> - batch[e.i_beta3];
+      break;
+    case Reach::folded_eq64:  // eq. 64, with atan2 so it also holds for d4 > a2
+      e.phi2[0] = e.phi2[1] = batch[e.i_beta3] - beta2;
+      e.phi3[0] = e.phi3[1] = S(0);
+      break;
+    case Reach::folded_triangle:  // folded onto the triangle's lower bound (no fold limit)
+      e.phi2[0] = e.phi2[1] = kPi<S> - beta2;
+      e.phi3[0] = e.phi3[1] = -batch[e.i_beta3];
+      break;
+  }
+  for (int k = 0; k < 2; ++k) {
+    e.c23[k] = std::cos(e.phi2[k] - e.phi3[k]);
+    e.s23[k] = std::sin(e.phi2[k] - e.phi3[k]);
+  }
+}
+
+// ---- subgroup 3 (eq. 34-48, 57-59) for one shoulder/elbow pair --------------------------
+// The flipped wrist follows from Rot(x,phi4+pi) Rot(y,phi5) Rot(x,phi6+pi) = Rot(x,phi4) Rot(y,-phi5) Rot(x,phi6).
 
 template <class S>
-WristSolution<S> solveWrist(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3, S c23, S s23, S phi4_current,
-                            const Options<S>& opt) noexcept {
+struct Wrist {
   S m6x, m6y, m6z, n6x, n6y, n6z, o6x;
-  const bool implicit = opt.variant == Variant::implicit_1 || opt.variant == Variant::implicit_2 ||
-                        opt.variant == Variant::implicit_3;
-  if (implicit) {
+  S sin5;  // |sin phi5|
+  bool singular;
+  S phi4, phi5, phi6;  // noflip
+  int i_phi4 = -1, i_phi5 = -1, i_phi6 = -1;
+};
+
+constexpr bool isImplicit(Variant v) noexcept {
+  return v == Variant::implicit_1 || v == Variant::implicit_2 || v == Variant::implicit_3;
+}
+constexpr int variantNumber(Variant v) noexcept {
+  return v == Variant::implicit_1 || v == Variant::explicit_1 ? 1 : v == Variant::implicit_2 || v == Variant::explicit_2 ? 2 : 3;
+}
+
+template <class S>
+void wristMatrix(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3, S c23, S s23, const Options<S>& opt,
+                 Wrist<S>& w) noexcept {
+  if (isImplicit(opt.variant)) {
     // eq. 34-35 as matrix products.
     const Mat3<S> r03 = rotZ(phi1) * rotY(phi2) * rotY(-phi3);
     const Mat3<S> r36 = transpose(r03) * g.R;
-    m6x = r36.m[0][0]; m6y = r36.m[1][0]; m6z = r36.m[2][0];
-    n6x = r36.m[0][1]; n6y = r36.m[1][1]; n6z = r36.m[2][1];
-    o6x = r36.m[0][2];
+    w.m6x = r36.m[0][0]; w.m6y = r36.m[1][0]; w.m6z = r36.m[2][0];
+    w.n6x = r36.m[0][1]; w.n6y = r36.m[1][1]; w.n6z = r36.m[2][1];
+    w.o6x = r36.m[0][2];
   } else {
     // eq. 36 (+ eq. 57 and the matching z entry of the n column).
     const S um = g.m.x * c1 + g.m.y * s1;
     const S un = g.n.x * c1 + g.n.y * s1;
     const S uo = g.o.x * c1 + g.o.y * s1;
-    m6x = um * c23 - g.m.z * s23;
-    m6y = g.m.y * c1 - g.m.x * s1;
-    m6z = um * s23 + g.m.z * c23;
-    n6x = un * c23 - g.n.z * s23;
-    n6y = g.n.y * c1 - g.n.x * s1;
-    n6z = un * s23 + g.n.z * c23;
-    o6x = uo * c23 - g.o.z * s23;
+    w.m6x = um * c23 - g.m.z * s23;
+    w.m6y = g.m.y * c1 - g.m.x * s1;
+    w.m6z = um * s23 + g.m.z * c23;
+    w.n6x = un * c23 - g.n.z * s23;
+    w.n6y = g.n.y * c1 - g.n.x * s1;
+    w.n6z = un * s23 + g.n.z * c23;
+    w.o6x = uo * c23 - g.o.z * s23;
   }
-  WristSolution<S> w{};
-  const S s5 = std::sqrt(m6y * m6y + m6z * m6z);  // eq. 39
-  w.sin5 = s5;
-  // phi6 that completes a given phi4, phi5 exactly: Rot(x,phi6) = Rot(y,phi5) Rot(x,-phi4) 3R6.
-  auto phi6For = [&](S c4, S s4, S c5, S sn5) {
-    return std::atan2(-sn5 * n6x + c5 * (c4 * n6z - s4 * n6y), c4 * n6y + s4 * n6z);
-  };
-  if (s5 <= opt.wrist_threshold) {
+  w.sin5 = std::sqrt(w.m6y * w.m6y + w.m6z * w.m6z);  // eq. 39
+}
+
+// phi6 that completes a given phi4, phi5 exactly: Rot(x,phi6) = Rot(y,phi5) Rot(x,-phi4) 3R6.
+template <class S>
+int pushPhi6For(const Wrist<S>& w, S c4, S s4, S c5, S sn5, Atan2Batch<S>& batch) noexcept {
+  return batch.push(-sn5 * w.n6x + c5 * (c4 * w.n6z - s4 * w.n6y), c4 * w.n6y + s4 * w.n6z);
+}
+
+// First wrist pass: everything that needs no angle of this subgroup. Variant 1 needs phi5
+// before phi4 and phi6 (it divides by sin phi5), so it takes a second pass.
+template <class S>
+void wristAlgebra(S phi4_current, const Options<S>& opt, Wrist<S>& w, Atan2Batch<S>& batch) noexcept {
+  if (w.sin5 <= opt.wrist_threshold) {
     // Section 6.4.3: axes 4 and 6 coincide; hold phi4, phi6 takes the rest (eq. 59).
     w.singular = true;
     w.phi4 = phi4_current;
-    w.phi5 = m6x >= S(0) ? S(0) : kPi<S>;
-    w.phi6 = phi6For(std::cos(w.phi4), std::sin(w.phi4), m6x >= S(0) ? S(1) : S(-1), S(0));
-    return w;
+    const bool up = w.m6x >= S(0);
+    w.phi5 = up ? S(0) : kPi<S>;
+    w.i_phi6 = pushPhi6For(w, std::cos(phi4_current), std::sin(phi4_current), up ? S(1) : S(-1), S(0), batch);
+    return;
   }
   w.singular = false;
-  switch (opt.variant) {
-    case Variant::implicit_1:
-    case Variant::explicit_1: {  // eq. 42-44
-      w.phi5 = std::atan2(s5, m6x);
-      const S sn5 = std::sin(w.phi5);
-      w.phi4 = std::atan2(-m6y / sn5, m6z / sn5);
-      w.phi6 = std::atan2(-n6x / sn5, -o6x / sn5);
-      break;
-    }
-    case Variant::implicit_2:
-    case Variant::explicit_2:  // eq. 45-47
-      w.phi4 = std::atan2(-m6y, m6z);
-      w.phi5 = std::atan2(s5, m6x);
-      w.phi6 = std::atan2(-n6x, -o6x);
-      break;
-    case Variant::implicit_3:
-    case Variant::explicit_3:  // eq. 45, 47, 48
-      w.phi4 = std::atan2(-m6y, m6z);
-      w.phi5 = std::acos(std::clamp(m6x, S(-1), S(1)));
-      w.phi6 = std::atan2(-n6x, -o6x);
-      break;
+  const int variant = variantNumber(opt.variant);
+  if (variant == 1) {
+    w.i_phi5 = batch.push(w.sin5, w.m6x);  // eq. 42; eq. 43-44 follow in wristAlgebra1
+    return;
   }
-  if (opt.robust_wrist && s5 < S(1e-3)) {
-    // Near the singularity phi4 and phi6 are each ill-conditioned but their sum is not:
-    // take phi6 from phi4 so the pair reproduces the orientation to rounding.
-    w.phi6 = phi6For(m6z / s5, -m6y / s5, m6x, s5);
-  }
-  return w;
+  w.i_phi4 = batch.push(-w.m6y, w.m6z);  // eq. 45
+  if (variant == 2)
+    w.i_phi5 = batch.push(w.sin5, w.m6x);  // eq. 46
+  else
+    w.phi5 = std::acos(std::clamp(w.m6x, S(-1), S(1)));  // eq. 48
+  if (opt.robust_wrist && w.sin5 < S(1e-3))
+    // Near the singularity phi4 and phi6 are each ill-conditioned but their sum is not: take
+    // phi6 from phi4 so the pair reproduces the orientation to rounding.
+    w.i_phi6 = pushPhi6For(w, w.m6z / w.sin5, -w.m6y / w.sin5, w.m6x, w.sin5, batch);
+  else
+    w.i_phi6 = batch.push(-w.n6x, -w.o6x);  // eq. 47
+}
+
+// Variant 1, second pass: eq. 43-44 with sin phi5 from the angle of eq. 42.
+template <class S>
+void wristAlgebra1(const Options<S>& opt, Wrist<S>& w, const Atan2Batch<S>& first, Atan2Batch<S>& batch) noexcept {
+  if (w.singular) return;
+  w.phi5 = first[w.i_phi5];
+  w.i_phi5 = -1;
+  const S sn5 = std::sin(w.phi5);
+  w.i_phi4 = batch.push(-w.m6y / sn5, w.m6z / sn5);
+  if (opt.robust_wrist && w.sin5 < S(1e-3))
+    w.i_phi6 = pushPhi6For(w, w.m6z / w.sin5, -w.m6y / w.sin5, w.m6x, w.sin5, batch);
+  else
+    w.i_phi6 = batch.push(-w.n6x / sn5, -w.o6x / sn5);
+}
+
+template <class S>
+void wristAngles(Wrist<S>& w, const Atan2Batch<S>& batch) noexcept {
+  if (w.i_phi4 >= 0) w.phi4 = batch[w.i_phi4];
+  if (w.i_phi5 >= 0) w.phi5 = batch[w.i_phi5];
+  w.phi6 = batch[w.i_phi6];
+}
+
+// ---- slots ------------------------------------------------------------------------------
+
+// (-pi, pi] like wrapToPi, without a division for the usual case of at most a turn or two.
+template <class S>
+S wrapFast(S a) noexcept {
+  const S two_pi = S(2) * kPi<S>;
+  if (a > S(3) * kPi<S> || a < S(-3) * kPi<S>) return wrapToPi(a);
+  if (a > kPi<S>) a -= two_pi;
+  if (a <= -kPi<S>) a += two_pi;
+  return a;
 }
 
 // Model angle -> robot joint value in the turn that suits `current` and the limits.
 template <class S>
-struct JointPick {
-  S q;
-  bool in_limits;
-};
-
-template <class S>
-JointPick<S> pickJoint(const BasicArm<S>& arm, int i, S phi, S current, const Options<S>& opt) noexcept {
+[[gnu::always_inline]] inline bool pickJoint(const BasicArm<S>& arm, int i, S phi, S current, const Options<S>& opt, S& q_out) noexcept {
+  const std::size_t k = static_cast<std::size_t>(i);
   const S raw = arm.toJoint(i, phi);
-  if (arm.continuous[i]) return {unwrapNear(raw, current), true};
-  const S q = wrapToPi(raw);
-  if (!opt.check_limits) return {q, true};
-  const S lo = arm.lower[i] - Tolerances<S>::limit, hi = arm.upper[i] + Tolerances<S>::limit;
+  if (arm.continuous[k]) {
+    q_out = current + wrapFast(raw - current);  // eq. 51 with the current angle as reference
+    return true;
+  }
+  const S q = wrapFast(raw);
+  q_out = q;
+  if (!opt.check_limits) return true;
+  const S lo = arm.lower[k] - Tolerances<S>::limit;
+  const S hi = arm.upper[k] + Tolerances<S>::limit;
   const S two_pi = S(2) * kPi<S>;
+  // A range shorter than a turn holds at most one turn of the angle: nothing to choose.
+  if (q >= lo && q <= hi && hi - lo < two_pi) return true;
   const S candidates[3] = {q, q - two_pi, q + two_pi};
-  S best = q;
   S best_d = std::numeric_limits<S>::infinity();
   for (S c : candidates) {
     if (c < lo || c > hi) continue;
     const S d = std::fabs(c - current);
     if (d < best_d) {
       best_d = d;
-      best = c;
+      q_out = c;
     }
   }
-  return {best, best_d != std::numeric_limits<S>::infinity()};
+  return best_d != std::numeric_limits<S>::infinity();
 }
 
+// Flags shared by the two wrist slots of a shoulder/elbow pair.
 template <class S>
-std::uint16_t nearFlags(S shoulder, S elbow, S wrist, const Options<S>& opt) noexcept {
+std::uint16_t pairFlags(const Options<S>& opt, const Goal<S>& g, const Shoulder<S>& sh, const Elbow<S>& el,
+                        const Wrist<S>& wr) noexcept {
   std::uint16_t f = 0;
-  if (shoulder < opt.near_shoulder) f |= kNearShoulderSingularity;
-  if (elbow < opt.near_elbow) f |= kNearElbowSingularity;
-  if (wrist < opt.near_wrist) f |= kNearWristSingularity;
-  return f;
-}
-
-// Fills one slot from its six model angles and what the stages found.
-template <class S>
-void fillSlot(const BasicArm<S>& arm, const Joints<S>& phi, const Joints<S>& current, const Options<S>& opt,
-              const Goal<S>& g, const ShoulderSolution<S>& sh, const ElbowSolution<S>& el, const WristSolution<S>& wr,
-              Slot<S>& slot) noexcept {
-  slot.limit_mask = 0;
-  for (int i = 0; i < 6; ++i) {
-    const JointPick<S> p = pickJoint(arm, i, phi[i], current[i], opt);
-    slot.q[i] = p.q;
-    if (!p.in_limits) slot.limit_mask = static_cast<std::uint8_t>(slot.limit_mask | (1u << i));
-  }
-  slot.distance = {g.shoulder_distance, el.distance, wr.sin5};
-  std::uint16_t f = nearFlags(g.shoulder_distance, el.distance, wr.sin5, opt);
+  if (g.shoulder_distance < opt.near_shoulder) f |= kNearShoulderSingularity;
+  if (el.distance < opt.near_elbow) f |= kNearElbowSingularity;
+  if (wr.sin5 < opt.near_wrist) f |= kNearWristSingularity;
   if (sh.singular) f |= kShoulderSingular;
   if (el.singular) f |= kElbowSingular;
   if (wr.singular) f |= kWristSingular;
-  if (!el.reachable) f |= kApproximate;
+  if (!el.reachable()) f |= kApproximate;
   if (el.past_fold) f |= kOutsideFoldLimit;
-  slot.flags = f;
-  if (!el.reachable)
+  return f;
+}
+
+template <class S>
+void finishSlot(const Options<S>& opt, const Elbow<S>& el, Slot<S>& slot) noexcept {
+  if (!el.reachable())
     slot.status = opt.approximate ? Status::approximate : Status::unreachable;
   else if (slot.limit_mask != 0)
     slot.status = Status::joint_limit;
   else
     slot.status = Status::ok;
+}
+
+// Both wrist slots (noflip, flip) of one shoulder/elbow pair; they share joints 1-3.
+template <class S>
+void fillPair(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt, const Goal<S>& g,
+              const Shoulder<S>& sh, int s, const Elbow<S>& el, int e, const Wrist<S>& wr, Slot<S>& noflip,
+              Slot<S>& flip) noexcept {
+  const S phi[6] = {sh.phi1[s], el.phi2[e], el.phi3[e], wr.phi4, wr.phi5, wr.phi6};
+  const S phi_flip[3] = {wr.phi4 + kPi<S>, -wr.phi5, wr.phi6 + kPi<S>};
+  unsigned shared = 0, mask = 0, mask_flip = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (!pickJoint(arm, i, phi[i], current[k], opt, noflip.q[k])) shared |= 1u << i;
+    flip.q[k] = noflip.q[k];
+  }
+  for (int i = 3; i < 6; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (!pickJoint(arm, i, phi[i], current[k], opt, noflip.q[k])) mask |= 1u << i;
+    if (!pickJoint(arm, i, phi_flip[i - 3], current[k], opt, flip.q[k])) mask_flip |= 1u << i;
+  }
+  noflip.limit_mask = static_cast<std::uint8_t>(shared | mask);
+  flip.limit_mask = static_cast<std::uint8_t>(shared | mask_flip);
+  noflip.flags = flip.flags = pairFlags(opt, g, sh, el, wr);
+  noflip.distance = flip.distance = SingularityDistance<S>{g.shoulder_distance, el.distance, wr.sin5};
+  finishSlot(opt, el, noflip);
+  finishSlot(opt, el, flip);
 }
 
 template <class S>
@@ -338,8 +446,13 @@ int rank(Status s) noexcept {
 template <class S>
 S subgroupDistance(const Joints<S>& q, const Joints<S>& current, int first, int last) noexcept {
   S d = S(0);
-  for (int i = first; i <= last; ++i) d += std::fabs(q[i] - current[i]);  // eq. 49
+  for (int i = first; i <= last; ++i) d += std::fabs(q[static_cast<std::size_t>(i)] - current[static_cast<std::size_t>(i)]);  // eq. 49
   return d;
+}
+
+template <class S>
+int wristPasses(const Options<S>& opt) noexcept {
+  return variantNumber(opt.variant) == 1 ? 2 : 1;
 }
 
 }  // namespace
@@ -359,22 +472,40 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
     for (auto& s : out.slot) s.status = Status::invalid_pose;
     return out;
   }
-  const ShoulderSolution<S> sh = solveShoulder(arm, g, current, opt);
+  // Subgroups 1 and 2: one batch of atan2 for phi1, both shoulders' beta2, alpha2, phi2-phi3.
+  Shoulder<S> sh;
+  Elbow<S> el[2];
+  Atan2Batch<S> b1;
+  const int i_phi1 = shoulderAlgebra(arm, g, current, opt, sh, b1);
+  for (int s = 0; s < 2; ++s) elbowAlgebra(arm, g, sh.c1[s], sh.s1[s], opt, el[s], b1);
+  b1.run();
+  shoulderAngles(sh, i_phi1, b1);
+  out.workspace_margin = std::max(el[0].distance, el[1].distance);
+  for (auto& e : el) elbowAngles(e, b1);
+
+  // Subgroup 3 for the four shoulder/elbow pairs, again as one batch.
   const S phi4_current = arm.toModel(3, current[3]);
-  out.workspace_margin = -std::numeric_limits<S>::infinity();
-  for (int s = 0; s < 2; ++s) {
-    const ElbowSolution<S> el = solveElbow(arm, g, sh.c1[s], sh.s1[s], opt);
-    out.workspace_margin = std::max(out.workspace_margin, el.distance);
+  Wrist<S> wr[4];
+  Atan2Batch<S> b2;
+  for (int s = 0; s < 2; ++s)
     for (int e = 0; e < 2; ++e) {
-      const WristSolution<S> wr = solveWrist(g, sh.phi1[s], sh.c1[s], sh.s1[s], el.phi2[e], el.phi3[e], el.c23[e], el.s23[e], phi4_current, opt);
-      Joints<S> phi{sh.phi1[s], el.phi2[e], el.phi3[e], wr.phi4, wr.phi5, wr.phi6};
-      fillSlot(arm, phi, current, opt, g, sh, el, wr, out.slot[static_cast<std::size_t>(slotIndex(s, e, 0))]);
-      phi[3] += kPi<S>;
-      phi[4] = -phi[4];
-      phi[5] += kPi<S>;
-      fillSlot(arm, phi, current, opt, g, sh, el, wr, out.slot[static_cast<std::size_t>(slotIndex(s, e, 1))]);
+      Wrist<S>& w = wr[2 * s + e];
+      wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], el[s].phi2[e], el[s].phi3[e], el[s].c23[e], el[s].s23[e], opt, w);
+      wristAlgebra(phi4_current, opt, w, b2);
     }
+  b2.run();
+  if (wristPasses(opt) == 2) {
+    Atan2Batch<S> b3;
+    for (auto& w : wr) wristAlgebra1(opt, w, b2, b3);
+    b3.run();
+    for (auto& w : wr) wristAngles(w, b3);
+  } else {
+    for (auto& w : wr) wristAngles(w, b2);
   }
+  for (int s = 0; s < 2; ++s)
+    for (int e = 0; e < 2; ++e)
+      fillPair(arm, current, opt, g, sh, s, el[s], e, wr[2 * s + e], out.slot[static_cast<std::size_t>(slotIndex(s, e, 0))],
+               out.slot[static_cast<std::size_t>(slotIndex(s, e, 1))]);
   out.status = Status::unreachable;
   for (const auto& s : out.slot)
     if (rank(s.status) < rank(out.status)) out.status = s.status;
@@ -416,22 +547,29 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     out.status = out.solution.status = Status::invalid_pose;
     return out;
   }
-  const ShoulderSolution<S> sh = solveShoulder(arm, g, current, opt);
-  const S phi4_current = arm.toModel(3, current[3]);
+  // Section 6.2: decide subgroup by subgroup, nearer candidate first, computing only the chosen
+  // branch; a later subgroup without a valid continuation sends the search to the next one.
+  Shoulder<S> sh;
+  Elbow<S> el[2];
+  Atan2Batch<S> b1;
+  const int i_phi1 = shoulderAlgebra(arm, g, current, opt, sh, b1);
+  // Both shoulders' elbow algebra rides along in the same batch: the lanes are free.
+  for (int s = 0; s < 2; ++s) elbowAlgebra(arm, g, sh.c1[s], sh.s1[s], opt, el[s], b1);
+  b1.run();
+  shoulderAngles(sh, i_phi1, b1);
 
-  // Section 6.2: decide subgroup by subgroup, nearer candidate first; a later subgroup that
-  // has no valid continuation sends the search back to the next candidate.
   int shoulder_order[2] = {0, 1};
   {
-    const JointPick<S> f = pickJoint(arm, 0, sh.phi1[0], current[0], opt);
-    const JointPick<S> b = pickJoint(arm, 0, sh.phi1[1], current[0], opt);
-    const bool back_first = (b.in_limits && !f.in_limits) ||
-                            (b.in_limits == f.in_limits && std::fabs(b.q - current[0]) < std::fabs(f.q - current[0]));
+    S qf, qb;
+    const bool f_in = pickJoint(arm, 0, sh.phi1[0], current[0], opt, qf);
+    const bool b_in = pickJoint(arm, 0, sh.phi1[1], current[0], opt, qb);
+    const bool back_first = (b_in && !f_in) || (b_in == f_in && std::fabs(qb - current[0]) < std::fabs(qf - current[0]));
     if (back_first) {
       shoulder_order[0] = 1;
       shoulder_order[1] = 0;
     }
   }
+  const S phi4_current = arm.toModel(3, current[3]);
   int best_rank = 4;
   S best_d = std::numeric_limits<S>::infinity();
   auto consider = [&](const Slot<S>& slot, int index) {
@@ -449,19 +587,21 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
   };
 
   for (int s : shoulder_order) {
-    const ElbowSolution<S> el = solveElbow(arm, g, sh.c1[s], sh.s1[s], opt);
-    // Elbow order by eq. 49 over joints 2-3 (limits first); an unreachable shoulder offers
-    // only its approximation.
+    Elbow<S>& e_s = el[s];
+    elbowAngles(e_s, b1);
+    // Elbow order by eq. 49 over joints 2-3 (within limits first); an unreachable shoulder
+    // offers only its approximation.
     int elbow_order[2] = {0, 1};
-    const int elbow_count = el.reachable ? 2 : 1;
-    if (el.reachable) {
+    const int elbow_count = e_s.reachable() ? 2 : 1;
+    if (e_s.reachable()) {
       S d[2];
       bool in[2];
       for (int e = 0; e < 2; ++e) {
-        const JointPick<S> p2 = pickJoint(arm, 1, el.phi2[e], current[1], opt);
-        const JointPick<S> p3 = pickJoint(arm, 2, el.phi3[e], current[2], opt);
-        d[e] = std::fabs(p2.q - current[1]) + std::fabs(p3.q - current[2]);
-        in[e] = p2.in_limits && p3.in_limits;
+        S q2, q3;
+        const bool in2 = pickJoint(arm, 1, e_s.phi2[e], current[1], opt, q2);
+        const bool in3 = pickJoint(arm, 2, e_s.phi3[e], current[2], opt, q3);
+        d[e] = std::fabs(q2 - current[1]) + std::fabs(q3 - current[2]);
+        in[e] = in2 && in3;
       }
       if ((in[1] && !in[0]) || (in[1] == in[0] && d[1] < d[0])) {
         elbow_order[0] = 1;
@@ -470,14 +610,21 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     }
     for (int k = 0; k < elbow_count; ++k) {
       const int e = elbow_order[k];
-      const WristSolution<S> wr = solveWrist(g, sh.phi1[s], sh.c1[s], sh.s1[s], el.phi2[e], el.phi3[e], el.c23[e], el.s23[e], phi4_current, opt);
+      Wrist<S> w;
+      wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], e_s.phi2[e], e_s.phi3[e], e_s.c23[e], e_s.s23[e], opt, w);
+      Atan2Batch<S> b2;
+      wristAlgebra(phi4_current, opt, w, b2);
+      b2.run();
+      if (wristPasses(opt) == 2) {
+        Atan2Batch<S> b3;
+        wristAlgebra1(opt, w, b2, b3);
+        b3.run();
+        wristAngles(w, b3);
+      } else {
+        wristAngles(w, b2);
+      }
       Slot<S> slot[2];
-      Joints<S> phi{sh.phi1[s], el.phi2[e], el.phi3[e], wr.phi4, wr.phi5, wr.phi6};
-      fillSlot(arm, phi, current, opt, g, sh, el, wr, slot[0]);
-      phi[3] += kPi<S>;
-      phi[4] = -phi[4];
-      phi[5] += kPi<S>;
-      fillSlot(arm, phi, current, opt, g, sh, el, wr, slot[1]);
+      fillPair(arm, current, opt, g, sh, s, e_s, e, w, slot[0], slot[1]);
       const bool flip_first = rank(slot[1].status) < rank(slot[0].status) ||
                               (rank(slot[1].status) == rank(slot[0].status) &&
                                subgroupDistance(slot[1].q, current, 3, 5) < subgroupDistance(slot[0].q, current, 3, 5));
