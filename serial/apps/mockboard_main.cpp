@@ -27,6 +27,7 @@ constexpr const char* kUsage =
     "  --record FILE         append one JSON line per instruction received\n"
     "  --latency-ms MS, --drop N, --corrupt N   faults from the start\n"
     "  --echo                echo each instruction back before the reply (half-duplex adapter)\n"
+    "  --model-number ID=N   motor ID reports Model Number N (e.g. 53769, a PRO(A), to test refusals)\n"
     "  --seed N              seed of the simulated noise (default 1)\n"
     "  --quiet               no log lines on stderr\n"
     "  --help\n";
@@ -58,6 +59,7 @@ bool parseCount(const std::string& text, long long& out, long long max) {
 int main(int argc, char** argv) {
   ik6r::mockboard::Options options;
   bool have_pty = false, have_listen = false;
+  std::vector<std::pair<long long, long long>> model_numbers;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     auto value = [&](std::string& out) {
@@ -102,6 +104,12 @@ int main(int argc, char** argv) {
     } else if (flag == "--drop" || flag == "--corrupt") {
       if (!value(v) || !parseCount(v, n, 1000000)) return usageError(flag + " needs a count");
       (flag == "--drop" ? options.drop : options.corrupt) = static_cast<int>(n);
+    } else if (flag == "--model-number") {
+      long long id = 0, number = 0;
+      const std::size_t eq = value(v) ? v.find('=') : std::string::npos;
+      if (eq == std::string::npos || !parseCount(v.substr(0, eq), id, 252) || !parseCount(v.substr(eq + 1), number, 65535))
+        return usageError("--model-number needs ID=NUMBER");
+      model_numbers.push_back({id, number});
     } else if (flag == "--echo") {
       options.echo = true;
     } else if (flag == "--quiet") {
@@ -138,7 +146,10 @@ int main(int argc, char** argv) {
     } else if (!arm.arm.continuous[i]) {
       q = 0.5 * (arm.arm.lower[i] + arm.arm.upper[i]);
     }
-    motors.push_back({joints[i].id, joints[i].model, joints[i].toPulses(q)});
+    ik6r::dxl::SimMotorSetup setup{joints[i].id, joints[i].model, joints[i].toPulses(q), 0};
+    for (const auto& [id, number] : model_numbers)
+      if (id == joints[i].id) setup.model_number = static_cast<std::uint16_t>(number);
+    motors.push_back(setup);
   }
   return ik6r::mockboard::runMockBoard(options, joints, motors);
 }

@@ -64,7 +64,7 @@ bool touchesGoalPosition(std::uint16_t address, std::size_t length) noexcept {
 }
 
 SimMotor::SimMotor(const SimMotorSetup& setup) : id_(setup.id), model_(setup.model) {
-  set16(pro::kModelNumber, static_cast<std::int16_t>(model_->number));
+  set16(pro::kModelNumber, static_cast<std::int16_t>(setup.model_number != 0 ? setup.model_number : model_->number));
   table_[pro::kFirmwareVersion] = 0;
   table_[pro::kId] = id_;
   table_[pro::kBaudRate] = 3;
@@ -327,7 +327,8 @@ void SimBus::handle(const Packet& p, std::vector<SimReply>& replies) {
     case Instruction::ping:
       for (SimMotor& m : motors_) {
         if (!broadcast && &m != target) continue;
-        std::vector<std::uint8_t> info = le16(m.model().number);
+        std::vector<std::uint8_t> info;
+        m.read(pro::kModelNumber, 2, info);
         info.push_back(0);  // firmware version
         reply(m, 0, std::move(info), true, false, replies);
       }

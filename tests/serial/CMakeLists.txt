@@ -1,7 +1,7 @@
 # tests/serial/: one test file per serial/ header; the driver, bus and mock board tests run
 # the real ik6r-mockboard process over a real pty (or TCP on an ephemeral port).
 set(ik6r_serial_tests
-  crc16 packet packet_parser control_table joint_mapping transport bus sim_bus mockboard)
+  crc16 packet packet_parser control_table joint_mapping transport bus sim_bus mockboard arm_driver)
 foreach(name ${ik6r_serial_tests})
   add_executable(test_serial_${name} test_${name}.cpp)
   target_link_libraries(test_serial_${name} PRIVATE ik6r::dxl_sim GTest::gtest_main)

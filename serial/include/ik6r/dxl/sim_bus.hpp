@@ -17,6 +17,7 @@ struct SimMotorSetup {
   std::uint8_t id = 1;
   const ModelSpec* model = nullptr;
   std::int32_t initial_pulses = 0;
+  std::uint16_t model_number = 0;  // reported Model Number; 0: the model's own (tests fake others)
 };
 
 class SimMotor {

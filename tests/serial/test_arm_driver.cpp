@@ -1,0 +1,422 @@
+// The arm driver against the real ik6r-mockboard process over a real pty. Every "nothing was
+// sent" claim is checked on the frames the mock recorded, not on the driver's own word.
+#include "ik6r/dxl/arm_driver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "ik6r/arm_description.hpp"
+#include "mockboard_process.hpp"
+
+namespace ik6r::dxl {
+namespace {
+
+using test::jsonField;
+using test::jsonNumbers;
+using test::MockBoardProcess;
+using test::waitUntil;
+using Joints6 = std::array<double, 6>;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kPulseH54 = 3.14159265358979323846 / 250961;
+const Joints6 kMockStart = {0, 90 * kDeg, 90 * kDeg, 0, 45 * kDeg, 0};  // mock default pose
+
+DriverConfig configFor(const MockBoardProcess& mock) {
+  DriverConfig c;
+  c.port = mock.port();
+  c.arm = ik6r::paperArmDescription();
+  c.cycle_hz = 100;
+  c.reply_margin_s = 0.05;  // generous on a loaded CI machine; a lost link is still seen at once (EOF)
+  c.max_step_rad = 0.02;
+  return c;
+}
+
+struct GoalFrame {
+  double t = 0;
+  std::vector<double> goal_rad;  // per ID present in the frame, in ID order
+};
+
+std::vector<GoalFrame> goalFrames(const std::vector<std::string>& lines, std::size_t from = 0) {
+  std::vector<GoalFrame> frames;
+  for (std::size_t k = from; k < lines.size(); ++k) {
+    if (lines[k].find("\"goal\":true") == std::string::npos) continue;
+    frames.push_back({std::stod(jsonField(lines[k], "t")), jsonNumbers(jsonField(lines[k], "goal_rad"))});
+  }
+  return frames;
+}
+
+void expectNear(const std::vector<double>& got, const Joints6& want, double tol, const char* what) {
+  ASSERT_EQ(got.size(), 6u) << what;
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(got[i], want[i], tol) << what << " joint " << i + 1;
+}
+
+void expectNear(const Joints6& got, const Joints6& want, double tol, const char* what) {
+  expectNear(std::vector<double>(got.begin(), got.end()), want, tol, what);
+}
+
+Joints6 presentOf(const ArmState& s) {
+  Joints6 q{};
+  for (std::size_t i = 0; i < 6; ++i) q[i] = s.motor[i].position;
+  return q;
+}
+
+bool startArmed(ArmDriver& driver) {
+  std::string error;
+  if (!driver.start(error)) {
+    ADD_FAILURE() << error;
+    return false;
+  }
+  if (!driver.enableTorque(error)) {
+    ADD_FAILURE() << error;
+    return false;
+  }
+  return true;
+}
+
+TEST(ArmDriver, StartUpConfiguresWithoutMovingAnything) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  std::string error;
+  ASSERT_TRUE(driver->start(error)) << error;
+  ArmState s = driver->state();
+  EXPECT_EQ(s.link, LinkState::connected);
+  EXPECT_TRUE(s.needs_rearm);
+  EXPECT_FALSE(s.torque_on);
+  EXPECT_FALSE(s.fault);
+  expectNear(presentOf(s), kMockStart, 1e-5, "present");
+  expectNear(s.goal, kMockStart, 1e-5, "goal := present");
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 20; }));
+  const std::string stats = mock.control("stats");
+  for (double rd : jsonNumbers(jsonField(stats, "return_delay"))) EXPECT_EQ(rd, 0);
+  const auto min = jsonNumbers(jsonField(stats, "min_limit_pulse"));
+  const auto max = jsonNumbers(jsonField(stats, "max_limit_pulse"));
+  ASSERT_EQ(min.size(), 6u);
+  EXPECT_EQ(min[0], -125481);  // J1 +-90 deg
+  EXPECT_EQ(max[0], 125481);
+  EXPECT_EQ(min[1], 0);        // J2 0..180 deg
+  EXPECT_EQ(max[1], 250961);
+  EXPECT_EQ(min[5], -151875);  // J6 continuous: the H42's full range
+  for (double t : jsonNumbers(jsonField(stats, "torque"))) EXPECT_EQ(t, 0);
+  EXPECT_TRUE(goalFrames(mock.recordLines()).empty()) << "a goal was sent while disarmed";
+  EXPECT_GT(driver->state().link_quality, 0.99);
+  driver->stop();
+  EXPECT_EQ(driver->state().link, LinkState::stopped);
+}
+
+TEST(ArmDriver, CommandsAreIgnoredWhileDisarmed) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  std::string error;
+  ASSERT_TRUE(driver->start(error)) << error;
+  Joints6 q = kMockStart;
+  q[0] = 0.3;
+  for (int k = 0; k < 5; ++k) driver->command(q);
+  driver->hold();
+  EXPECT_EQ(driver->state().ignored_commands, 5u);
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  EXPECT_TRUE(goalFrames(mock.recordLines()).empty());
+  EXPECT_EQ(jsonField(mock.control("stats"), "goal_writes"), "0");
+}
+
+TEST(ArmDriver, RefusesAnotherModelWithAClearMessage) {
+  MockBoardProcess mock({"--model-number", "3=53769"});  // a PRO(A): other control table
+  auto driver = makeArmDriver(configFor(mock));
+  std::string error;
+  EXPECT_FALSE(driver->start(error));
+  EXPECT_NE(error.find("joint 3 (ID 3)"), std::string::npos) << error;
+  EXPECT_NE(error.find("53769"), std::string::npos) << error;
+  EXPECT_NE(error.find("54024"), std::string::npos) << error;
+  EXPECT_TRUE(goalFrames(mock.recordLines()).empty());
+}
+
+TEST(ArmDriver, RefusesAModelThatDiffersFromTheDescription) {
+  MockBoardProcess mock;
+  DriverConfig config = configFor(mock);
+  config.arm.motors[4].model = "H54-100-S500-R";  // the bus has an H42 there
+  auto driver = makeArmDriver(config);
+  std::string error;
+  EXPECT_FALSE(driver->start(error));
+  EXPECT_NE(error.find("joint 5 (ID 5)"), std::string::npos) << error;
+  EXPECT_NE(error.find("H42-20-S300-R"), std::string::npos) << error;
+}
+
+TEST(ArmDriver, RefusesAMissingMotorAndTwelveHundredBaud) {
+  MockBoardProcess mock;
+  DriverConfig config = configFor(mock);
+  config.arm.motors[5].id = 17;
+  config.reply_margin_s = 0.02;
+  std::string error;
+  EXPECT_FALSE(makeArmDriver(config)->start(error));
+  EXPECT_NE(error.find("ID 17"), std::string::npos) << error;
+  EXPECT_NE(error.find("no answer"), std::string::npos) << error;
+  config = configFor(mock);
+  config.baud = 1200;
+  EXPECT_FALSE(makeArmDriver(config)->start(error));
+  EXPECT_NE(error.find("1200"), std::string::npos) << error;
+}
+
+TEST(ArmDriver, ArmMoveAndReadBackWithBoundedSteps) {
+  MockBoardProcess mock;
+  DriverConfig config = configFor(mock);
+  auto driver = makeArmDriver(config);
+  ASSERT_TRUE(startArmed(*driver));
+  ArmState s = driver->state();
+  EXPECT_TRUE(s.torque_on);
+  EXPECT_FALSE(s.needs_rearm);
+  Joints6 target = kMockStart;
+  target[0] = 0.4;
+  target[3] = -0.3;
+  target[5] = 1.0;
+  driver->command(target);
+  ASSERT_TRUE(waitUntil([&] {
+    const ArmState st = driver->state();
+    return std::fabs(st.motor[0].position - 0.4) < 1e-4 && std::fabs(st.motor[5].position - 1.0) < 1e-4 &&
+           std::fabs(st.motor[3].position + 0.3) < 1e-4;
+  })) << driver->state().motor[0].position;
+  const auto frames = goalFrames(mock.recordLines());
+  ASSERT_GE(frames.size(), 20u);  // 1.0 rad in 0.02 rad steps
+  // The first goal ever sent is the present position; every later one is a bounded step.
+  expectNear(frames[0].goal_rad, kMockStart, 1e-5, "first goal");
+  for (std::size_t k = 1; k < frames.size(); ++k)
+    for (std::size_t i = 0; i < 6; ++i)
+      EXPECT_LE(std::fabs(frames[k].goal_rad[i] - frames[k - 1].goal_rad[i]), config.max_step_rad + 2 * kPulseH54)
+          << "frame " << k << " joint " << i + 1;
+  const auto present = jsonNumbers(jsonField(mock.control("stats"), "present_rad"));
+  EXPECT_NEAR(present[0], 0.4, 1e-4);
+  EXPECT_GT(driver->state().limited_steps, 0u);
+  // Once there, the driver goes quiet: a few repeats, then no frames while the goal is unchanged.
+  const std::size_t settled = goalFrames(mock.recordLines()).size();
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  EXPECT_LE(goalFrames(mock.recordLines()).size(), settled + std::size_t(config.goal_repeat_cycles));
+}
+
+TEST(ArmDriver, GoalsBeyondTheJointLimitsAreClamped) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  Joints6 target = kMockStart;
+  target[1] = -1.0;  // J2 lower limit is 0
+  driver->command(target);
+  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[1].position) < 1e-5; }, std::chrono::seconds(20)));
+  for (const GoalFrame& f : goalFrames(mock.recordLines())) EXPECT_GE(f.goal_rad[1], -1e-9);
+  const auto present = jsonNumbers(jsonField(mock.control("stats"), "present_rad"));
+  EXPECT_NEAR(present[1], 0, 1e-5);
+}
+
+TEST(ArmDriver, LatestCommandWinsAndHoldStops) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  Joints6 a = kMockStart, b = kMockStart;
+  a[0] = -0.5;
+  b[0] = 0.25;
+  driver->command(a);
+  driver->command(b);  // before the next cycle: only b counts
+  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[0].position - 0.25) < 1e-4; }));
+  for (const GoalFrame& f : goalFrames(mock.recordLines())) EXPECT_GE(f.goal_rad[0], -1e-9);
+  // A long move, then hold: the goal stops within a step of where the arm was.
+  Joints6 far = kMockStart;
+  far[0] = -1.2;
+  driver->command(far);
+  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[0].position < 0.0; }));
+  driver->hold();
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  const ArmState s = driver->state();
+  EXPECT_GT(s.goal[0], -1.0);
+  EXPECT_NEAR(s.goal[0], s.motor[0].position, 1e-4);
+}
+
+TEST(ArmDriver, CorruptedRepliesAreRetriedCountedAndSurvived) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 10; }));
+  ASSERT_EQ(mock.control("corrupt 4"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return jsonField(mock.control("stats"), "corrupted") == "4"; }));
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; }));
+  const ArmState s = driver->state();
+  EXPECT_EQ(s.link, LinkState::connected);
+  EXPECT_FALSE(s.needs_rearm);  // retried within the cycle: the arm stays armed
+  EXPECT_LT(s.link_quality, 1.0);
+  EXPECT_GT(s.link_quality, 0.5);
+  std::uint32_t errors = 0;
+  for (const MotorState& m : s.motor) errors += m.errors;
+  EXPECT_EQ(errors, 4u);
+  expectNear(presentOf(s), kMockStart, 1e-5, "no corrupt value used");
+}
+
+TEST(ArmDriver, SilentBoardIsLostWithinThreeCycles) {
+  MockBoardProcess mock;
+  DriverConfig config = configFor(mock);
+  config.reply_margin_s = 0.02;
+  auto driver = makeArmDriver(config);
+  ASSERT_TRUE(startArmed(*driver));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 5; }));
+  ASSERT_EQ(mock.control("drop 100000"), "ok");  // the board stays open but answers nothing
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; }));
+  const ArmState s = driver->state();
+  // At most one cycle may have completed between the command and the first dropped reply.
+  EXPECT_LE(s.cycles, c0 + 1);
+  EXPECT_TRUE(s.needs_rearm);
+  EXPECT_NE(s.message.find("3 cycles"), std::string::npos) << s.message;
+}
+
+TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
+  const std::string dir = test::makeTempDir();
+  auto mock = std::make_unique<MockBoardProcess>(std::vector<std::string>{}, false, dir);
+  auto driver = makeArmDriver(configFor(*mock));
+  ASSERT_TRUE(startArmed(*driver));
+  Joints6 target = kMockStart;
+  target[0] = 0.8;
+  driver->command(target);
+  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[0].position > 0.2; }));
+  mock->kill(SIGKILL);  // mid-motion
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; }));
+  ArmState s = driver->state();
+  EXPECT_TRUE(s.needs_rearm);
+  EXPECT_NE(s.message.find("link lost"), std::string::npos) << s.message;
+  driver->command(target);  // refused while the link is down
+  EXPECT_GT(driver->state().ignored_commands, 0u);
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::reconnecting; }));
+
+  // The board comes back (a fresh process behind the same link), somewhere else.
+  const std::size_t before = mock->recordLines().size();
+  auto back = std::make_unique<MockBoardProcess>(std::vector<std::string>{"--initial-deg", "10,80,70,5,40,-5"}, false, dir);
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20)));
+  s = driver->state();
+  EXPECT_TRUE(s.needs_rearm);
+  EXPECT_EQ(s.reconnects, 1u);
+  const Joints6 now_at = {10 * kDeg, 80 * kDeg, 70 * kDeg, 5 * kDeg, 40 * kDeg, -5 * kDeg};
+  expectNear(s.goal, now_at, 1e-5, "goal := present after reconnect");
+  driver->command(target);  // still refused: re-arm first
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  EXPECT_TRUE(goalFrames(back->recordLines(), before).empty()) << "a goal was sent before re-arming";
+  std::string error;
+  ASSERT_TRUE(driver->enableTorque(error)) << error;
+  driver->command(target);
+  ASSERT_TRUE(waitUntil([&] { return goalFrames(back->recordLines(), before).size() >= 2; }));
+  const auto frames = goalFrames(back->recordLines(), before);
+  expectNear(frames[0].goal_rad, now_at, 1e-5, "first goal after reconnect");
+}
+
+TEST(ArmDriver, UnplugAndPlugGoThroughLostReconnectingConnected) {
+  MockBoardProcess mock;
+  DriverConfig config = configFor(mock);
+  auto driver = makeArmDriver(config);
+  ASSERT_TRUE(startArmed(*driver));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 5; }));
+  ASSERT_EQ(mock.control("unplug"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; }));
+  const std::size_t before = mock.recordLines().size();
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::reconnecting; }));
+  ASSERT_EQ(mock.control("plug"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20)));
+  EXPECT_TRUE(driver->state().needs_rearm);
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; }));
+  EXPECT_TRUE(goalFrames(mock.recordLines(), before).empty());
+}
+
+TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  Joints6 target = kMockStart;
+  target[2] = 90 * kDeg + 0.6;
+  driver->command(target);
+  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[2].position > 90 * kDeg + 0.1; }));
+  ASSERT_EQ(mock.control("fault 3"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return driver->state().fault; }));
+  ArmState s = driver->state();
+  EXPECT_TRUE(s.needs_rearm);
+  EXPECT_TRUE(s.motor[2].alert);
+  EXPECT_EQ(s.motor[2].hardware_error, 0x20);
+  EXPECT_NE(s.message.find("joint 3"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("overload"), std::string::npos) << s.message;
+  EXPECT_NEAR(s.goal[2], s.motor[2].position, 1e-9);  // goal == present after a fault
+  const std::size_t frames_at_fault = goalFrames(mock.recordLines()).size();
+  driver->command(target);
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  // At most the frames already in flight when the fault was seen; none after.
+  EXPECT_LE(goalFrames(mock.recordLines()).size(), frames_at_fault + 1);
+  std::string error;
+  EXPECT_FALSE(driver->enableTorque(error));
+  EXPECT_NE(error.find("reboot"), std::string::npos) << error;
+  ASSERT_TRUE(driver->rebootFaulted(error)) << error;
+  ASSERT_TRUE(waitUntil([&] { return !driver->state().fault; }));
+  EXPECT_TRUE(driver->state().needs_rearm);
+  const std::size_t before_rearm = mock.recordLines().size();
+  ASSERT_TRUE(driver->enableTorque(error)) << error;
+  const Joints6 present = presentOf(driver->state());
+  const auto frames = goalFrames(mock.recordLines(), before_rearm);
+  ASSERT_FALSE(frames.empty());
+  expectNear(frames[0].goal_rad, present, 1e-5, "first goal after the fault");
+}
+
+TEST(ArmDriver, MotorRebootDropsTorqueAndRequiresRearm) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  ASSERT_EQ(mock.control("reboot 4"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return !driver->state().torque_on; }));
+  const ArmState s = driver->state();
+  EXPECT_TRUE(s.needs_rearm);
+  EXPECT_FALSE(s.fault);
+  EXPECT_NE(s.message.find("joint 4"), std::string::npos) << s.message;
+  const std::size_t before = goalFrames(mock.recordLines()).size();
+  driver->command(kMockStart);
+  const std::uint64_t c0 = driver->state().cycles;
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; }));
+  EXPECT_EQ(goalFrames(mock.recordLines()).size(), before);
+}
+
+TEST(ArmDriver, DisableTorqueGoesLimpAndRequiresRearm) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  std::string error;
+  ASSERT_TRUE(driver->disableTorque(error)) << error;
+  EXPECT_FALSE(driver->state().torque_on);
+  EXPECT_TRUE(driver->state().needs_rearm);
+  for (double t : jsonNumbers(jsonField(mock.control("stats"), "torque"))) EXPECT_EQ(t, 0);
+}
+
+TEST(ArmDriver, WorksOverTcp) {
+  MockBoardProcess mock({}, true);
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  Joints6 target = kMockStart;
+  target[4] = 30 * kDeg;
+  driver->command(target);
+  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[4].position - 30 * kDeg) < 1e-4; }));
+}
+
+TEST(ArmDriver, RejectsBadConfiguration) {
+  DriverConfig config;
+  config.port = "/dev/null";
+  config.arm = ik6r::paperArmDescription();
+  std::string error;
+  config.cycle_hz = 0;
+  EXPECT_FALSE(makeArmDriver(config)->start(error));
+  EXPECT_NE(error.find("cycle_hz"), std::string::npos);
+  config.cycle_hz = 100;
+  config.max_step_rad = std::nan("");
+  EXPECT_FALSE(makeArmDriver(config)->start(error));
+  config.max_step_rad = 0.05;
+  config.arm.motors[0].model = "MX-28";
+  EXPECT_FALSE(makeArmDriver(config)->start(error));
+  EXPECT_NE(error.find("MX-28"), std::string::npos);
+  EXPECT_STREQ(to_string(LinkState::reconnecting), "reconnecting");
+}
+
+}  // namespace
+}  // namespace ik6r::dxl
