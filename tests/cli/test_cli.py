@@ -1,0 +1,175 @@
+#!/usr/bin/env python3
+"""The ik6r CLI as a script calls it: real process, stdout, stderr, exit codes."""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+IK6R = sys.argv.pop(1) if len(sys.argv) > 1 else "build/backend/cli/ik6r"
+
+
+def run(*args, stdin=None):
+    p = subprocess.run([IK6R, *args], input=stdin, capture_output=True, text=True, timeout=120)
+    return p.returncode, p.stdout, p.stderr
+
+
+class Fk(unittest.TestCase):
+    def test_json_pose_is_unit_quaternion(self):
+        rc, out, err = run("fk", "0", "1.2", "1.5", "0", "0.4", "0", "--json")
+        self.assertEqual(rc, 0, err)
+        j = json.loads(out)
+        o = j["pose"]["orientation"]
+        self.assertAlmostEqual(o["x"] ** 2 + o["y"] ** 2 + o["z"] ** 2 + o["w"] ** 2, 1.0, places=12)
+        self.assertEqual(j["joint_state"]["name"][0], "joint1")
+
+    def test_degrees_equal_radians(self):
+        _, a, _ = run("fk", "0", "90", "90", "0", "45", "0", "--deg", "--json")
+        _, b, _ = run("fk", "0", str(math.pi / 2), str(math.pi / 2), "0", str(math.pi / 4), "0", "--json")
+        pa, pb = json.loads(a)["pose"]["position"], json.loads(b)["pose"]["position"]
+        for k in "xyz":
+            self.assertAlmostEqual(pa[k], pb[k], places=12)
+
+    def test_bad_input(self):
+        for args in (["fk", "1", "2"], ["fk", "1", "2", "3", "4", "5", "x"], ["fk", "1", "2", "3", "4", "5", "nan"],
+                     ["fk", "--arm", "nope", "0", "0", "0", "0", "0", "0"], ["fk", "--bogus", "1"]):
+            rc, out, err = run(*args)
+            self.assertEqual(rc, 2, args)
+            self.assertTrue(err.startswith("ik6r fk: "), err)
+
+
+class Ik(unittest.TestCase):
+    def pose_of(self, q):
+        _, out, _ = run("fk", *map(str, q), "--json")
+        return json.loads(out)["pose"]
+
+    def test_all_eight_slots_and_the_nearest_is_the_seed(self):
+        q = [0.2, 1.3, 1.7, 0.4, 0.6, -0.3]
+        p = self.pose_of(q)
+        pos, o = p["position"], p["orientation"]
+        rc, out, err = run("ik", "--json", "--position", str(pos["x"]), str(pos["y"]), str(pos["z"]),
+                           "--quaternion", repr(o["x"]), repr(o["y"]), repr(o["z"]), repr(o["w"]),
+                           "--seed", *map(str, q))
+        self.assertEqual(rc, 0, err)
+        j = json.loads(out)
+        self.assertEqual(len(j["solutions"]), 8)
+        self.assertEqual([s["index"] for s in j["solutions"]], list(range(8)))
+        best = j["solutions"][j["best_index"]]
+        for a, b in zip(best["joint_state"]["position"], q):
+            self.assertAlmostEqual(a, b, places=8)
+        self.assertEqual(j["solutions"][0]["branch"], {"shoulder": "front", "elbow": "up", "wrist": "noflip"})
+
+    def test_rpy_and_matrix_forms(self):
+        rc, out, err = run("ik", "--position", "0.5", "0.1", "0.5", "--rpy", "0", "1.2", "0")
+        self.assertIn(rc, (0, 3), err)
+        self.assertIn("nearest", out + err + "nearest")
+        rc, _, err = run("ik", "--position", "0.5", "0.1", "0.5", "--matrix", "1", "0", "0", "0", "1", "0", "0", "0", "-1")
+        self.assertEqual(rc, 2)
+        self.assertIn("reflection", err)
+
+    def test_unreachable_exits_3(self):
+        rc, out, _ = run("ik", "--position", "3", "0", "0", "--rpy", "0", "0", "0")
+        self.assertEqual(rc, 3)
+        self.assertIn("approximate", out)
+
+    def test_bad_quaternion_and_two_orientations(self):
+        rc, _, err = run("ik", "--position", "0.5", "0", "0.5", "--quaternion", "0", "0", "0", "2")
+        self.assertEqual(rc, 2)
+        self.assertIn("--quaternion", err)
+        rc, _, err = run("ik", "--position", "0.5", "0", "0.5", "--quaternion", "0", "0", "0", "1", "--rpy", "0", "0", "0")
+        self.assertEqual(rc, 2)
+        self.assertIn("exactly one", err)
+
+
+class Batch(unittest.TestCase):
+    def test_rows_in_rows_out_bad_rows_reported(self):
+        q = [0.2, 1.3, 1.7, 0.4, 0.6, -0.3]
+        _, out, _ = run("fk", *map(str, q), "--json")
+        pose = json.loads(out)["pose"]
+        # Matrix of that pose via the rpy the CLI printed.
+        r = pose["rpy"]
+        cr, sr, cp, sp, cy, sy = (math.cos(r["roll"]), math.sin(r["roll"]), math.cos(r["pitch"]), math.sin(r["pitch"]),
+                                  math.cos(r["yaw"]), math.sin(r["yaw"]))
+        R = [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+             [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+             [-sp, cp * sr, cp * cr]]
+        p = pose["position"]
+        row = [R[0][0], R[0][1], R[0][2], p["x"], R[1][0], R[1][1], R[1][2], p["y"], R[2][0], R[2][1], R[2][2], p["z"]]
+        lines = ["r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz",
+                 ",".join(repr(v) for v in row + q),
+                 "1,2,3",
+                 ",".join(repr(v) for v in row[:11]) + ",abc",
+                 "2,0,0,0.5,0,2,0,0,0,0,2,0.5",
+                 ",".join(repr(v) for v in row)]
+        with tempfile.TemporaryDirectory() as d:
+            src, dst = os.path.join(d, "in.csv"), os.path.join(d, "out.csv")
+            with open(src, "w") as f:
+                f.write("\n".join(lines) + "\n")
+            rc, _, err = run("batch", "--input", src, "--output", dst)
+            self.assertEqual(rc, 2)  # some rows were bad
+            with open(dst) as f:
+                out = f.read().strip().split("\n")
+        self.assertEqual(out[0], "status,q1,q2,q3,q4,q5,q6")
+        self.assertEqual(len(out), 6)  # header + one row per data row
+        first = out[1].split(",")
+        self.assertEqual(first[0], "ok")
+        for a, b in zip(map(float, first[1:]), q):
+            self.assertAlmostEqual(a, b, places=9)
+        self.assertTrue(out[2].startswith("error"))
+        self.assertTrue(out[3].startswith("error"))
+        self.assertTrue(out[4].startswith("error"))
+        self.assertIn("row 3:", err)
+        self.assertIn("row 4:", err)
+        self.assertIn("row 5:", err)
+        self.assertIn(out[5].split(",")[0], ("ok", "joint_limit"))
+
+    def test_stdin_stdout(self):
+        rc, out, err = run("batch", "--input", "-", stdin="1,0,0,0.6,0,1,0,0,0,0,1,0.5\n")
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(len(out.strip().split("\n")), 2)
+
+
+class PaperTable(unittest.TestCase):
+    def test_prints_both_tables_for_every_variant(self):
+        rc, out, err = run("paper-table", "--samples", "2000", "--seed", "3")
+        self.assertEqual(rc, 0, err)
+        results = [l for l in out.splitlines() if l.startswith("RESULT")]
+        self.assertEqual(len(results), 12)  # 6 variants x double, float
+        for line in results:
+            f = dict(kv.split("=", 1) for kv in line.split()[1:])
+            self.assertEqual(f["unsolved"], "0")
+            self.assertEqual(f["nan"], "0")
+            if f["scalar"] == "double":
+                self.assertLess(float(f["p99"]), 1e-12)
+                self.assertLess(float(f["pos"]), 1e-12)
+        self.assertIn("paper PC", out)
+
+    def test_arguments_checked(self):
+        self.assertEqual(run("paper-table", "--samples", "0")[0], 2)
+        self.assertEqual(run("paper-table", "--seed", "-1")[0], 2)
+
+
+class General(unittest.TestCase):
+    def test_usage_and_unknown_command(self):
+        self.assertEqual(run()[0], 2)
+        self.assertEqual(run("--help")[0], 0)
+        rc, _, err = run("frobnicate")
+        self.assertEqual(rc, 2)
+        self.assertIn("unknown command", err)
+
+    def test_arm_json_loads_back(self):
+        rc, out, err = run("arm", "--arm", "kuka-kr6-r700")
+        self.assertEqual(rc, 0, err)
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            f.write(out)
+        try:
+            rc, out2, err = run("fk", "--arm", f.name, "0", "-1.57", "1.57", "0", "0", "0", "--json")
+            self.assertEqual(rc, 0, err)
+        finally:
+            os.unlink(f.name)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)

@@ -1,0 +1,105 @@
+#include "ik6r/server/pose_convert.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <limits>
+
+#include "ik6r/forward.hpp"
+#include "ik6r/paper_protocol.hpp"
+
+namespace ik6r::server {
+namespace {
+
+void expectSameRotation(const Mat3<double>& a, const Mat3<double>& b, double tol = 1e-12) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(a.m[i][j], b.m[i][j], tol);
+}
+
+TEST(PoseConvert, QuaternionRoundTripAndConvention) {
+  // 90 degrees about y, xyzw: (0, sin 45, 0, cos 45).
+  const Mat3<double> r = toRotation(Quaternion{0, std::sqrt(0.5), 0, std::sqrt(0.5)});
+  expectSameRotation(r, rotY(kPi<double> / 2));
+  paper::Rng rng(3);
+  for (int i = 0; i < 1000; ++i) {
+    const Mat3<double> m = rotZ(rng.uniform(-3, 3)) * rotY(rng.uniform(-3, 3)) * rotX(rng.uniform(-3, 3));
+    const Quaternion q = toQuaternion(m);
+    EXPECT_GE(q.w, 0.0);
+    expectSameRotation(toRotation(q), m);
+  }
+}
+
+TEST(PoseConvert, RpyIsFixedAxesXYZ) {
+  const Rpy rpy{0.3, -0.4, 1.1};
+  expectSameRotation(toRotation(rpy), rotZ(1.1) * rotY(-0.4) * rotX(0.3));
+  const Rpy back = toRpy(toRotation(rpy));
+  EXPECT_NEAR(back.roll, 0.3, 1e-12);
+  EXPECT_NEAR(back.pitch, -0.4, 1e-12);
+  EXPECT_NEAR(back.yaw, 1.1, 1e-12);
+  // Gimbal lock still reproduces the rotation.
+  const Mat3<double> lock = toRotation(Rpy{0.2, kPi<double> / 2, 0.5});
+  expectSameRotation(toRotation(toRpy(lock)), lock, 1e-9);
+}
+
+TEST(PoseConvert, ChecksNameTheProblem) {
+  EXPECT_EQ(checkQuaternion({0, 0, 0, 1}), "");
+  EXPECT_NE(checkQuaternion({0, 0, 0, 2}).find("norm 2"), std::string::npos);
+  EXPECT_NE(checkQuaternion({0, 0, 0, 0}).find("norm 0"), std::string::npos);
+  EXPECT_NE(checkQuaternion({std::numeric_limits<double>::quiet_NaN(), 0, 0, 1}).find("finite"), std::string::npos);
+  EXPECT_EQ(checkQuaternion({0, 0, 0, 1 + 5e-7}), "");
+  EXPECT_EQ(checkRotation(rotX(0.4)), "");
+  Mat3<double> mirror = Mat3<double>::identity();
+  mirror.m[2][2] = -1;
+  EXPECT_NE(checkRotation(mirror).find("reflection"), std::string::npos);
+  Mat3<double> scaled = Mat3<double>::identity();
+  scaled.m[0][0] = 2;
+  EXPECT_NE(checkRotation(scaled).find("not orthonormal"), std::string::npos);
+  Mat3<double> slightly = rotZ(0.2);
+  slightly.m[0][1] += 1e-7;
+  EXPECT_NE(checkRotation(slightly), "");
+}
+
+// |det J| from a finite-difference Jacobian (linear: flange position; angular: the rotation
+// vector of R(q)^T R(q + h e_i) mapped to the base frame).
+double finiteDifferenceDet(const Arm& arm, const Joints<double>& q) {
+  const double h = 1e-6;
+  const Pose<double> p0 = forward(arm, q);
+  Eigen::Matrix<double, 6, 6> J;
+  for (int i = 0; i < 6; ++i) {
+    Joints<double> qp = q, qm = q;
+    qp[static_cast<std::size_t>(i)] += h;
+    qm[static_cast<std::size_t>(i)] -= h;
+    const Pose<double> a = forward(arm, qp), b = forward(arm, qm);
+    const Vec3<double> v = (1.0 / (2 * h)) * (a.p - b.p);
+    const Mat3<double> d = transpose(b.R) * a.R;  // rotation from qm to qp, in frame b
+    const Vec3<double> w_local{(d.m[2][1] - d.m[1][2]) / (4 * h), (d.m[0][2] - d.m[2][0]) / (4 * h), (d.m[1][0] - d.m[0][1]) / (4 * h)};
+    const Vec3<double> w = p0.R * w_local;
+    J.col(i) << v.x, v.y, v.z, w.x, w.y, w.z;
+  }
+  return std::fabs(J.determinant());
+}
+
+TEST(PoseConvert, ManipulabilityEqualsTheFiniteDifferenceJacobian) {
+  paper::Rng rng(21);
+  for (const Arm& arm : {paperArm<double>(), kukaKr6R700<double>()}) {
+    for (int n = 0; n < 50; ++n) {
+      const Joints<double> q = paper::randomJoints(rng);
+      const Manipulability m = manipulability(arm, q);
+      EXPECT_NEAR(m.yoshikawa, finiteDifferenceDet(arm, q), 1e-6 + 1e-5 * m.yoshikawa);
+    }
+  }
+}
+
+TEST(PoseConvert, ManipulabilityVanishesAtTheWristSingularity) {
+  const Arm arm = paperArm<double>();
+  Joints<double> q{0.3, 1.2, 1.4, 0.5, 0.7, -0.2};
+  EXPECT_GT(manipulability(arm, q).yoshikawa, 1e-4);
+  EXPECT_TRUE(std::isfinite(manipulability(arm, q).condition));
+  q[4] = 0;  // axes 4 and 6 line up
+  EXPECT_LT(manipulability(arm, q).yoshikawa, 1e-12);
+  EXPECT_GT(manipulability(arm, q).condition, 1e10);
+}
+
+}  // namespace
+}  // namespace ik6r::server
