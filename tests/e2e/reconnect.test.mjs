@@ -3,10 +3,11 @@
 // session, and does not turn live back on.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, skip } from './lib/harness.mjs';
 
 run('reconnects after the server restarts, live stays off', async () => {
   let server = await startServer();
+  if (!server.proc) skip('this test restarts its own server (IK6R_E2E_URL given)');
   const port = Number(new URL(server.url).port);
   const { context } = await launchBrowser();
   const { page, errors } = await openPage(context, `${server.url}/`);

@@ -476,11 +476,20 @@ function onMessage(msg) {
       logEvent(`${msg.code}${Number.isFinite(msg.value) ? ` ${msg.value.toFixed(3)}` : ''}${msg.message ? `: ${msg.message}` : ''}`);
       if (msg.code === 'ESTOP' || msg.code === 'LINK_LOST' || msg.code === 'MOTOR_FAULT') setLive(false, msg.code.toLowerCase().replace('_', ' '));
       break;
+    case 'ack':
+      if (msg.of) logEvent(`${String(msg.of).replace('_', ' ')} done`);
+      break;
+    case 'joints':
+      if (page.live && msg.accepted === false) {
+        const why = msg.refusal ? `${msg.refusal.code}: ${msg.refusal.message}` : 'not accepted';
+        logEvent(`joint move refused (${why})`);
+      }
+      break;
     case 'pong':
       if (Number.isFinite(msg.t0)) page.rttMs = performance.now() - msg.t0;
       break;
     case 'error':
-      logEvent(`server error${msg.error && msg.error.field ? ` (${msg.error.field})` : ''}: ${msg.error ? msg.error.message : '?'}`);
+      logEvent(`${msg.of ? `${String(msg.of).replace('_', ' ')} refused` : 'server error'}${msg.error && msg.error.field ? ` (${msg.error.field})` : ''}: ${msg.error ? msg.error.message : '?'}`);
       if (msg.id && String(msg.id).startsWith('t')) coalescer.reply(Infinity, performance.now());
       break;
     default: break;
@@ -540,7 +549,7 @@ function frame() {
 let lastPlot = 0;
 function tick() {
   const now = performance.now();
-  coalescer.tick(now, page.live ? page.staleTimeoutS * 1000 / 3 : null);
+  coalescer.tick(now, page.live ? page.staleTimeoutS * 1000 / 4 : null);
   if (now - lastPlot > 100) {
     lastPlot = now;
     setText($('state-age'), page.lastStateAt === null ? '—' : formatMs((now - page.lastStateAt) / 1000));

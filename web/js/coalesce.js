@@ -32,7 +32,7 @@ export class TargetCoalescer {
     if (!sent) { this.seq -= 1; return; }  // stays pending; the next flush retries
     if (sent !== 'noreply') {
       this.inflight = { seq, sentAt: now };
-      this.inputTimes.set(seq, this.pendingSince);
+      if (this.pendingSince !== null) this.inputTimes.set(seq, this.pendingSince);
       if (this.inputTimes.size > 64) this.inputTimes.delete(this.inputTimes.keys().next().value);
     }
     this.last = target;
@@ -50,17 +50,19 @@ export class TargetCoalescer {
     return inputAt;
   }
 
-  // Called on a timer. keepaliveMs: re-send the last target when nothing went out for that
-  // long (live mode); null turns the keepalive off.
+  // Called on a timer. keepaliveMs: when nothing went out for that long (live mode), send
+  // the newest target even if a reply is still outstanding: a slow reply must not let the
+  // server's stale-command timeout hold the arm. null turns the keepalive off.
   tick(now, keepaliveMs) {
     this.flush(now);
-    if (keepaliveMs != null && this.last && this.pending === null && now - this.lastSentAt >= keepaliveMs) {
-      if (this.inflight && now - this.inflight.sentAt <= this.replyTimeoutMs) {
-        // A reply is outstanding: the target in flight already refreshes the server's clock.
-        return;
-      }
-      this.submit(this.last, now);
+    if (keepaliveMs == null || now - this.lastSentAt < keepaliveMs) return;
+    if (this.pending === null && this.last === null) return;
+    if (this.pending === null) {
+      this.pending = this.last;
+      this.pendingSince = null;  // a repeat answers no new input: no latency sample
     }
+    this.inflight = null;
+    this.flush(now);
   }
 
   // The link went away: nothing is in flight any more, nothing is re-sent.

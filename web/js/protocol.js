@@ -49,7 +49,9 @@ export function branchLabel(branch) {
   return `${branch.shoulder}/${branch.elbow}/${branch.wrist}`;
 }
 
-const SERVER_OPS = new Set(['hello', 'ik', 'state', 'warning', 'control', 'pong', 'error']);
+// 'ack' (estop, estop_reset, arm, disarm) and 'joints' (the reply to a joints op) are sent
+// by the server beyond the list in docs/protocol.md.
+const SERVER_OPS = new Set(['hello', 'ik', 'state', 'warning', 'control', 'pong', 'error', 'ack', 'joints']);
 
 // A server text frame as an object with a known op, or a RangeError saying what is wrong
 // (the page shows it and carries on: a bad frame never takes the page down).

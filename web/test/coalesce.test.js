@@ -40,7 +40,7 @@ test('stale replies neither double-send nor report latency', () => {
   assert.equal(sent.length, 1);
 });
 
-test('keepalive re-sends the last target only when idle and only when asked', () => {
+test('keepalive re-sends the last target when nothing went out for the interval, only when asked', () => {
   const { c, sent } = harness();
   c.submit('a', 0);
   c.reply(1, 1);
@@ -49,9 +49,22 @@ test('keepalive re-sends the last target only when idle and only when asked', ()
   c.tick(60, 50);
   assert.equal(sent.length, 2);
   assert.equal(sent[1].t, 'a');
-  c.reply(2, 61);
+  assert.equal(c.reply(2, 61), null, 'a repeat is no latency sample');
   c.tick(200, null);
   assert.equal(sent.length, 2, 'no keepalive in preview');
+});
+
+test('keepalive does not wait for a slow reply (the stale timeout is the server clock)', () => {
+  const { c, sent } = harness();
+  c.submit('a', 0);          // in flight, reply slow
+  c.submit('b', 10);         // pending behind it
+  c.tick(40, 50);
+  assert.equal(sent.length, 1, 'within the interval the in-flight limit holds');
+  c.tick(55, 50);
+  assert.deepEqual(sent.map((s) => s.t), ['a', 'b'], 'the newest target goes out');
+  c.tick(110, 50);
+  assert.deepEqual(sent.map((s) => s.t), ['a', 'b', 'b'], 'and is repeated while replies are late');
+  assert.equal(c.reply(2, 111), 10, 'the answer to b still reports its input time');
 });
 
 test('a send that fails keeps the target pending; reset forgets everything', () => {

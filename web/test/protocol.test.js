@@ -34,6 +34,7 @@ test('server messages are checked before use', () => {
   assert.throws(() => parseServerMessage('{"op":"nope"}'), /unknown/);
   assert.throws(() => parseServerMessage('{"op":"ik","solutions":[1,2]}'), /2 solutions, expected 8/);
   assert.equal(parseServerMessage('{"op":"pong","t0":1}').op, 'pong');
+  assert.equal(parseServerMessage('{"op":"ack","id":"c1","of":"arm","armed":true}').of, 'arm');
 });
 
 test('branch order: index = 4 shoulder + 2 elbow + wrist', () => {
