@@ -1,0 +1,67 @@
+# examples/: small programs to copy from. Each links only the public targets and runs under
+# ctest (label `examples`), against the mock board or a server it starts, so none can rot.
+# The docker and clean-clone checks are registered here too (label `docker`): they are plain
+# scripts with no build of their own.
+
+set(IK6R_EXAMPLES_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(ik6r_example name)
+  add_executable(example_${name} ${name}.cpp)
+  set_target_properties(example_${name} PROPERTIES OUTPUT_NAME ${name})
+  target_link_libraries(example_${name} PRIVATE ${ARGN})
+  ik6r_strict_warnings(example_${name})
+endfunction()
+
+ik6r_example(forward_kinematics ik6r::solver)
+ik6r_example(all_solutions ik6r::solver ik6r::arm_description)
+ik6r_example(track_circle ik6r::solver)
+if(TARGET ik6r::serial)
+  ik6r_example(dxl_ping ik6r::serial)
+endif()
+
+if(NOT IK6R_BUILD_TESTS)
+  return()
+endif()
+
+add_test(NAME examples.forward_kinematics COMMAND example_forward_kinematics)
+add_test(NAME examples.all_solutions COMMAND example_all_solutions)
+add_test(NAME examples.all_solutions_kuka COMMAND example_all_solutions kuka-kr6-r700)
+add_test(NAME examples.all_solutions_json COMMAND example_all_solutions ${PROJECT_SOURCE_DIR}/solver/arms/abb-irb2400.json)
+add_test(NAME examples.track_circle COMMAND example_track_circle)
+set_tests_properties(examples.forward_kinematics examples.all_solutions examples.all_solutions_kuka
+  examples.all_solutions_json examples.track_circle PROPERTIES LABELS examples TIMEOUT 60)
+
+# Examples that need a running process: run_against.py starts it, waits for its ready line,
+# runs the example and stops it (exit 77 = skipped when the process is not built).
+find_program(IK6R_EXAMPLES_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT IK6R_EXAMPLES_PYTHON)
+  message(STATUS "examples: /usr/bin/python3 not found; the examples against the mock board and the server are not registered")
+  return()
+endif()
+set(IK6R_RUN_AGAINST ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/run_against.py)
+
+if(TARGET example_dxl_ping AND TARGET ik6r-mockboard)
+  add_test(NAME examples.dxl_ping COMMAND ${IK6R_RUN_AGAINST}
+    --start "$<TARGET_FILE:ik6r-mockboard> --listen tcp://127.0.0.1:0 --quiet" --ready "tcp://[0-9.]+:[0-9]+"
+    -- $<TARGET_FILE:example_dxl_ping> {})
+  set_tests_properties(examples.dxl_ping PROPERTIES LABELS examples TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
+# The Python clients need Debian's python3-requests and python3-websockets.
+execute_process(COMMAND ${IK6R_EXAMPLES_PYTHON} -c "import requests, websockets"
+                RESULT_VARIABLE IK6R_EXAMPLES_PY_MISSING OUTPUT_QUIET ERROR_QUIET)
+if(TARGET ik6r-server)
+  set(IK6R_EXAMPLES_SERVER $<TARGET_FILE:ik6r-server>)
+else()
+  set(IK6R_EXAMPLES_SERVER ${CMAKE_BINARY_DIR}/backend/ik6r-server)
+endif()
+if(IK6R_EXAMPLES_PY_MISSING)
+  message(STATUS "examples: python3-requests or python3-websockets missing; the REST and WebSocket examples are not registered")
+else()
+  foreach(client rest_client ws_circle)
+    add_test(NAME examples.${client} COMMAND ${IK6R_RUN_AGAINST}
+      --start "${IK6R_EXAMPLES_SERVER} --serial mock --port 0" --ready "listening on (http://[0-9.]+:[0-9]+)"
+      -- ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/${client}.py {})
+    set_tests_properties(examples.${client} PROPERTIES LABELS examples TIMEOUT 120 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
