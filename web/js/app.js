@@ -614,9 +614,10 @@ function bindControls() {
 }
 
 async function main() {
+  const robotLoaded = loadRobot();  // in flight while WebGL starts up
   view = new ArmView($('view'));
   requestAnimationFrame(frame);
-  const robot = await loadRobot();
+  const robot = await robotLoaded;
   page.robot = robot;
   page.arm = armFromRobot(robot);
   page.names = page.arm.names;
