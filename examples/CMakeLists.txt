@@ -31,6 +31,12 @@ add_test(NAME examples.track_circle COMMAND example_track_circle)
 set_tests_properties(examples.forward_kinematics examples.all_solutions examples.all_solutions_kuka
   examples.all_solutions_json examples.track_circle PROPERTIES LABELS examples TIMEOUT 60)
 
+# The clean-clone check (scripts/clean-clone-check, run by CI) must find the README's two
+# commands; its dry run prints them without cloning or building anything.
+add_test(NAME packaging.clean_clone_plan COMMAND ${PROJECT_SOURCE_DIR}/scripts/clean-clone-check --dry-run)
+set_tests_properties(packaging.clean_clone_plan PROPERTIES LABELS packaging TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "1\\. scripts/setup --no-run.*2\\. CTEST_ARGS='[^']*' scripts/test")
+
 # Examples that need a running process: run_against.py starts it, waits for its ready line,
 # runs the example and stops it (exit 77 = skipped when the process is not built).
 find_program(IK6R_EXAMPLES_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -39,6 +45,15 @@ if(NOT IK6R_EXAMPLES_PYTHON)
   return()
 endif()
 set(IK6R_RUN_AGAINST ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/run_against.py)
+
+# docker/: no engine here, so the image is checked against the README by reading both, and the
+# compose file with `docker-compose config` (skipped when docker-compose is not installed).
+set(IK6R_CHECK_DOCKER ${IK6R_EXAMPLES_PYTHON} ${PROJECT_SOURCE_DIR}/docker/check_docker.py)
+add_test(NAME docker.dockerfile_runs_readme_setup COMMAND ${IK6R_CHECK_DOCKER} dockerfile)
+add_test(NAME docker.dockerfile_check_catches_drift COMMAND ${IK6R_CHECK_DOCKER} self-test)
+add_test(NAME docker.compose_config COMMAND ${IK6R_CHECK_DOCKER} compose)
+set_tests_properties(docker.dockerfile_runs_readme_setup docker.dockerfile_check_catches_drift
+  docker.compose_config PROPERTIES LABELS docker TIMEOUT 180 SKIP_RETURN_CODE 77)
 
 if(TARGET example_dxl_ping AND TARGET ik6r-mockboard)
   add_test(NAME examples.dxl_ping COMMAND ${IK6R_RUN_AGAINST}
