@@ -45,7 +45,7 @@ bool isLoopback(const std::string& address) noexcept {
 
 namespace {
 
-constexpr std::size_t kMaxQueuedEvents = 64;  // per WebSocket: beyond this the client is too slow
+constexpr std::size_t kMaxQueuedEvents = 256;  // per WebSocket: beyond this the client is too slow
 
 std::string randomHex(std::size_t bytes) {
   std::random_device rd;
@@ -218,6 +218,13 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       self->maybeWrite();
     });
   }
+  // Ownership broadcasts: only the newest matters (latest wins, like state).
+  void postControl(std::shared_ptr<const std::string> msg) {
+    net::post(ws_.get_executor(), [self = shared_from_this(), m = std::move(msg)]() mutable {
+      self->pending_control_ = std::move(m);
+      self->maybeWrite();
+    });
+  }
   void postClose() {
     net::post(ws_.get_executor(), [self = shared_from_this()] { self->beginClose(websocket::close_code::going_away); });
   }
@@ -269,6 +276,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     shared_.supervisor.clientGone(id_);
     if (registered_ && !shared_.stopping) shared_.broadcastControl();
     events_.clear();
+    pending_control_.reset();
     pending_ik_.reset();
     pending_state_.reset();
   }
@@ -477,6 +485,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (!events_.empty()) {
       next = std::move(events_.front());
       events_.pop_front();
+    } else if (pending_control_) {
+      next = std::move(pending_control_);
     } else if (pending_ik_) {
       next = std::move(pending_ik_);
     } else if (pending_state_) {
@@ -513,6 +523,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   bool close_sent_ = false;
   websocket::close_code close_code_ = websocket::close_code::normal;
   std::deque<std::shared_ptr<const std::string>> events_;
+  std::shared_ptr<const std::string> pending_control_;
   std::shared_ptr<const std::string> pending_ik_;
   std::shared_ptr<const std::string> pending_state_;
   std::optional<Json> pending_target_;
@@ -525,7 +536,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 };
 
 void Shared::broadcastControl() {
-  for (auto& s : liveSessions()) s->post(std::make_shared<const std::string>(controlMessage(s->id()).dump()));
+  for (auto& s : liveSessions()) s->postControl(std::make_shared<const std::string>(controlMessage(s->id()).dump()));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -550,6 +561,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   void onHeader(beast::error_code ec, std::size_t) {
     if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted) return doClose();
+    if (ec == http::error::body_limit) return fatal(http::status::payload_too_large, "body", "body over " + std::to_string(shared_.config.body_limit) + " bytes");
     if (ec == http::error::header_limit) return fatal(http::status::request_header_fields_too_large, "header", "header over " + std::to_string(shared_.config.header_limit) + " bytes");
     if (ec) return fatal(http::status::bad_request, "request", "malformed HTTP: " + ec.message());
     const auto& req = parser_->get();
@@ -615,6 +627,20 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void doClose() {
     beast::error_code ec;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    if (!closing_) return;
+    // After an error reply the client may still be sending (a 10 MB body): read and drop it
+    // for a moment, so that closing with unread data (an RST) does not destroy our reply.
+    drain_.resize(16 * 1024);
+    stream_.expires_after(std::chrono::seconds(2));
+    drainSome();
+  }
+
+  void drainSome() {
+    stream_.async_read_some(net::buffer(drain_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->drained_ += n;
+      if (ec || self->drained_ > 64u * 1024 * 1024) return;
+      self->drainSome();
+    });
   }
 
   template <class Body>
@@ -766,6 +792,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::deque<http::message_generator> queue_;
   bool closing_ = false;
+  std::vector<char> drain_;
+  std::size_t drained_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------

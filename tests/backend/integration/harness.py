@@ -1,0 +1,179 @@
+"""Starts the real ik6r-server (optionally with the real mock board on a pty) for integration
+tests: an ephemeral port read from the server's first stdout line, temp dirs, and no process
+left behind. Poll-with-deadline helpers instead of sleeps (the CI machine is loaded)."""
+import json
+import os
+import select
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+
+SERVER = os.environ.get("IK6R_SERVER", "")
+MOCKBOARD = os.environ.get("IK6R_MOCKBOARD", "")
+WEB_ROOT = os.environ.get("IK6R_WEB_ROOT", "")
+START_TIMEOUT_S = 60.0
+
+POSE = {"position": {"x": 0.6, "y": 0.1, "z": 0.4},
+        "orientation": {"x": 0, "y": 0.7071068, "z": 0, "w": 0.7071068}}
+
+
+class Server:
+    def __init__(self, *args, serial="none", mock=False):
+        if not SERVER:
+            raise RuntimeError("IK6R_SERVER is not set")
+        self.tmp = tempfile.TemporaryDirectory(prefix="ik6r-backend-")
+        self.record = os.path.join(self.tmp.name, "record.jsonl") if mock else None
+        self.control = os.path.join(self.tmp.name, "mock.sock") if mock else None
+        cmd = [SERVER, "--port", "0", "--serial", "mock" if mock else serial]
+        if mock:
+            cmd += ["--mock-record", self.record, "--mock-control", self.control]
+            if MOCKBOARD:
+                cmd += ["--mockboard", MOCKBOARD]
+        cmd += list(args)
+        self.stderr = open(os.path.join(self.tmp.name, "stderr.log"), "wb")
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=self.stderr)
+        line = self._first_line()
+        if not line.startswith("listening on http://"):
+            self.stop()
+            raise RuntimeError("unexpected first line: %r" % line)
+        self.base = line.split("listening on ", 1)[1].strip()
+        self.port = int(self.base.rsplit(":", 1)[1])
+        self.host = "127.0.0.1:%d" % self.port
+        self.ws_url = "ws://%s/ws" % self.host
+
+    def _first_line(self):
+        deadline = time.monotonic() + START_TIMEOUT_S
+        buf = b""
+        fd = self.proc.stdout.fileno()
+        while b"\n" not in buf:
+            left = deadline - time.monotonic()
+            if left <= 0 or self.proc.poll() is not None:
+                self.stop()
+                raise RuntimeError("server did not start: %r\n%s" % (buf, self.log()))
+            r, _, _ = select.select([fd], [], [], left)
+            if r:
+                chunk = os.read(fd, 4096)
+                if not chunk:
+                    continue
+                buf += chunk
+        return buf.split(b"\n", 1)[0].decode()
+
+    def url(self, path):
+        return self.base + path
+
+    def log(self):
+        try:
+            with open(self.stderr.name, "rb") as f:
+                return f.read().decode(errors="replace")
+        except OSError:
+            return ""
+
+    def rss_kib(self):
+        with open("/proc/%d/status" % self.proc.pid) as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1])
+        return 0
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def stop(self, sig=signal.SIGTERM, timeout=10):
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self.proc.stdout:
+            self.proc.stdout.close()
+        self.stderr.close()
+        return self.proc.returncode
+
+    def close(self):
+        self.stop()
+        self.tmp.cleanup()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # --- the mock board's record: one JSON line per instruction packet ---------------------
+    def goal_frames(self):
+        frames = []
+        if not self.record or not os.path.exists(self.record):
+            return frames
+        with open(self.record) as f:
+            for line in f:
+                line = line.strip()
+                if not line:
+                    continue
+                try:
+                    rec = json.loads(line)
+                except ValueError:
+                    continue  # a line being written right now
+                if rec.get("goal"):
+                    frames.append(rec)
+        return frames
+
+    def mock_command(self, command):
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        s.settimeout(10)
+        s.connect(self.control)
+        s.sendall((command + "\n").encode())
+        reply = b""
+        try:
+            while not reply.endswith(b"\n"):
+                chunk = s.recv(4096)
+                if not chunk:
+                    break
+                reply += chunk
+        finally:
+            s.close()
+        return reply.decode().strip()
+
+
+def wait_for(predicate, timeout=20.0, interval=0.02, what="condition"):
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError("timed out waiting for " + what)
+        time.sleep(interval)
+
+
+def raw_http(port, data, timeout=10.0):
+    """Sends raw bytes, returns (status or None, everything the server sent before closing)."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+    try:
+        try:
+            s.sendall(data)
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the server refused early; its reply may still be readable
+        out = b""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                chunk = s.recv(65536)
+            except (ConnectionResetError, socket.timeout):
+                break
+            if not chunk:
+                break
+            out += chunk
+            if b"\r\n\r\n" in out and b"Content-Length:" in out:
+                head, body = out.split(b"\r\n\r\n", 1)
+                for h in head.split(b"\r\n"):
+                    if h.lower().startswith(b"content-length:") and len(body) >= int(h.split(b":")[1]):
+                        return int(out.split(b" ")[1]), out
+    finally:
+        s.close()
+    if out.startswith(b"HTTP/1."):
+        return int(out.split(b" ")[1]), out
+    return None, out

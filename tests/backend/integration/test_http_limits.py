@@ -1,0 +1,108 @@
+"""HTTP abuse against the real server (safety-and-robustness.md 4.2 V7-V9, 4.4): body and
+header limits, Transfer-Encoding rules, slow and vanishing clients. After each, it still serves."""
+import socket
+import time
+import unittest
+
+import requests
+
+from harness import Server, raw_http
+
+IK = b'{"pose":{"position":{"x":0.6,"y":0.1,"z":0.4},"orientation":{"x":0,"y":0.7071068,"z":0,"w":0.7071068}}}'
+
+
+class HttpLimits(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.server = Server()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.close()
+
+    def request(self, head, body=b""):
+        return raw_http(self.server.port, head.replace("HOST", self.server.host).encode() + body)
+
+    def assertServing(self):
+        self.assertEqual(requests.get(self.server.url("/api/v1/info"), timeout=30).status_code, 200)
+        self.assertTrue(self.server.alive())
+
+    def test_a_valid_raw_request(self):
+        status, _ = self.request("POST /api/v1/ik HTTP/1.1\r\nHost: HOST\r\nContent-Type: application/json\r\n"
+                                 "Content-Length: %d\r\nConnection: close\r\n\r\n" % len(IK), IK)
+        self.assertEqual(status, 200)
+
+    def test_ten_megabyte_body(self):
+        big = b"[" + b"0," * (5 * 1024 * 1024) + b"0]"
+        status, _ = self.request("POST /api/v1/ik HTTP/1.1\r\nHost: HOST\r\nContent-Type: application/json\r\n"
+                                 "Content-Length: %d\r\n\r\n" % len(big), big)
+        self.assertEqual(status, 413)
+        # Declared but never sent: refused from the header alone.
+        status, _ = self.request("POST /api/v1/ik HTTP/1.1\r\nHost: HOST\r\nContent-Type: application/json\r\n"
+                                 "Content-Length: 1000000000\r\n\r\n")
+        self.assertEqual(status, 413)
+        self.assertServing()
+
+    def test_chunked_body_over_the_limit(self):
+        chunk = b"10000\r\n" + b" " * 0x10000 + b"\r\n"
+        status, _ = self.request("POST /api/v1/ik HTTP/1.1\r\nHost: HOST\r\nContent-Type: application/json\r\n"
+                                 "Transfer-Encoding: chunked\r\n\r\n", chunk * 2 + b"0\r\n\r\n")
+        self.assertIn(status, (413, None))
+        self.assertServing()
+
+    def test_chunked_within_the_limit_is_fine(self):
+        body = b"%x\r\n" % len(IK) + IK + b"\r\n0\r\n\r\n"
+        status, _ = self.request("POST /api/v1/ik HTTP/1.1\r\nHost: HOST\r\nContent-Type: application/json\r\n"
+                                 "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n", body)
+        self.assertEqual(status, 200)
+
+    def test_transfer_encoding_rules(self):
+        cases = [
+            "Transfer-Encoding: chunked\r\nContent-Length: %d\r\n" % len(IK),
+            "Content-Length: %d\r\nTransfer-Encoding: chunked\r\n" % len(IK),
+            "Transfer-Encoding: gzip\r\nContent-Length: %d\r\n" % len(IK),
+            "Transfer-Encoding: gzip, chunked\r\n",
+            "Content-Length: %d\r\nContent-Length: %d\r\n" % (len(IK), len(IK)),
+        ]
+        for extra in cases:
+            status, _ = self.request("POST /api/v1/ik HTTP/1.1\r\nHost: HOST\r\nContent-Type: application/json\r\n"
+                                     + extra + "\r\n", IK)
+            self.assertEqual(status, 400, extra)
+        status, _ = self.request("POST /api/v1/ik HTTP/1.0\r\nHost: HOST\r\nContent-Type: application/json\r\n"
+                                 "Transfer-Encoding: chunked\r\n\r\n", b"0\r\n\r\n")
+        self.assertEqual(status, 400)
+        self.assertServing()
+
+    def test_header_over_8k(self):
+        status, _ = self.request("GET /api/v1/info HTTP/1.1\r\nHost: HOST\r\nX-Big: " + "a" * 9000 + "\r\n\r\n")
+        self.assertEqual(status, 431)
+        self.assertServing()
+
+    def test_garbage_and_vanishing_clients(self):
+        status, _ = self.request("NOT HTTP AT ALL\r\n\r\n")
+        self.assertEqual(status, 400)
+        for _ in range(20):  # half a request, then gone
+            s = socket.create_connection(("127.0.0.1", self.server.port), timeout=10)
+            s.sendall(b"POST /api/v1/ik HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{\"po")
+            s.close()
+        self.assertServing()
+
+    def test_pipelined_requests(self):
+        one = ("POST /api/v1/ik HTTP/1.1\r\nHost: HOST\r\nContent-Type: application/json\r\nContent-Length: %d\r\n\r\n"
+               % len(IK)).replace("HOST", self.server.host).encode() + IK
+        s = socket.create_connection(("127.0.0.1", self.server.port), timeout=30)
+        s.sendall(one * 20 + b"GET /api/v1/info HTTP/1.1\r\nHost: " + self.server.host.encode() +
+                  b"\r\nConnection: close\r\n\r\n")
+        out = b""
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            chunk = s.recv(1 << 20)
+            if not chunk:
+                break
+            out += chunk
+        s.close()
+        self.assertEqual(out.count(b"HTTP/1.1 200 OK"), 21)
+
+
+if __name__ == "__main__":
+    unittest.main()
