@@ -63,6 +63,7 @@ class Server {
 
   ~Server() {
     closeBus();
+    removeLink();
     if (listen_fd_ >= 0) ::close(listen_fd_);
     if (control_fd_ >= 0) {
       ::close(control_fd_);
@@ -234,6 +235,12 @@ class Server {
     return true;
   }
 
+  // Like udev removing /dev/serial/by-id/... when the adapter goes: a stale link must not lead
+  // a reconnecting driver to whatever pty reuses the old number.
+  void removeLink() {
+    if (options_.use_pty && !options_.link_path.empty()) ::unlink(options_.link_path.c_str());
+  }
+
   void closeBus() {
     if (bus_fd_ >= 0) ::close(bus_fd_);
     if (held_slave_fd_ >= 0) ::close(held_slave_fd_);
@@ -244,6 +251,7 @@ class Server {
 
   void unplug() {
     closeBus();
+    removeLink();
     if (listen_fd_ >= 0) ::close(listen_fd_);
     listen_fd_ = -1;
     plugged_ = false;

@@ -197,7 +197,9 @@ bool DxlArmDriver::handshake(std::string& error) {
       return false;
     }
   }
-  if (!pollStatus()) {
+  bool status_ok = false;
+  for (int a = 0; a < attempts && !status_ok && !tx_link_down_; ++a) status_ok = pollStatus();
+  if (!status_ok) {
     error = "cannot read Torque Enable / Hardware Error Status of every motor";
     return false;
   }
@@ -225,7 +227,9 @@ bool DxlArmDriver::handshake(std::string& error) {
     work_.message = "torque already on at connect: EEPROM (return delay, position limits) left as it is";
   }
   std::array<bool, 6> ok{};
-  if (!readFeedback(true, ok)) {
+  bool feedback_ok = false;
+  for (int a = 0; a < attempts && !feedback_ok && !tx_link_down_; ++a) feedback_ok = readFeedback(true, ok);
+  if (!feedback_ok) {
     error = "cannot read the present positions of every motor";
     return false;
   }
@@ -424,7 +428,7 @@ void DxlArmDriver::processRequests() {
 bool DxlArmDriver::writeTorqueAll(std::uint8_t value, std::string& error) {
   Bus::Entries entries;
   for (std::uint8_t id : ids_) entries.push_back({id, {value}});
-  for (int attempt = 0; attempt <= config_.retries; ++attempt) {
+  for (int attempt = 0; attempt <= std::max(config_.retries, 2); ++attempt) {
     if (bus_->syncWrite(pro::kTorqueEnable, 1, entries) == TxStatus::link_down) {
       tx_link_down_ = true;
       error = "link lost while writing Torque Enable";
@@ -459,7 +463,10 @@ bool DxlArmDriver::doEnable(std::string& error) {
     }
   }
   std::array<bool, 6> ok{};
-  if (!readFeedback(true, ok)) {
+  bool feedback_ok = false;
+  for (int a = 0; a < 1 + std::max(config_.retries, 2) && !feedback_ok && !tx_link_down_; ++a)
+    feedback_ok = readFeedback(true, ok);
+  if (!feedback_ok) {
     error = "cannot read the present positions before enabling torque";
     return false;
   }

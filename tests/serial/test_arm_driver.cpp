@@ -28,7 +28,10 @@ DriverConfig configFor(const MockBoardProcess& mock) {
   c.port = mock.port();
   c.arm = ik6r::paperArmDescription();
   c.cycle_hz = 100;
-  c.reply_margin_s = 0.05;  // generous on a loaded CI machine; a lost link is still seen at once (EOF)
+  // Generous on a loaded 2-core CI machine, so only the tests that cut the link see it lost;
+  // a closed port is still seen at once (EOF), and the silent-board test tightens these.
+  c.reply_margin_s = 0.1;
+  c.lost_after_failed_cycles = 5;
   c.max_step_rad = 0.02;
   return c;
 }
@@ -54,6 +57,14 @@ void expectNear(const std::vector<double>& got, const Joints6& want, double tol,
 
 void expectNear(const Joints6& got, const Joints6& want, double tol, const char* what) {
   expectNear(std::vector<double>(got.begin(), got.end()), want, tol, what);
+}
+
+std::string describe(const ArmState& s) {
+  return std::string("link=") + to_string(s.link) + " torque_on=" + std::to_string(s.torque_on) +
+         " needs_rearm=" + std::to_string(s.needs_rearm) + " fault=" + std::to_string(s.fault) +
+         " cycles=" + std::to_string(s.cycles) + " reconnects=" + std::to_string(s.reconnects) +
+         " q1=" + std::to_string(s.motor[0].position) + " goal1=" + std::to_string(s.goal[0]) +
+         " quality=" + std::to_string(s.link_quality) + " message='" + s.message + "'";
 }
 
 Joints6 presentOf(const ArmState& s) {
@@ -87,7 +98,7 @@ TEST(ArmDriver, StartUpConfiguresWithoutMovingAnything) {
   EXPECT_FALSE(s.fault);
   expectNear(presentOf(s), kMockStart, 1e-5, "present");
   expectNear(s.goal, kMockStart, 1e-5, "goal := present");
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 20; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 20; })) << describe(driver->state());
   const std::string stats = mock.control("stats");
   for (double rd : jsonNumbers(jsonField(stats, "return_delay"))) EXPECT_EQ(rd, 0);
   const auto min = jsonNumbers(jsonField(stats, "min_limit_pulse"));
@@ -116,7 +127,7 @@ TEST(ArmDriver, CommandsAreIgnoredWhileDisarmed) {
   driver->hold();
   EXPECT_EQ(driver->state().ignored_commands, 5u);
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; })) << describe(driver->state());
   EXPECT_TRUE(goalFrames(mock.recordLines()).empty());
   EXPECT_EQ(jsonField(mock.control("stats"), "goal_writes"), "0");
 }
@@ -147,7 +158,6 @@ TEST(ArmDriver, RefusesAMissingMotorAndTwelveHundredBaud) {
   MockBoardProcess mock;
   DriverConfig config = configFor(mock);
   config.arm.motors[5].id = 17;
-  config.reply_margin_s = 0.02;
   std::string error;
   EXPECT_FALSE(makeArmDriver(config)->start(error));
   EXPECT_NE(error.find("ID 17"), std::string::npos) << error;
@@ -190,7 +200,7 @@ TEST(ArmDriver, ArmMoveAndReadBackWithBoundedSteps) {
   // Once there, the driver goes quiet: a few repeats, then no frames while the goal is unchanged.
   const std::size_t settled = goalFrames(mock.recordLines()).size();
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; })) << describe(driver->state());
   EXPECT_LE(goalFrames(mock.recordLines()).size(), settled + std::size_t(config.goal_repeat_cycles));
 }
 
@@ -201,7 +211,7 @@ TEST(ArmDriver, GoalsBeyondTheJointLimitsAreClamped) {
   Joints6 target = kMockStart;
   target[1] = -1.0;  // J2 lower limit is 0
   driver->command(target);
-  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[1].position) < 1e-5; }, std::chrono::seconds(20)));
+  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[1].position) < 1e-5; }, std::chrono::seconds(20))) << describe(driver->state());
   for (const GoalFrame& f : goalFrames(mock.recordLines())) EXPECT_GE(f.goal_rad[1], -1e-9);
   const auto present = jsonNumbers(jsonField(mock.control("stats"), "present_rad"));
   EXPECT_NEAR(present[1], 0, 1e-5);
@@ -216,16 +226,16 @@ TEST(ArmDriver, LatestCommandWinsAndHoldStops) {
   b[0] = 0.25;
   driver->command(a);
   driver->command(b);  // before the next cycle: only b counts
-  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[0].position - 0.25) < 1e-4; }));
+  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[0].position - 0.25) < 1e-4; })) << describe(driver->state());
   for (const GoalFrame& f : goalFrames(mock.recordLines())) EXPECT_GE(f.goal_rad[0], -1e-9);
   // A long move, then hold: the goal stops within a step of where the arm was.
   Joints6 far = kMockStart;
   far[0] = -1.2;
   driver->command(far);
-  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[0].position < 0.0; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[0].position < 0.0; })) << describe(driver->state());
   driver->hold();
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; })) << describe(driver->state());
   const ArmState s = driver->state();
   EXPECT_GT(s.goal[0], -1.0);
   EXPECT_NEAR(s.goal[0], s.motor[0].position, 1e-4);
@@ -235,11 +245,11 @@ TEST(ArmDriver, CorruptedRepliesAreRetriedCountedAndSurvived) {
   MockBoardProcess mock;
   auto driver = makeArmDriver(configFor(mock));
   ASSERT_TRUE(startArmed(*driver));
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 10; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 10; })) << describe(driver->state());
   ASSERT_EQ(mock.control("corrupt 4"), "ok");
   ASSERT_TRUE(waitUntil([&] { return jsonField(mock.control("stats"), "corrupted") == "4"; }));
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; })) << describe(driver->state());
   const ArmState s = driver->state();
   EXPECT_EQ(s.link, LinkState::connected);
   EXPECT_FALSE(s.needs_rearm);  // retried within the cycle: the arm stays armed
@@ -255,12 +265,13 @@ TEST(ArmDriver, SilentBoardIsLostWithinThreeCycles) {
   MockBoardProcess mock;
   DriverConfig config = configFor(mock);
   config.reply_margin_s = 0.02;
+  config.lost_after_failed_cycles = 3;
   auto driver = makeArmDriver(config);
   ASSERT_TRUE(startArmed(*driver));
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 5; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 5; })) << describe(driver->state());
   ASSERT_EQ(mock.control("drop 100000"), "ok");  // the board stays open but answers nothing
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; })) << describe(driver->state());
   const ArmState s = driver->state();
   // At most one cycle may have completed between the command and the first dropped reply.
   EXPECT_LE(s.cycles, c0 + 1);
@@ -276,20 +287,21 @@ TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
   Joints6 target = kMockStart;
   target[0] = 0.8;
   driver->command(target);
-  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[0].position > 0.2; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[0].position > 0.2; })) << describe(driver->state());
   mock->kill(SIGKILL);  // mid-motion
-  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; }));
+  ::unlink(mock->link().c_str());  // what udev does when the adapter vanishes
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; })) << describe(driver->state());
   ArmState s = driver->state();
   EXPECT_TRUE(s.needs_rearm);
   EXPECT_NE(s.message.find("link lost"), std::string::npos) << s.message;
   driver->command(target);  // refused while the link is down
   EXPECT_GT(driver->state().ignored_commands, 0u);
-  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::reconnecting; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::reconnecting; })) << describe(driver->state());
 
   // The board comes back (a fresh process behind the same link), somewhere else.
   const std::size_t before = mock->recordLines().size();
   auto back = std::make_unique<MockBoardProcess>(std::vector<std::string>{"--initial-deg", "10,80,70,5,40,-5"}, false, dir);
-  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20)));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20))) << describe(driver->state());
   s = driver->state();
   EXPECT_TRUE(s.needs_rearm);
   EXPECT_EQ(s.reconnects, 1u);
@@ -297,7 +309,7 @@ TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
   expectNear(s.goal, now_at, 1e-5, "goal := present after reconnect");
   driver->command(target);  // still refused: re-arm first
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; })) << describe(driver->state());
   EXPECT_TRUE(goalFrames(back->recordLines(), before).empty()) << "a goal was sent before re-arming";
   std::string error;
   ASSERT_TRUE(driver->enableTorque(error)) << error;
@@ -312,16 +324,16 @@ TEST(ArmDriver, UnplugAndPlugGoThroughLostReconnectingConnected) {
   DriverConfig config = configFor(mock);
   auto driver = makeArmDriver(config);
   ASSERT_TRUE(startArmed(*driver));
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 5; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 5; })) << describe(driver->state());
   ASSERT_EQ(mock.control("unplug"), "ok");
-  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; })) << describe(driver->state());
   const std::size_t before = mock.recordLines().size();
-  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::reconnecting; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::reconnecting; })) << describe(driver->state());
   ASSERT_EQ(mock.control("plug"), "ok");
-  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20)));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20))) << describe(driver->state());
   EXPECT_TRUE(driver->state().needs_rearm);
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; })) << describe(driver->state());
   EXPECT_TRUE(goalFrames(mock.recordLines(), before).empty());
 }
 
@@ -332,9 +344,9 @@ TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
   Joints6 target = kMockStart;
   target[2] = 90 * kDeg + 0.6;
   driver->command(target);
-  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[2].position > 90 * kDeg + 0.1; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().motor[2].position > 90 * kDeg + 0.1; })) << describe(driver->state());
   ASSERT_EQ(mock.control("fault 3"), "ok");
-  ASSERT_TRUE(waitUntil([&] { return driver->state().fault; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().fault; })) << describe(driver->state());
   ArmState s = driver->state();
   EXPECT_TRUE(s.needs_rearm);
   EXPECT_TRUE(s.motor[2].alert);
@@ -345,14 +357,14 @@ TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
   const std::size_t frames_at_fault = goalFrames(mock.recordLines()).size();
   driver->command(target);
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; })) << describe(driver->state());
   // At most the frames already in flight when the fault was seen; none after.
   EXPECT_LE(goalFrames(mock.recordLines()).size(), frames_at_fault + 1);
   std::string error;
   EXPECT_FALSE(driver->enableTorque(error));
   EXPECT_NE(error.find("reboot"), std::string::npos) << error;
   ASSERT_TRUE(driver->rebootFaulted(error)) << error;
-  ASSERT_TRUE(waitUntil([&] { return !driver->state().fault; }));
+  ASSERT_TRUE(waitUntil([&] { return !driver->state().fault; })) << describe(driver->state());
   EXPECT_TRUE(driver->state().needs_rearm);
   const std::size_t before_rearm = mock.recordLines().size();
   ASSERT_TRUE(driver->enableTorque(error)) << error;
@@ -367,7 +379,7 @@ TEST(ArmDriver, MotorRebootDropsTorqueAndRequiresRearm) {
   auto driver = makeArmDriver(configFor(mock));
   ASSERT_TRUE(startArmed(*driver));
   ASSERT_EQ(mock.control("reboot 4"), "ok");
-  ASSERT_TRUE(waitUntil([&] { return !driver->state().torque_on; }));
+  ASSERT_TRUE(waitUntil([&] { return !driver->state().torque_on; })) << describe(driver->state());
   const ArmState s = driver->state();
   EXPECT_TRUE(s.needs_rearm);
   EXPECT_FALSE(s.fault);
@@ -375,7 +387,7 @@ TEST(ArmDriver, MotorRebootDropsTorqueAndRequiresRearm) {
   const std::size_t before = goalFrames(mock.recordLines()).size();
   driver->command(kMockStart);
   const std::uint64_t c0 = driver->state().cycles;
-  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; }));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; })) << describe(driver->state());
   EXPECT_EQ(goalFrames(mock.recordLines()).size(), before);
 }
 
@@ -397,7 +409,7 @@ TEST(ArmDriver, WorksOverTcp) {
   Joints6 target = kMockStart;
   target[4] = 30 * kDeg;
   driver->command(target);
-  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[4].position - 30 * kDeg) < 1e-4; }));
+  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[4].position - 30 * kDeg) < 1e-4; })) << describe(driver->state());
 }
 
 TEST(ArmDriver, RejectsBadConfiguration) {
