@@ -31,6 +31,13 @@ add_test(NAME examples.track_circle COMMAND example_track_circle)
 set_tests_properties(examples.forward_kinematics examples.all_solutions examples.all_solutions_kuka
   examples.all_solutions_json examples.track_circle PROPERTIES LABELS examples TIMEOUT 60)
 
+# The CLI's batch mode on the pose file the README uses: three exact rows, one out of reach.
+if(TARGET ik6r)
+  add_test(NAME examples.cli_batch COMMAND ik6r batch --input ${IK6R_EXAMPLES_DIR}/poses.csv)
+  set_tests_properties(examples.cli_batch PROPERTIES LABELS examples TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "status,q1,q2,q3,q4,q5,q6\nok,[-0-9.e,]+\nok,[-0-9.e,]+\nok,[-0-9.e,]+\napproximate,")
+endif()
+
 # The clean-clone check (scripts/clean-clone-check, run by CI) must find the README's two
 # commands; its dry run prints them without cloning or building anything.
 add_test(NAME packaging.clean_clone_plan COMMAND ${PROJECT_SOURCE_DIR}/scripts/clean-clone-check --dry-run)
@@ -79,4 +86,9 @@ else()
       -- ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/${client}.py {})
     set_tests_properties(examples.${client} PROPERTIES LABELS examples TIMEOUT 120 SKIP_RETURN_CODE 77)
   endforeach()
+  # The README's curl block, run as written against a real server.
+  add_test(NAME examples.readme_rest COMMAND ${IK6R_RUN_AGAINST}
+    --start "${IK6R_EXAMPLES_SERVER} --serial mock --port 0" --ready "listening on (http://[0-9.]+:[0-9]+)"
+    -- ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/check_readme_rest.py {})
+  set_tests_properties(examples.readme_rest PROPERTIES LABELS examples TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
