@@ -1,0 +1,106 @@
+// Serial bridge benchmarks against the real mock board process over a pty.
+//   bench_serial --benchmark_filter=FullCycle     cycles/s (items_per_second)
+//   bench_serial --benchmark_filter=RoundTrip     p50/p90/p99/max of one read round trip (us)
+// The mock runs as a separate process, so the figures include two context switches per
+// transaction and the pty line discipline: what the driver sees with the mock, not a U2D2.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include "ik6r/dxl/arm_driver.hpp"
+#include "ik6r/dxl/bus.hpp"
+#include "ik6r/dxl/control_table.hpp"
+#include "mockboard_process.hpp"
+
+namespace {
+
+using namespace ik6r::dxl;
+
+struct Rig {
+  test::MockBoardProcess mock;
+  std::unique_ptr<Transport> transport;
+  std::unique_ptr<Bus> bus;
+  std::vector<std::uint8_t> ids{1, 2, 3, 4, 5, 6};
+
+  Rig() {
+    std::string error;
+    transport = openTransport(mock.endpoint(), 1000000, error);
+    if (!transport) throw std::runtime_error(error);
+    bus = std::make_unique<Bus>(*transport, std::chrono::milliseconds(50));
+    for (std::uint8_t id : ids) bus->write(id, pro::kReturnDelayTime, {0});  // as the driver does
+    bus->write(kBroadcastId, pro::kTorqueEnable, {1});
+  }
+};
+
+void BM_FullCycle(benchmark::State& state) {
+  Rig rig;
+  std::vector<Reply> replies;
+  std::int32_t wiggle = 0;
+  std::uint64_t failed = 0;
+  for (auto _ : state) {
+    Bus::Entries goals;
+    for (std::uint8_t id : rig.ids) goals.push_back({id, le32(wiggle)});
+    wiggle = (wiggle + 7) % 1000;
+    rig.bus->syncWrite(pro::kGoalPosition, 4, goals);
+    rig.bus->syncRead(pro::kFeedbackBlock, pro::kFeedbackBlockLength, rig.ids, replies);
+    for (const Reply& r : replies) failed += r.ok() ? 0 : 1;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.counters["failed_replies"] = double(failed);
+}
+BENCHMARK(BM_FullCycle)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+
+void BM_RoundTrip(benchmark::State& state) {
+  Rig rig;
+  std::vector<double> us;
+  us.reserve(100000);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Reply r = rig.bus->read(1, pro::kPresentPosition, 4);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (r.ok()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  std::sort(us.begin(), us.end());
+  auto pct = [&](double p) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, std::size_t(p * double(us.size())))]; };
+  state.counters["p50_us"] = pct(0.50);
+  state.counters["p90_us"] = pct(0.90);
+  state.counters["p99_us"] = pct(0.99);
+  state.counters["max_us"] = us.empty() ? 0.0 : us.back();
+  state.counters["lost"] = double(state.iterations()) - double(us.size());
+}
+BENCHMARK(BM_RoundTrip)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+
+// The driver's own cycle thread asked for 1 kHz: how many cycles it really completes.
+void BM_DriverCycleRate(benchmark::State& state) {
+  test::MockBoardProcess mock;
+  DriverConfig config;
+  config.port = mock.link();
+  config.arm = ik6r::paperArmDescription();
+  config.cycle_hz = 1000;
+  config.status_every_cycles = 10;
+  config.reply_margin_s = 0.05;  // as the bus rig: a loaded machine should not turn into timeouts
+  auto driver = makeArmDriver(config);
+  std::string error;
+  if (!driver->start(error)) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  const std::uint64_t c0 = driver->state().cycles;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(driver->state());
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const ArmState s = driver->state();
+  state.counters["cycles_per_s"] = double(s.cycles - c0) / seconds;
+  state.counters["link_quality"] = s.link_quality;
+  driver->stop();
+}
+BENCHMARK(BM_DriverCycleRate)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
