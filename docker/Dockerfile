@@ -18,22 +18,29 @@ COPY . .
 # Checked against README.md by docker/check_docker.py (ctest label docker).
 RUN scripts/setup --no-run
 # What the runtime needs, gathered in one tree: the programs, the page with three.js only (the
-# browser-test packages stay behind), and the arm description files for --arm.
+# browser-test packages stay behind), and the arm description files for --arm. The Debian
+# packages that own the programs' shared libraries are listed for the runtime stage, so a new
+# library dependency needs no edit here.
 RUN mkdir -p /stage/bin \
  && cp /build/backend/ik6r-server /build/serial/ik6r-mockboard /build/backend/cli/ik6r /stage/bin/ \
  && cp -a web /stage/web \
  && rm -rf /stage/web/test \
  && find /stage/web/node_modules -mindepth 1 -maxdepth 1 ! -name three -exec rm -rf {} + \
  && test -f /stage/web/node_modules/three/build/three.module.js \
- && cp -a solver/arms /stage/arms
+ && cp -a solver/arms /stage/arms \
+ && for f in /stage/bin/*; do ldd "$f"; done \
+    | awk '$2 == "=>" && $3 ~ /^\// {print $3}' | xargs -r realpath | xargs -rn1 basename | sort -u \
+    | sed "s|^|*/$(gcc -print-multiarch)/|" | xargs -r dpkg -S | cut -d: -f1 | sort -u > /runtime-packages \
+ && grep -q . /runtime-packages
 
 # --- runtime -------------------------------------------------------------------------------
 FROM debian:bookworm-slim AS runtime
-# Shared libraries of the three programs (the ldd check below fails the build if one is
-# missing), and curl for the health check.
+# The shared libraries found above (the ldd check fails the build if one is still missing),
+# and curl for the health check.
+COPY --from=build /runtime-packages /tmp/runtime-packages
 RUN apt-get update \
- && apt-get install -y --no-install-recommends curl ca-certificates libboost-program-options1.81.0 libsleef3 \
- && rm -rf /var/lib/apt/lists/*
+ && apt-get install -y --no-install-recommends curl ca-certificates $(cat /tmp/runtime-packages) \
+ && rm -rf /var/lib/apt/lists/* /tmp/runtime-packages
 COPY --from=build /stage /opt/ik6r
 RUN ! ldd /opt/ik6r/bin/* | grep 'not found' \
  && useradd --system --uid 10001 --home-dir /nonexistent --no-create-home --shell /usr/sbin/nologin ik6r
