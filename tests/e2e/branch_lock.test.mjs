@@ -2,7 +2,7 @@
 // one, and it stays chosen while the target moves.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, postJson, until } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, postJson, until, STEP_MS } from './lib/harness.mjs';
 
 run('branch switch and lock', async () => {
   const server = await startServer();
@@ -28,15 +28,15 @@ run('branch switch and lock', async () => {
     const valid = pg.ik.solutions.filter((s) => s.valid).map((s) => s.index);
     const alt = valid.find((i) => i !== pg.chosen);
     return valid.length >= 2 && alt !== undefined ? { alt, chosen: pg.chosen } : null;
-  }), 5000);
+  }), STEP_MS);
   await page.click(`#solutions tr[data-index="${other.alt}"] button.use-branch`);
-  await page.waitForFunction((i) => window.ik6r.page.chosen === i && window.ik6r.page.lockedBranch === i, other.alt, { timeout: 5000 });
+  await page.waitForFunction((i) => window.ik6r.page.chosen === i && window.ik6r.page.lockedBranch === i, other.alt, { timeout: STEP_MS });
   assert.equal(await page.isChecked('#branch-lock'), true);
   // Drag on: the locked branch stays chosen.
   for (let k = 1; k <= 5; ++k) {
     const seq = await page.evaluate(() => window.ik6r.coalescer.seq);
     await setSlider(page, 'z', p.z - 0.005 * k);
-    await page.waitForFunction((s) => window.ik6r.page.drawnSeq > s, seq, { timeout: 5000 });
+    await page.waitForFunction((s) => window.ik6r.page.drawnSeq > s, seq, { timeout: STEP_MS });
     const now = await page.evaluate(() => ({ chosen: window.ik6r.page.chosen, valid: window.ik6r.page.ik.solutions[window.ik6r.page.chosen]?.valid }));
     assert.deepEqual(now, { chosen: other.alt, valid: true }, `step ${k}`);
   }

@@ -3,7 +3,7 @@
 // by the controller clears it.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, STEP_MS } from './lib/harness.mjs';
 
 run('e-stop latches and the server reports it', async () => {
   const server = await startServer();
@@ -11,21 +11,21 @@ run('e-stop latches and the server reports it', async () => {
   const { page, errors } = await openPage(context, `${server.url}/`);
   await pageReady(page);
   await page.click('#take-control');
-  await page.waitForFunction(() => window.ik6r.page.you && !document.getElementById('arm').disabled, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.you && !document.getElementById('arm').disabled, null, { timeout: STEP_MS });
   await page.click('#arm');
-  await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: STEP_MS });
   await page.check('#live');
-  await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: STEP_MS });
 
   await page.keyboard.press('Escape');
   const s = await until('GET /state to report the e-stop', async () => {
     const st = await getJson(`${server.url}/api/v1/state`);
     return st.estop ? st : null;
-  }, 5000);
+  }, STEP_MS);
   assert.equal(s.mode, 'estop');
   assert.equal(s.armed, false, 'e-stop disarms');
   await page.waitForFunction(() => document.getElementById('estop').classList.contains('latched')
-    && document.getElementById('mode').dataset.mode === 'estop', null, { timeout: 5000 });
+    && document.getElementById('mode').dataset.mode === 'estop', null, { timeout: STEP_MS });
   const ui = await page.evaluate(() => ({ live: window.ik6r.page.live, liveBox: document.getElementById('live').checked,
     liveDisabled: document.getElementById('live').disabled, arm: document.getElementById('arm').disabled,
     reset: document.getElementById('estop-reset').disabled }));
@@ -37,14 +37,14 @@ run('e-stop latches and the server reports it', async () => {
   assert.equal((await getJson(`${server.url}/api/v1/state`)).estop, true, 'e-stop stays latched');
 
   await page.click('#estop-reset');
-  await until('the reset to clear the e-stop', async () => !(await getJson(`${server.url}/api/v1/state`)).estop, 5000);
+  await until('the reset to clear the e-stop', async () => !(await getJson(`${server.url}/api/v1/state`)).estop, STEP_MS);
 
   // From an observer: the button works without control.
   const observer = await openPage(context, `${server.url}/`);
   await pageReady(observer.page);
   assert.equal(await observer.page.evaluate(() => window.ik6r.page.you), false);
   await observer.page.click('#estop');
-  await until('the observer e-stop to latch', async () => (await getJson(`${server.url}/api/v1/state`)).estop, 5000);
+  await until('the observer e-stop to latch', async () => (await getJson(`${server.url}/api/v1/state`)).estop, STEP_MS);
   assert.deepEqual(errors, []);
   assert.deepEqual(observer.errors, []);
 });

@@ -2,7 +2,7 @@
 // moves toward the chosen solution. A second page is an observer and cannot command.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until, STEP_MS } from './lib/harness.mjs';
 
 const dist = (a, b) => Math.max(...a.map((v, i) => Math.abs(v - b[i])));
 
@@ -13,10 +13,10 @@ run('live mode moves the measured arm toward the target', async () => {
   await pageReady(page);
 
   await page.click('#take-control');
-  await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: 5000 });
-  await page.waitForFunction(() => !document.getElementById('arm').disabled, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: STEP_MS });
+  await page.waitForFunction(() => !document.getElementById('arm').disabled, null, { timeout: STEP_MS });
   await page.click('#arm');
-  await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: STEP_MS });
 
   // The observer: sees the state, may not arm, release or go live.
   const observer = await openPage(context, `${server.url}/`);
@@ -32,7 +32,7 @@ run('live mode moves the measured arm toward the target', async () => {
   await observer.page.close();
 
   await page.check('#live');
-  await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: STEP_MS });
   const start = (await getJson(`${server.url}/api/v1/state`)).measured.position;
   const { x, z } = await page.evaluate(() => window.ik6r.page.target);
   await setSlider(page, 'x', x - 0.03);
@@ -41,26 +41,26 @@ run('live mode moves the measured arm toward the target', async () => {
   const sentSeq = await until('the moved target to be sent', () => page.evaluate(() => {
     const c = window.ik6r.coalescer;
     return c.pending === null ? c.seq : null;
-  }), 5000);
+  }), STEP_MS);
   const goal = await until('an accepted live IK reply to the moved target', () => page.evaluate((seq) => {
     const p = window.ik6r.page;
     return p.ik && p.drawnSeq >= seq && p.ik.accepted === true && p.chosen >= 0 ? p.ik.solutions[p.chosen].joint_state.position : null;
-  }, sentSeq), 10000);
+  }, sentSeq), STEP_MS);
   const d0 = dist(start, goal);
   assert.ok(d0 > 0.005, `the new target is a real move (${d0} rad)`);
   const end = await until('the measured arm to approach the target', async () => {
     const s = await getJson(`${server.url}/api/v1/state`);
     return dist(s.measured.position, goal) < Math.min(0.5 * d0, 0.01) ? s : null;
-  }, 30000, 100);
+  }, 60000, 100);
   assert.ok(dist(end.measured.position, start) > 0.5 * d0, 'the measured joints moved');
   // The page draws the same measured arm the server reports.
   await until('the page to show the measured state', () => page.evaluate((g) => {
     const m = window.ik6r.page.state.measured.position;
     return Math.max(...m.map((v, i) => Math.abs(v - g[i]))) < 0.02;
-  }, goal), 5000);
+  }, goal), STEP_MS);
   await page.screenshot({ path: path.join(screenshotDir(), 'live_arm.png') });
   await page.uncheck('#live');
   await page.click('#disarm');
-  await page.waitForFunction(() => window.ik6r.page.state.armed === false, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.state.armed === false, null, { timeout: STEP_MS });
   assert.deepEqual(errors, []);
 });

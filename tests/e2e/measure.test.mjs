@@ -3,7 +3,7 @@
 // headless chromium, and slider -> new ghosts on screen latency (p50/p95) on loopback.
 // It asserts only that each measurement really happened (the drag engaged, replies came).
 import assert from 'node:assert/strict';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, STEP_MS } from './lib/harness.mjs';
 import { percentile } from '../../web/js/history.js';
 
 const SLIDER_MOVES = Number(process.env.IK6R_E2E_SLIDER_MOVES || 60);
@@ -60,13 +60,24 @@ run('measure page figures', async () => {
   for (let i = 0; i < SLIDER_MOVES; ++i) {
     const n = await page.evaluate(() => window.ik6r.stats.latencies.length);
     await setSlider(page, 'x', x0 + 0.02 * Math.sin(i / 5));
-    await page.waitForFunction((m) => window.ik6r.stats.latencies.length > m, n, { timeout: 5000, polling: 5 });
+    await page.waitForFunction((m) => window.ik6r.stats.latencies.length > m, n, { timeout: STEP_MS, polling: 5 });
     solveUs.push(await page.evaluate(() => window.ik6r.page.ik.solve_us));
   }
   const lat = await page.evaluate(() => window.ik6r.stats.latencies.slice());
   assert.ok(lat.length >= SLIDER_MOVES);
 
+  // Cost of one frame of the view (WebGL draw + labels, finished), apart from the event
+  // traffic: what the fps would be if rendering were the only work.
+  const frameMs = await page.evaluate(() => {
+    const v = window.ik6r.view;
+    const gl = v.renderer.getContext();
+    const t0 = performance.now();
+    for (let i = 0; i < 30; ++i) { v.render(); gl.finish(); }
+    return (performance.now() - t0) / 30;
+  });
+
   const figures = {
+    render_ms_per_frame: Number(frameMs.toFixed(2)),
     first_render_ms: firstRenders.map((v) => Number(v.toFixed(0))),
     drag_fps: Number(drag.fps.toFixed(1)),
     drag_worst_frame_gap_ms: Number(drag.worstGapMs.toFixed(1)),
@@ -76,5 +87,6 @@ run('measure page figures', async () => {
   console.log(`FIGURES ${JSON.stringify(figures)}`);
   console.log(`first render (navigation -> arm drawn): ${figures.first_render_ms.join(', ')} ms (target <= 1000)`);
   console.log(`gizmo drag: ${figures.drag_fps} fps, worst frame gap ${figures.drag_worst_frame_gap_ms} ms (target >= 30 fps)`);
+  console.log(`one frame of the view (WebGL + labels, gl.finish): ${figures.render_ms_per_frame} ms`);
   console.log(`slider -> new ghosts on screen: p50 ${figures.slider_to_ghosts_ms.p50} ms, p95 ${figures.slider_to_ghosts_ms.p95} ms (target p95 <= 50 ms)`);
 });

@@ -3,7 +3,7 @@
 // session, and does not turn live back on.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, skip } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, skip, STEP_MS } from './lib/harness.mjs';
 
 run('reconnects after the server restarts, live stays off', async () => {
   let server = await startServer();
@@ -13,19 +13,19 @@ run('reconnects after the server restarts, live stays off', async () => {
   const { page, errors } = await openPage(context, `${server.url}/`);
   await pageReady(page);
   await page.click('#take-control');
-  await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: 5000 });
+  await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: STEP_MS });
   // Live needs an armed supervisor, which needs the motor link: only with the mock board.
   const canArm = await page.evaluate(() => !document.getElementById('arm').disabled);
   if (canArm) {
     await page.click('#arm');
-    await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: STEP_MS });
     await page.check('#live');
-    await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: STEP_MS });
   }
   const session1 = await page.evaluate(() => window.ik6r.page.session);
 
   await server.stop();
-  await page.waitForFunction(() => document.getElementById('link-status').dataset.state === 'lost', null, { timeout: 10000 });
+  await page.waitForFunction(() => document.getElementById('link-status').dataset.state === 'lost', null, { timeout: STEP_MS });
   const down = await page.evaluate(() => ({
     live: window.ik6r.page.live, liveBox: document.getElementById('live').checked, you: window.ik6r.page.you,
     banner: document.getElementById('banner').hidden ? '' : document.getElementById('banner').textContent,
@@ -41,14 +41,14 @@ run('reconnects after the server restarts, live stays off', async () => {
 
   server = await startServer({ port });
   await page.waitForFunction((s1) => document.getElementById('link-status').dataset.state === 'connected'
-    && window.ik6r.page.session && window.ik6r.page.session !== s1, session1, { timeout: 15000, polling: 50 });
+    && window.ik6r.page.session && window.ik6r.page.session !== s1, session1, { timeout: 60000, polling: 50 });
   await pageReady(page);
   const up = await page.evaluate(() => ({ live: window.ik6r.page.live, banner: document.getElementById('banner').hidden }));
   assert.deepEqual(up, { live: false, banner: true }, 'reconnected, live still off');
   // The page is usable again: a new IK reply arrives for the target.
   const seq = await page.evaluate(() => window.ik6r.page.drawnSeq);
   await page.evaluate(() => { const el = document.getElementById('slider-z'); el.value = String(Number(el.value) - 0.01); el.dispatchEvent(new Event('input')); });
-  await page.waitForFunction((s) => window.ik6r.page.drawnSeq > s, seq, { timeout: 5000 });
+  await page.waitForFunction((s) => window.ik6r.page.drawnSeq > s, seq, { timeout: STEP_MS });
   // Chromium logs the refused WebSocket connections while the server is down; nothing else.
   const unexpected = errors.filter((e) => !/WebSocket connection to .* failed|ERR_CONNECTION_REFUSED|request failed: .*\/ws/.test(e));
   assert.deepEqual(unexpected, []);

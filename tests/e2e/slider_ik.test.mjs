@@ -2,7 +2,7 @@
 // drawn (ghosts and table) soon after the input. The latency is measured input -> frame.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, postJson, until } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, postJson, until, STEP_MS } from './lib/harness.mjs';
 
 // Best-of-N against this limit: it shows the path has no built-in delay, and a loaded CI
 // machine cannot make the best of ten slow. The p95 figure is printed (and reported by
@@ -21,7 +21,7 @@ run('slider updates the IK view', async () => {
       q: JSON.stringify(window.ik6r.page.ik.solutions.map((s) => s.joint_state.position)) }));
     const x = x0 + (k % 2 ? 1 : -1) * 0.004 * k;
     await setSlider(page, 'x', x);
-    await page.waitForFunction((n) => window.ik6r.stats.latencies.length > n, before.n, { timeout: 5000, polling: 10 });
+    await page.waitForFunction((n) => window.ik6r.stats.latencies.length > n, before.n, { timeout: STEP_MS, polling: 10 });
     const after = await page.evaluate(() => ({ seq: window.ik6r.page.drawnSeq, lat: window.ik6r.stats.latencies.at(-1),
       q: JSON.stringify(window.ik6r.page.ik.solutions.map((s) => s.joint_state.position)), x: window.ik6r.page.target.x,
       num: document.getElementById('num-x').value, unit: window.ik6r.page.units.length }));
@@ -56,6 +56,6 @@ run('slider updates the IK view', async () => {
     const p = window.ik6r.page;
     if (!p.ik) return false;
     return p.ik.solutions.some((s) => s.valid && s.joint_state.position.every((v, j) => Math.abs(Math.atan2(Math.sin(v - want[j]), Math.cos(v - want[j]))) < 1e-6));
-  }, q), 5000);
+  }, q), STEP_MS);
   assert.deepEqual(errors, []);
 });

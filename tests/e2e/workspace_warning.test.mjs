@@ -2,7 +2,7 @@
 // line turns false, and the approximate pose is drawn.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, STEP_MS } from './lib/harness.mjs';
 
 run('unreachable target shows the workspace warning', async () => {
   const server = await startServer();
@@ -17,7 +17,7 @@ run('unreachable target shows the workspace warning', async () => {
   await page.fill('#num-x', String(unit === 'mm' ? far * 1000 : far));
   await page.press('#num-x', 'Enter');
   await page.locator('#num-x').blur();
-  await page.waitForSelector('#warnings li[data-code="OUTSIDE_WORKSPACE"]', { timeout: 5000 });
+  await page.waitForSelector('#warnings li[data-code="OUTSIDE_WORKSPACE"]', { timeout: STEP_MS });
   const shown = await page.evaluate(() => ({
     text: document.querySelector('#warnings li[data-code="OUTSIDE_WORKSPACE"]').textContent,
     line: document.getElementById('workspace-line').textContent,

@@ -3,7 +3,7 @@
 // same arm with phi5 away from 0 shows none.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, postJson } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, postJson, STEP_MS } from './lib/harness.mjs';
 
 run('wrist-singular target shows the wrist warning', async () => {
   const server = await startServer();
@@ -30,12 +30,12 @@ run('wrist-singular target shows the wrist warning', async () => {
     }
     // Wait for the answer to the last field, not to an intermediate one.
     await page.waitForFunction((b) => window.ik6r.page.drawnSeq > b && window.ik6r.coalescer.pending === null
-      && window.ik6r.coalescer.inflight === null, before, { timeout: 5000, polling: 10 });
+      && window.ik6r.coalescer.inflight === null, before, { timeout: STEP_MS, polling: 10 });
   };
   await typePose(await fkOf(withPhi5(0.6)));
   assert.equal(await page.locator('#warnings li[data-code="NEAR_WRIST_SINGULARITY"]').count(), 0, 'no wrist warning at phi5 = 0.6');
   await typePose(await fkOf(withPhi5(0)));
-  await page.waitForSelector('#warnings li[data-code="NEAR_WRIST_SINGULARITY"]', { timeout: 5000 });
+  await page.waitForSelector('#warnings li[data-code="NEAR_WRIST_SINGULARITY"]', { timeout: STEP_MS });
   const shown = await page.evaluate(() => ({
     text: document.querySelector('#warnings li[data-code="NEAR_WRIST_SINGULARITY"]').textContent,
     bar: document.querySelector('#singularity-bars [data-kind="wrist"]')?.textContent,

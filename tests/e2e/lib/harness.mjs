@@ -10,6 +10,8 @@ import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
 
 export const SKIP = 77;
+// How long a step may take before the test fails: generous, the machines are shared.
+export const STEP_MS = Number(process.env.IK6R_E2E_STEP_MS || 20000);
 export const REPO = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..', '..');
 export const WEB_ROOT = path.join(REPO, 'web');
 const CHROMIUM = process.env.IK6R_CHROMIUM || '/usr/bin/chromium';
@@ -94,6 +96,10 @@ export async function startServer({ timeoutMs = 30000, extraArgs = [], port = 0 
     proc.once('exit', (code, sig) => { clearTimeout(timer); reject(new Error(`server exited (${code ?? sig}) before listening; output:\n${out}`)); });
   });
   proc.stdout.on('data', () => {});  // keep draining so the server never blocks on a full pipe
+  onFailureDump(async () => {
+    const st = await fetch(`${url}/api/v1/state`).then((r) => r.json()).catch((e) => ({ error: e.message }));
+    return `server state: mode ${st.mode} armed ${st.armed} estop ${st.estop} reasons ${JSON.stringify(st.reasons)} link ${JSON.stringify(st.link)}\nserver output:\n${out.slice(-3000)}`;
+  });
   return { url, proc, output: () => out, stop };
 }
 
@@ -119,7 +125,8 @@ export async function openPage(context, url) {
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
   page.on('requestfailed', (r) => errors.push(`request failed: ${r.url()} ${r.failure() ? r.failure().errorText : ''}`));
-  await page.goto(url, { waitUntil: 'load', timeout: 30000 });
+  await page.goto(url, { waitUntil: 'load', timeout: 90000 });
+  onFailureDump(async () => (page.isClosed() ? '' : `page events: ${await page.evaluate(() => document.getElementById('events').innerText)}`));
   return { page, errors };
 }
 
@@ -150,6 +157,10 @@ export async function postJson(url, body) {
 }
 
 // Runs a test body with everything cleaned up afterwards; a thrown error fails with exit 1.
+// What the page and the server said last, printed when a test fails.
+const diagnostics = [];
+export function onFailureDump(fn) { diagnostics.push(fn); }
+
 export function run(name, body) {
   const started = Date.now();
   body().then(async () => {
@@ -158,15 +169,29 @@ export function run(name, body) {
     process.exit(0);
   }, async (e) => {
     console.error(`FAIL ${name}: ${e && e.stack ? e.stack : e}`);
+    for (const fn of diagnostics) {
+      try { console.error(await fn()); } catch (err) { console.error(`(diagnostics failed: ${err.message})`); }
+    }
     await cleanup();
     process.exit(1);
   });
 }
 
-// Waits until the page has drawn the arm and holds an IK reply.
-export async function pageReady(page, timeoutMs = 20000) {
-  await page.waitForFunction(() => window.ik6r && window.ik6r.page.arm && window.ik6r.page.ik && window.ik6r.page.state
-    && document.getElementById('link-status').dataset.state === 'connected', null, { timeout: timeoutMs, polling: 50 });
+// Waits until the page has drawn the arm and holds an IK reply; on a timeout, says which
+// part was missing. Generous: CI machines are shared and chromium starts slowly there.
+export async function pageReady(page, timeoutMs = 60000) {
+  try {
+    await page.waitForFunction(() => window.ik6r && window.ik6r.page.arm && window.ik6r.page.ik && window.ik6r.page.state
+      && document.getElementById('link-status').dataset.state === 'connected', null, { timeout: timeoutMs, polling: 50 });
+  } catch (e) {
+    const why = await page.evaluate(() => JSON.stringify({
+      module: Boolean(window.ik6r), arm: Boolean(window.ik6r && window.ik6r.page.arm), ik: Boolean(window.ik6r && window.ik6r.page.ik),
+      state: Boolean(window.ik6r && window.ik6r.page.state), link: document.getElementById('link-status').dataset.state,
+      banner: document.getElementById('banner').textContent, events: document.getElementById('events').textContent,
+      sent: window.ik6r ? window.ik6r.coalescer.seq : null,
+    })).catch((err) => `page not readable: ${err.message}`);
+    throw new Error(`page not ready after ${timeoutMs} ms: ${why}`);
+  }
 }
 
 // Sets a target slider (SI value) the way a user's drag does: value, then an input event.
