@@ -459,7 +459,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       reply["accepted"] = v.ok();
       if (!v.ok()) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
     }
-    sendJson(std::move(reply));
+    // Latest wins, like `ik`: a client streaming at 1 kHz that reads slowly gets the newest.
+    requireFinite(reply);
+    pending_ik_ = std::make_shared<const std::string>(reply.dump());
+    maybeWrite();
   }
 
   void queueEvent(std::shared_ptr<const std::string> msg) {

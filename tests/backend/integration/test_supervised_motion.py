@@ -1,0 +1,214 @@
+"""The supervisor end to end: the real server, the real arm driver, the real mock board on a
+pty. Every assertion is on what reached the serial line (the mock board's --record file)."""
+import asyncio
+import json
+import time
+import unittest
+
+import requests
+import websockets
+
+from harness import Server, wait_for
+
+SUB = ["ik6r.v1"]
+CYCLE_S = 0.01          # --control-rate 100 (default)
+STALE_S = 0.15
+
+
+async def recv_op(ws, op, timeout=20.0, id=None):
+    """The next message with this op (and id, if given); others are skipped."""
+    deadline = time.monotonic() + timeout
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise AssertionError("no %s message" % op)
+        m = json.loads(await asyncio.wait_for(ws.recv(), left))
+        if m["op"] == op and (id is None or m.get("id") == id):
+            return m
+
+
+def goals(frames):
+    return [[f["goal_rad"][str(i)] for i in range(1, 7)] for f in frames]
+
+
+def changes(frames):
+    """(t, goal) of each goal frame that differs from the one before it."""
+    out, prev = [], None
+    for f in frames:
+        g = [f["goal_rad"][str(i)] for i in range(1, 7)]
+        if prev is not None and max(abs(a - b) for a, b in zip(g, prev)) > 1e-9:
+            out.append((f["t"], g))
+        prev = g
+    return out
+
+
+class SupervisedMotion(unittest.TestCase):
+    def setUp(self):
+        self.server = Server(mock=True)
+        self.http = requests.Session()
+        wait_for(lambda: self.state()["link"]["state"] == "connected", 60, what="link connected")
+        self.info = self.http.get(self.server.url("/api/v1/info"), timeout=30).json()
+
+    def tearDown(self):
+        self.http.close()
+        self.server.close()
+
+    def state(self):
+        return self.http.get(self.server.url("/api/v1/state"), timeout=30).json()
+
+    def mock_offset(self):
+        """python monotonic time minus the mock board's record clock."""
+        t0 = time.monotonic()
+        stats = json.loads(self.server.mock_command("stats"))
+        t1 = time.monotonic()
+        return (t0 + t1) / 2 - stats["t"]
+
+    def connect(self):
+        return websockets.connect(self.server.ws_url, subprotocols=SUB, open_timeout=30)
+
+    async def take_control_and_arm(self, ws):
+        await recv_op(ws, "hello")
+        await ws.send(json.dumps({"op": "request_control", "id": "c"}))
+        c = await recv_op(ws, "control")
+        while c.get("id") != "c":
+            c = await recv_op(ws, "control")
+        self.assertTrue(c["you"])
+        await ws.send(json.dumps({"op": "arm", "id": "a"}))
+        self.assertTrue((await recv_op(ws, "ack"))["armed"])
+
+    async def stream(self, ws, start, seconds, rate_hz=50.0, speed=0.3):
+        """Live joint targets ramping joint 1 at `speed` rad/s; returns the time of the last send."""
+        t0 = time.monotonic()
+        last = t0
+        while time.monotonic() - t0 < seconds:
+            q = list(start)
+            q[0] += speed * (time.monotonic() - t0)
+            await ws.send(json.dumps({"op": "joints", "joint_state": {"position": q}, "live": True}))
+            last = time.monotonic()
+            await asyncio.sleep(1.0 / rate_hz)
+        return last
+
+    def test_disarmed_sends_no_goal_frames(self):
+        start = self.state()["measured"]["position"]
+
+        async def go():
+            async with self.connect() as ws:
+                await recv_op(ws, "hello")
+                await ws.send(json.dumps({"op": "request_control"}))
+                await recv_op(ws, "control")
+                t0 = time.monotonic()
+                while time.monotonic() - t0 < 0.5:
+                    q = list(start)
+                    q[0] += 0.1
+                    await ws.send(json.dumps({"op": "joints", "id": 1, "joint_state": {"position": q}, "live": True}))
+                    reply = await recv_op(ws, "joints")
+                    self.assertFalse(reply["accepted"])
+                    self.assertEqual(reply["refusal"]["code"], "disarmed")
+                    await asyncio.sleep(0.02)
+        asyncio.run(asyncio.wait_for(go(), 60))
+        r = self.http.post(self.server.url("/api/v1/move"), json={"joint_state": {"position": start}}, timeout=30)
+        self.assertEqual(r.status_code, 409)
+        time.sleep(0.3)
+        self.assertEqual(self.server.goal_frames(), [])
+        self.assertEqual(self.state()["mode"], "disarmed")
+
+    def test_streaming_respects_the_speed_limits_and_holds_when_stale(self):
+        start = self.state()["measured"]["position"]
+        vmax = self.info["limits"]["max_velocity"]
+
+        async def go():
+            async with self.connect() as ws:
+                await self.take_control_and_arm(ws)
+                last_send = await self.stream(ws, start, 0.8)
+                # Keep the socket open and silent: the stream is stale, not gone.
+                await asyncio.sleep(1.0)
+                st = self.state()
+                self.assertEqual(st["mode"], "holding", st)
+                self.assertIn("STALE_COMMAND", st["reasons"], st)
+                return last_send
+        last_send = asyncio.run(asyncio.wait_for(go(), 60))
+        offset = self.mock_offset()
+        frames = self.server.goal_frames()
+        moved = changes(frames)
+        self.assertGreater(len(moved), 10, "the arm should have followed the stream")
+        last_change = moved[-1][0] + offset
+        hold_after = last_change - last_send
+        # Hold within the stale timeout plus one supervisor cycle, one driver cycle, and a
+        # margin for scheduling on a loaded machine.
+        self.assertLess(hold_after, STALE_S + 2 * CYCLE_S + 0.05, "last goal change %.3f s after the last target" % hold_after)
+        # Per frame, no joint moves more than the driver's own step bound; over the whole move
+        # no joint is faster than its limit.
+        g = goals(frames)
+        for a, b in zip(g, g[1:]):
+            for i in range(6):
+                self.assertLessEqual(abs(b[i] - a[i]), 0.05 + 1e-9)
+        t_span = moved[-1][0] - moved[0][0]
+        for i in range(6):
+            self.assertLessEqual(abs(moved[-1][1][i] - moved[0][1][i]), vmax[i] * t_span * 1.1 + 1e-6)
+
+    def test_estop_from_an_observer_latches(self):
+        start = self.state()["measured"]["position"]
+
+        async def go():
+            async with self.connect() as ctl, self.connect() as obs:
+                await self.take_control_and_arm(ctl)
+                await recv_op(obs, "hello")
+
+                async def estop_later():
+                    await asyncio.sleep(0.4)
+                    await obs.send(json.dumps({"op": "estop", "id": "e"}))
+                    await recv_op(obs, "ack")
+                    return time.monotonic()
+                stopper = asyncio.ensure_future(estop_later())
+                await self.stream(ctl, start, 0.8)
+                t_estop = await stopper
+                # The controller's targets are refused now.
+                q = list(start)
+                await ctl.send(json.dumps({"op": "joints", "id": "x", "joint_state": {"position": q}, "live": True}))
+                reply = await recv_op(ctl, "joints", id="x")
+                self.assertFalse(reply["accepted"])
+                self.assertEqual(reply["refusal"]["code"], "estopped")
+                await asyncio.sleep(0.3)
+                return t_estop
+        t_estop = asyncio.run(asyncio.wait_for(go(), 60))
+        offset = self.mock_offset()
+        moved = changes(self.server.goal_frames())
+        self.assertTrue(moved)
+        # The e-stop holds: goal := present. At most one hold frame after the ack.
+        after = [t + offset for t, _ in moved if t + offset > t_estop + 2 * CYCLE_S]
+        self.assertLessEqual(len(after), 1, after)
+        st = self.state()
+        self.assertEqual(st["mode"], "estop")
+        self.assertTrue(st["estop"])
+        self.assertFalse(st["armed"])
+
+    def test_link_loss_holds_and_never_resumes_by_itself(self):
+        start = self.state()["measured"]["position"]
+
+        async def go():
+            async with self.connect() as ws:
+                await self.take_control_and_arm(ws)
+                await self.stream(ws, start, 0.3)
+                self.assertEqual(self.server.mock_command("unplug").split()[0], "ok")
+                wait_for(lambda: self.state()["mode"] == "holding", 20, what="hold on link loss")
+                self.assertEqual(self.server.mock_command("plug").split()[0], "ok")
+                wait_for(lambda: self.state()["link"]["state"] == "connected", 30, what="reconnect")
+                n_before = len(changes(self.server.goal_frames()))
+                # Targets keep coming, but nothing moves until the operator arms again.
+                t0 = time.monotonic()
+                while time.monotonic() - t0 < 0.5:
+                    q = list(start)
+                    q[0] += 0.02
+                    await ws.send(json.dumps({"op": "joints", "id": "after", "joint_state": {"position": q}, "live": True}))
+                    reply = await recv_op(ws, "joints", id="after")
+                    self.assertFalse(reply["accepted"])
+                    await asyncio.sleep(0.02)
+                self.assertEqual(len(changes(self.server.goal_frames())), n_before)
+                st = self.state()
+                self.assertFalse(st["armed"])
+                self.assertIn("LINK_LOST", st["reasons"])
+        asyncio.run(asyncio.wait_for(go(), 90))
+
+
+if __name__ == "__main__":
+    unittest.main()
