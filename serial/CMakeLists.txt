@@ -32,7 +32,7 @@ ik6r_strict_warnings(ik6r-mockboard)
 # compiler the ctest entry in tests/serial builds it in a separate clang configure, or skips.
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_executable(ik6r-fuzz-packet-parser fuzz/fuzz_packet_parser.cpp
-    src/crc16.cpp src/packet.cpp src/packet_parser.cpp)
+    src/crc16.cpp src/packet.cpp src/packet_parser.cpp src/control_table.cpp src/sim_bus.cpp)
   target_include_directories(ik6r-fuzz-packet-parser PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_compile_options(ik6r-fuzz-packet-parser PRIVATE -fsanitize=fuzzer,address,undefined -g)
   target_link_options(ik6r-fuzz-packet-parser PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -25,7 +25,7 @@ constexpr const char* kUsage =
     "                        stats | path | drop N | corrupt N | truncate N | junk N | latency MS |\n"
     "                        echo on|off | fault ID | reboot ID | unplug | plug\n"
     "  --record FILE         append one JSON line per instruction received\n"
-    "  --latency-ms MS, --drop N, --corrupt N   faults from the start\n"
+    "  --latency-ms MS, --drop N, --corrupt N, --fault ID   faults from the start\n"
     "  --echo                echo each instruction back before the reply (half-duplex adapter)\n"
     "  --model-number ID=N   motor ID reports Model Number N (e.g. 53769, a PRO(A), to test refusals)\n"
     "  --seed N              seed of the simulated noise (default 1)\n"
@@ -110,6 +110,9 @@ int main(int argc, char** argv) {
       if (eq == std::string::npos || !parseCount(v.substr(0, eq), id, 252) || !parseCount(v.substr(eq + 1), number, 65535))
         return usageError("--model-number needs ID=NUMBER");
       model_numbers.push_back({id, number});
+    } else if (flag == "--fault") {
+      if (!value(v) || !parseCount(v, n, 252)) return usageError("--fault needs a motor id");
+      options.faulted_ids.push_back(static_cast<int>(n));
     } else if (flag == "--echo") {
       options.echo = true;
     } else if (flag == "--quiet") {
@@ -131,6 +134,11 @@ int main(int argc, char** argv) {
   ik6r::dxl::JointMotors joints;
   std::string error;
   if (!ik6r::dxl::mapJoints(arm, joints, error)) return usageError("--arm: " + error);
+  for (int id : options.faulted_ids) {
+    bool known = false;
+    for (const auto& j : joints) known = known || j.id == id;
+    if (!known) return usageError("--fault: no motor with id " + std::to_string(id));
+  }
 
   // Default pose: the 0,90,90,0,45,0 deg for the paper arm (inside its limits); for
   // any other arm the middle of each limited joint's range.

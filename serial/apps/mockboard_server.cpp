@@ -81,6 +81,14 @@ class Server {
         return false;
       }
     }
+    for (int id : options_.faulted_ids) {
+      SimMotor* m = sim_.motor(static_cast<std::uint8_t>(id));
+      if (m == nullptr) {
+        error = "--fault: no motor with id " + std::to_string(id);
+        return false;
+      }
+      m->raiseHardwareError(pro::kErrorOverload);
+    }
     if (!options_.control_path.empty() && !openControl(error)) return false;
     if (!plug(error)) return false;
     std::printf("%s\n", endpoint_.c_str());

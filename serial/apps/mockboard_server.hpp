@@ -24,6 +24,7 @@ struct Options {
   double latency_ms = 0;
   int drop = 0;
   int corrupt = 0;
+  std::vector<int> faulted_ids;  // motors in shutdown (overload) from the start
 };
 
 // Runs until SIGTERM/SIGINT. Returns the process exit code (0 clean, 1 on a start-up failure).

@@ -261,6 +261,8 @@ void SimBus::reply(const SimMotor& m, std::uint8_t error, std::vector<std::uint8
   SimReply r;
   r.delay_s = 2e-6 * m.returnDelay();
   r.bytes = encode(statusPacket(m.id(), static_cast<std::uint8_t>(error | m.alertByte()), std::move(data)));
+  if (r.bytes.empty())  // the data would not fit in one frame (a read of ~1000 bytes)
+    r.bytes = encode(statusPacket(m.id(), static_cast<std::uint8_t>(kDataRange | m.alertByte())));
   if (faults_.corrupt_replies > 0) {
     --faults_.corrupt_replies;
     ++counters_.corrupted;

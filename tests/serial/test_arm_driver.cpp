@@ -8,6 +8,8 @@
 #include <fstream>
 
 #include "ik6r/arm_description.hpp"
+#include "ik6r/dxl/bus.hpp"
+#include "ik6r/dxl/control_table.hpp"
 #include "mockboard_process.hpp"
 
 namespace ik6r::dxl {
@@ -288,10 +290,12 @@ TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
   target[0] = 0.8;
   driver->command(target);
   ASSERT_TRUE(waitUntil([&] { return driver->state().motor[0].position > 0.2; })) << describe(driver->state());
+  const std::uint64_t cycles_at_kill = driver->state().cycles;
   mock->kill(SIGKILL);  // mid-motion
   ::unlink(mock->link().c_str());  // what udev does when the adapter vanishes
   ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; })) << describe(driver->state());
   ArmState s = driver->state();
+  EXPECT_LE(s.cycles, cycles_at_kill + 3);  // lost within 3 cycles (a closed pty is seen at once)
   EXPECT_TRUE(s.needs_rearm);
   EXPECT_NE(s.message.find("link lost"), std::string::npos) << s.message;
   driver->command(target);  // refused while the link is down
@@ -374,6 +378,19 @@ TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
   expectNear(frames[0].goal_rad, present, 1e-5, "first goal after the fault");
 }
 
+TEST(ArmDriver, MotorFaultedBeforeStartIsReportedAndRefusesArming) {
+  MockBoardProcess mock({"--fault", "6"});
+  auto driver = makeArmDriver(configFor(mock));
+  std::string error;
+  ASSERT_TRUE(driver->start(error)) << error;  // connected, so the fault can be seen and cleared
+  const ArmState s = driver->state();
+  EXPECT_TRUE(s.fault);
+  EXPECT_TRUE(s.motor[5].alert);
+  EXPECT_FALSE(driver->enableTorque(error));
+  EXPECT_NE(error.find("joint 6"), std::string::npos) << error;
+  EXPECT_TRUE(goalFrames(mock.recordLines()).empty());
+}
+
 TEST(ArmDriver, MotorRebootDropsTorqueAndRequiresRearm) {
   MockBoardProcess mock;
   auto driver = makeArmDriver(configFor(mock));
@@ -389,6 +406,31 @@ TEST(ArmDriver, MotorRebootDropsTorqueAndRequiresRearm) {
   const std::uint64_t c0 = driver->state().cycles;
   ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; })) << describe(driver->state());
   EXPECT_EQ(goalFrames(mock.recordLines()).size(), before);
+}
+
+TEST(ArmDriver, TorqueAlreadyOnAtStartIsKeptAndEepromLeftAlone) {
+  MockBoardProcess mock;
+  {
+    // A previous server left the arm holding: torque on, factory return delay.
+    std::string error;
+    auto transport = openTransport(mock.endpoint(), 1000000, error);
+    ASSERT_TRUE(transport) << error;
+    Bus bus(*transport, std::chrono::milliseconds(200));
+    ASSERT_TRUE(bus.write(kBroadcastId, pro::kTorqueEnable, {1}).ok());
+    ASSERT_TRUE(waitUntil([&] { return jsonField(mock.control("stats"), "torque").find("false") == std::string::npos; }));
+  }
+  auto driver = makeArmDriver(configFor(mock));
+  std::string error;
+  ASSERT_TRUE(driver->start(error)) << error;
+  const ArmState s = driver->state();
+  EXPECT_TRUE(s.torque_on);
+  EXPECT_TRUE(s.needs_rearm);  // holding, but nothing is commanded until re-armed
+  EXPECT_NE(s.message.find("torque already on"), std::string::npos) << s.message;
+  for (double rd : jsonNumbers(jsonField(mock.control("stats"), "return_delay"))) EXPECT_EQ(rd, 250);
+  driver->command(kMockStart);
+  EXPECT_EQ(driver->state().ignored_commands, 1u);
+  ASSERT_TRUE(driver->enableTorque(error)) << error;
+  EXPECT_FALSE(driver->state().needs_rearm);
 }
 
 TEST(ArmDriver, DisableTorqueGoesLimpAndRequiresRearm) {

@@ -29,7 +29,7 @@ TEST(MockBoardCli, HelpExitsZero) {
 TEST(MockBoardCli, BadFlagsExitTwoWithALine) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--bogus"}, {"--initial-deg", "1,2,3"}, {"--initial-deg", "a,b,c,d,e,f"},
-        {"--pty", "--listen", "tcp://127.0.0.1:0"}, {"--arm", "no-such-arm"}, {"--seed", "-4"},
+        {"--pty", "--listen", "tcp://127.0.0.1:0"}, {"--arm", "no-such-arm"}, {"--seed", "-4"}, {"--fault", "9"}, {"--model-number", "1"},
         {"--listen"}}) {
     const auto r = test::runToEnd(args, std::chrono::seconds(20));
     EXPECT_EQ(r.exit_code, 2) << args[0];

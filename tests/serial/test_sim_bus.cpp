@@ -187,3 +187,23 @@ TEST(SimBus, UnknownIdsAndStatusPacketsAreIgnored) {
 
 }  // namespace
 }  // namespace ik6r::dxl
+
+namespace ik6r::dxl {
+namespace {
+
+TEST(SimBus, WholeTableReadsAndReadsPastItsEnd) {
+  SimBus bus(sixMotors(), 1);
+  std::vector<SimReply> replies;
+  bus.handle(readPacket(1, 0, pro::kTableSize), replies);
+  bus.handle(readPacket(1, 800, 94), replies);
+  bus.handle(readPacket(1, 10, 0), replies);
+  const auto packets = decodeAll(replies);
+  ASSERT_EQ(packets.size(), 3u);
+  EXPECT_EQ(packets[0].params.size(), pro::kTableSize);
+  EXPECT_EQ(packets[1].error, static_cast<std::uint8_t>(ErrorNumber::access));
+  EXPECT_TRUE(packets[1].params.empty());
+  EXPECT_EQ(packets[2].error, static_cast<std::uint8_t>(ErrorNumber::access));
+}
+
+}  // namespace
+}  // namespace ik6r::dxl
