@@ -48,3 +48,12 @@ if(TARGET ik6r::serial)
   endif()
 endif()
 ik6r_strict_warnings(ik6r-server)
+
+# Debian builds cpp-httplib as a shared library (split mode): `ik6r remote` needs it linked,
+# not only its header (cli/CMakeLists.txt adds remote.cpp and the header path).
+if(TARGET ik6r AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/remote.cpp)
+  find_library(IK6R_HTTPLIB_LIBRARY cpp-httplib)
+  if(IK6R_HTTPLIB_LIBRARY)
+    target_link_libraries(ik6r PRIVATE ${IK6R_HTTPLIB_LIBRARY} nlohmann_json::nlohmann_json)
+  endif()
+endif()
