@@ -1,5 +1,8 @@
 # tests/serial/: one test file per serial/ header; the driver, bus and mock board tests run
 # the real ik6r-mockboard process over a real pty (or TCP on an ephemeral port).
+if(NOT TARGET ik6r_serial)  # IK6R_BUILD_SERIAL=OFF
+  return()
+endif()
 set(ik6r_serial_tests
   crc16 packet packet_parser control_table joint_mapping transport bus sim_bus mockboard arm_driver)
 foreach(name ${ik6r_serial_tests})

@@ -24,7 +24,8 @@ struct DriverConfig {
   int retries = 1;                // per transaction
   ik6r::ArmDescription arm;       // motor IDs, models, directions, zero offsets, limits
   // Added by serial/ (all optional; the defaults suit a U2D2/OpenCR at 1 Mbps and the mock):
-  double reply_margin_s = 0.02;   // reply deadline = wire time of the bytes + this margin
+  double reply_margin_s = 0.034;  // reply deadline = wire time of the bytes + this margin (the
+                                  // SDK's 2 x 16 ms USB latency timer + 2 ms: a stock U2D2 works)
   double reconnect_initial_s = 0.1;  // reopen backoff, doubling up to reconnect_max_s
   double reconnect_max_s = 1.0;
   int status_every_cycles = 5;    // Torque Enable + Hardware Error Status poll (reboot detection)
