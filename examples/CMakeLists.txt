@@ -86,9 +86,13 @@ else()
       -- ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/${client}.py {})
     set_tests_properties(examples.${client} PROPERTIES LABELS examples TIMEOUT 120 SKIP_RETURN_CODE 77)
   endforeach()
-  # The README's curl block, run as written against a real server.
+  # The README's curl block (and its `ik6r remote` block), run as written against a real server.
+  set(IK6R_README_CLI_ARGS)
+  if(TARGET ik6r)
+    set(IK6R_README_CLI_ARGS --cli $<TARGET_FILE:ik6r>)
+  endif()
   add_test(NAME examples.readme_rest COMMAND ${IK6R_RUN_AGAINST}
     --start "${IK6R_EXAMPLES_SERVER} --serial mock --port 0" --ready "listening on (http://[0-9.]+:[0-9]+)"
-    -- ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/check_readme_rest.py {})
+    -- ${IK6R_EXAMPLES_PYTHON} ${IK6R_EXAMPLES_DIR}/check_readme_rest.py {} ${IK6R_README_CLI_ARGS})
   set_tests_properties(examples.readme_rest PROPERTIES LABELS examples TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
