@@ -1,7 +1,7 @@
 # examples/: small programs to copy from. Each links only the public targets and runs under
 # ctest (label `examples`), against the mock board or a server it starts, so none can rot.
-# The docker and clean-clone checks are registered here too (label `docker`): they are plain
-# scripts with no build of their own.
+# The docker and clean-clone checks are registered here too (labels `docker`, `packaging`):
+# they are plain scripts with no build of their own.
 
 set(IK6R_EXAMPLES_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
