@@ -187,7 +187,8 @@ TEST(ArmDriver, ArmMoveAndReadBackWithBoundedSteps) {
     const ArmState st = driver->state();
     return std::fabs(st.motor[0].position - 0.4) < 1e-4 && std::fabs(st.motor[5].position - 1.0) < 1e-4 &&
            std::fabs(st.motor[3].position + 0.3) < 1e-4;
-  })) << driver->state().motor[0].position;
+  })) << describe(driver->state()) << " q4=" << driver->state().motor[3].position
+       << " q6=" << driver->state().motor[5].position << " goal6=" << driver->state().goal[5];
   const auto frames = goalFrames(mock.recordLines());
   ASSERT_GE(frames.size(), 20u);  // 1.0 rad in 0.02 rad steps
   // The first goal ever sent is the present position; every later one is a bounded step.
