@@ -312,16 +312,21 @@ bool DxlArmDriver::start(std::string& error) {
       return false;
     }
   }
-  if (!validateConfig(error) || !mapJoints(config_.arm, joints_, error)) return false;
-  ids_.clear();
-  for (const JointMotor& j : joints_) ids_.push_back(j.id);
   work_ = ArmState{};
-  if (!open(error)) return false;
-  if (!handshake(error)) {
+  // A failed start leaves the state saying why (link stopped, message), for status pages.
+  const auto fail = [&] {
     bus_.reset();
     transport_.reset();
+    std::lock_guard<std::mutex> lock(mutex_);
+    published_ = ArmState{};
+    published_.link = LinkState::stopped;
+    published_.message = error;
     return false;
-  }
+  };
+  if (!validateConfig(error) || !mapJoints(config_.arm, joints_, error)) return fail();
+  ids_.clear();
+  for (const JointMotor& j : joints_) ids_.push_back(j.id);
+  if (!open(error) || !handshake(error)) return fail();
   work_.link = LinkState::connected;
   work_.needs_rearm = true;
   work_.torque_on = std::all_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.torque_on; });

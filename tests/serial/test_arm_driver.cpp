@@ -139,6 +139,8 @@ TEST(ArmDriver, RefusesAnotherModelWithAClearMessage) {
   auto driver = makeArmDriver(configFor(mock));
   std::string error;
   EXPECT_FALSE(driver->start(error));
+  EXPECT_EQ(driver->state().link, LinkState::stopped);
+  EXPECT_EQ(driver->state().message, error);
   EXPECT_NE(error.find("joint 3 (ID 3)"), std::string::npos) << error;
   EXPECT_NE(error.find("53769"), std::string::npos) << error;
   EXPECT_NE(error.find("54024"), std::string::npos) << error;

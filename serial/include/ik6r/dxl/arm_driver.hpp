@@ -71,7 +71,8 @@ class ArmDriver {
 
   // Opens the port, pings every ID, checks model numbers, writes Return Delay Time 0 and the
   // position limits (torque off), reads present positions and sets goal := present, then
-  // starts the cycle thread. Returns false with a message on any failure (nothing moved).
+  // starts the cycle thread. Returns false with a message on any failure (nothing moved);
+  // state() then says link == stopped with that message, and start() may be called again.
   virtual bool start(std::string& error) = 0;
   // Stops the cycle thread; torque is left as it is (the motors hold their last goal).
   virtual void stop() = 0;
