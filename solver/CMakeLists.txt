@@ -1,6 +1,7 @@
 # solver/: the paper's geometric IK. The core depends on the C++ standard library only, so the
 # same sources cross-build for a Cortex-M7 (firmware/).
-add_library(ik6r_solver src/forward.cpp src/inverse.cpp src/atan2_batch.cpp)
+include(${CMAKE_CURRENT_SOURCE_DIR}/sources.cmake)
+add_library(ik6r_solver ${IK6R_SOLVER_PORTABLE_SOURCES})
 add_library(ik6r::solver ALIAS ik6r_solver)
 # Host builds batch their atan2s through SLEEF's AVX2 kernels (chosen at run time); the
 # portable build, the one the firmware uses, needs nothing but libm.

@@ -26,7 +26,8 @@ endfunction()
 # The portable solver, compiled as it is for the host (arm_description.cpp is the
 # configuration edge: JSON, strings, exceptions; it has no place on the target).
 # The same sources and flags as the host's ik6r::solver (solver/CMakeLists.txt).
-add_library(ik6r_solver_m7 STATIC ${IK6R_SOURCE_DIR}/solver/src/forward.cpp ${IK6R_SOURCE_DIR}/solver/src/inverse.cpp)
+include(${IK6R_SOURCE_DIR}/solver/sources.cmake)
+add_library(ik6r_solver_m7 STATIC ${IK6R_SOLVER_PORTABLE_SOURCES})
 target_include_directories(ik6r_solver_m7 PUBLIC ${IK6R_SOURCE_DIR}/solver/include)
 target_compile_options(ik6r_solver_m7 PRIVATE -fno-math-errno -fstack-usage)
 ik6r_firmware_warnings(ik6r_solver_m7)

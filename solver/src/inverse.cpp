@@ -25,10 +25,12 @@ struct Tolerances<float> {
   static constexpr float limit = 1e-5f;
 };
 
-// Arguments of the atan2s of one stage, evaluated together.
+// Arguments of the atan2s of one stage, evaluated together. 12 lanes hold the largest stage
+// (the 4 wrists' phi4, phi5, phi6); one batch is reused stage after stage to keep the stack
+// small on a microcontroller.
 template <class S>
 struct Atan2Batch {
-  static constexpr int kCapacity = 16;
+  static constexpr int kCapacity = 12;
   S y[kCapacity], x[kCapacity], out[kCapacity];
   int n = 0;
   int push(S yy, S xx) noexcept {
@@ -46,6 +48,7 @@ struct Atan2Batch {
     detail::atan2Batch(y, x, out, m);
   }
   S operator[](int i) const noexcept { return out[i]; }
+  void clear() noexcept { n = 0; }
 };
 
 // The goal after the tool is removed: columns m, n, o of 0R6 (eq. 9) and the wrist point (eq. 13).
@@ -313,10 +316,15 @@ void wristAlgebra(S phi4_current, const Options<S>& opt, Wrist<S>& w, Atan2Batch
 
 // Variant 1, second pass: eq. 43-44 with sin phi5 from the angle of eq. 42.
 template <class S>
-void wristAlgebra1(const Options<S>& opt, Wrist<S>& w, const Atan2Batch<S>& first, Atan2Batch<S>& batch) noexcept {
+void takePhi5(Wrist<S>& w, const Atan2Batch<S>& first) noexcept {
   if (w.singular) return;
   w.phi5 = first[w.i_phi5];
   w.i_phi5 = -1;
+}
+
+template <class S>
+void wristAlgebra1(const Options<S>& opt, Wrist<S>& w, Atan2Batch<S>& batch) noexcept {
+  if (w.singular) return;
   const S sn5 = std::sin(w.phi5);
   w.i_phi4 = batch.push(-w.m6y / sn5, w.m6z / sn5);
   if (opt.robust_wrist && w.sin5 < S(1e-3))
@@ -346,7 +354,7 @@ S wrapFast(S a) noexcept {
 
 // Model angle -> robot joint value in the turn that suits `current` and the limits.
 template <class S>
-[[gnu::always_inline]] inline bool pickJoint(const BasicArm<S>& arm, int i, S phi, S current, const Options<S>& opt, S& q_out) noexcept {
+bool pickJoint(const BasicArm<S>& arm, int i, S phi, S current, const Options<S>& opt, S& q_out) noexcept {
   const std::size_t k = static_cast<std::size_t>(i);
   const S raw = arm.toJoint(i, phi);
   if (arm.continuous[k]) {
@@ -486,7 +494,8 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
   // Subgroup 3 for the four shoulder/elbow pairs, again as one batch.
   const S phi4_current = arm.toModel(3, current[3]);
   Wrist<S> wr[4];
-  Atan2Batch<S> b2;
+  Atan2Batch<S>& b2 = b1;
+  b2.clear();
   for (int s = 0; s < 2; ++s)
     for (int e = 0; e < 2; ++e) {
       Wrist<S>& w = wr[2 * s + e];
@@ -495,13 +504,12 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
     }
   b2.run();
   if (wristPasses(opt) == 2) {
-    Atan2Batch<S> b3;
-    for (auto& w : wr) wristAlgebra1(opt, w, b2, b3);
-    b3.run();
-    for (auto& w : wr) wristAngles(w, b3);
-  } else {
-    for (auto& w : wr) wristAngles(w, b2);
+    for (auto& w : wr) takePhi5(w, b2);
+    b2.clear();
+    for (auto& w : wr) wristAlgebra1(opt, w, b2);
+    b2.run();
   }
+  for (auto& w : wr) wristAngles(w, b2);
   for (int s = 0; s < 2; ++s)
     for (int e = 0; e < 2; ++e)
       fillPair(arm, current, opt, g, sh, s, el[s], e, wr[2 * s + e], out.slot[static_cast<std::size_t>(slotIndex(s, e, 0))],
@@ -550,13 +558,10 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
   // Section 6.2: decide subgroup by subgroup, nearer candidate first, computing only the chosen
   // branch; a later subgroup without a valid continuation sends the search to the next one.
   Shoulder<S> sh;
-  Elbow<S> el[2];
-  Atan2Batch<S> b1;
-  const int i_phi1 = shoulderAlgebra(arm, g, current, opt, sh, b1);
-  // Both shoulders' elbow algebra rides along in the same batch: the lanes are free.
-  for (int s = 0; s < 2; ++s) elbowAlgebra(arm, g, sh.c1[s], sh.s1[s], opt, el[s], b1);
-  b1.run();
-  shoulderAngles(sh, i_phi1, b1);
+  Atan2Batch<S> batch;
+  const int i_phi1 = shoulderAlgebra(arm, g, current, opt, sh, batch);
+  batch.run();
+  shoulderAngles(sh, i_phi1, batch);
 
   int shoulder_order[2] = {0, 1};
   {
@@ -587,8 +592,11 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
   };
 
   for (int s : shoulder_order) {
-    Elbow<S>& e_s = el[s];
-    elbowAngles(e_s, b1);
+    Elbow<S> e_s;
+    batch.clear();
+    elbowAlgebra(arm, g, sh.c1[s], sh.s1[s], opt, e_s, batch);
+    batch.run();
+    elbowAngles(e_s, batch);
     // Elbow order by eq. 49 over joints 2-3 (within limits first); an unreachable shoulder
     // offers only its approximation.
     int elbow_order[2] = {0, 1};
@@ -612,17 +620,16 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
       const int e = elbow_order[k];
       Wrist<S> w;
       wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], e_s.phi2[e], e_s.phi3[e], e_s.c23[e], e_s.s23[e], opt, w);
-      Atan2Batch<S> b2;
-      wristAlgebra(phi4_current, opt, w, b2);
-      b2.run();
+      batch.clear();  // the elbow's results are taken
+      wristAlgebra(phi4_current, opt, w, batch);
+      batch.run();
       if (wristPasses(opt) == 2) {
-        Atan2Batch<S> b3;
-        wristAlgebra1(opt, w, b2, b3);
-        b3.run();
-        wristAngles(w, b3);
-      } else {
-        wristAngles(w, b2);
+        takePhi5(w, batch);
+        batch.clear();
+        wristAlgebra1(opt, w, batch);
+        batch.run();
       }
+      wristAngles(w, batch);
       Slot<S> slot[2];
       fillPair(arm, current, opt, g, sh, s, e_s, e, w, slot[0], slot[1]);
       const bool flip_first = rank(slot[1].status) < rank(slot[0].status) ||
