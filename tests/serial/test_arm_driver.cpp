@@ -457,6 +457,17 @@ TEST(ArmDriver, WorksOverTcp) {
   ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[4].position - 30 * kDeg) < 1e-4; })) << describe(driver->state());
 }
 
+TEST(ArmDriver, WorksThroughAnEchoingHalfDuplexAdapter) {
+  MockBoardProcess mock({"--echo"});
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  Joints6 target = kMockStart;
+  target[0] = -0.2;
+  driver->command(target);
+  ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[0].position + 0.2) < 1e-4; })) << describe(driver->state());
+  EXPECT_GT(driver->state().link_quality, 0.99);
+}
+
 TEST(ArmDriver, RejectsBadConfiguration) {
   DriverConfig config;
   config.port = "/dev/null";
