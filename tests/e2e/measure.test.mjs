@@ -3,6 +3,7 @@
 // headless chromium, and slider -> new ghosts on screen latency (p50/p95) on loopback.
 // It asserts only that each measurement really happened (the drag engaged, replies came).
 import assert from 'node:assert/strict';
+import os from 'node:os';
 import { run, startServer, launchBrowser, openPage, pageReady, setSlider, STEP_MS } from './lib/harness.mjs';
 import { percentile } from '../../web/js/history.js';
 
@@ -23,24 +24,30 @@ run('measure page figures', async () => {
   }
   await pageReady(page);
 
-  // Drag the gizmo from its centre in a circle.
-  const at = await page.evaluate(() => {
-    const v = window.ik6r.view;
-    const p = v.target.position.clone().project(v.camera);
-    const r = v.renderer.domElement.getBoundingClientRect();
-    return { x: r.left + (p.x + 1) / 2 * r.width, y: r.top + (1 - p.y) / 2 * r.height, target: { ...window.ik6r.page.target } };
-  });
-  await page.mouse.move(at.x, at.y);
-  await page.mouse.move(at.x + 1, at.y + 1);
-  await page.mouse.down();
+  // Drag the gizmo from its centre in a circle. Grabbing it is retried: on a loaded machine
+  // the press can land before the page has drawn the gizmo where it was projected.
+  let at = null;
+  for (let attempt = 0; attempt < 5 && !at; ++attempt) {
+    const p = await page.evaluate(() => {
+      const v = window.ik6r.view;
+      v.render();
+      const q = v.target.position.clone().project(v.camera);
+      const r = v.renderer.domElement.getBoundingClientRect();
+      return { x: r.left + (q.x + 1) / 2 * r.width, y: r.top + (1 - q.y) / 2 * r.height, target: { ...window.ik6r.page.target } };
+    });
+    await page.mouse.move(p.x, p.y);
+    await page.mouse.move(p.x + 1, p.y + 1);
+    await page.mouse.down();
+    if (await page.evaluate(() => window.ik6r.view.dragging)) at = p;
+    else { await page.mouse.up(); await new Promise((r) => setTimeout(r, 200)); }
+  }
+  assert.ok(at, 'the gizmo drag engaged');
   const t0 = await page.evaluate(() => performance.now());
   const wall0 = Date.now();
   let k = 0;
-  let engaged = false;
   while (Date.now() - wall0 < DRAG_MS) {
     const a = (k++ / 40) * 2 * Math.PI;
     await page.mouse.move(at.x + 40 * Math.cos(a) - 40, at.y + 40 * Math.sin(a));
-    if (!engaged) engaged = await page.evaluate(() => window.ik6r.view.dragging);
   }
   const drag = await page.evaluate((start) => {
     const s = window.ik6r.stats;
@@ -50,7 +57,6 @@ run('measure page figures', async () => {
     return { fps: frames.length / ((now - start) / 1000), worstGapMs: gaps.length ? Math.max(...gaps) : NaN, target: { ...window.ik6r.page.target } };
   }, t0);
   await page.mouse.up();
-  assert.ok(engaged, 'the gizmo drag engaged');
   assert.ok(Math.hypot(drag.target.x - at.target.x, drag.target.y - at.target.y, drag.target.z - at.target.z) > 1e-3, 'the drag moved the target');
 
   // Slider -> ghosts latency.
@@ -77,6 +83,7 @@ run('measure page figures', async () => {
   });
 
   const figures = {
+    machine: { cpus: os.cpus().length, loadavg_1min: Number(os.loadavg()[0].toFixed(2)) },
     render_ms_per_frame: Number(frameMs.toFixed(2)),
     first_render_ms: firstRenders.map((v) => Number(v.toFixed(0))),
     drag_fps: Number(drag.fps.toFixed(1)),

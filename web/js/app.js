@@ -132,15 +132,21 @@ function buildTargetRows() {
   refreshTargetFields();
 }
 
+// Writes only what changed: a drag calls this per pointer event.
 function refreshTargetFields() {
   for (const { key, kind } of AXES) {
     const unit = page.units[kind];
-    $(`slider-${key}`).value = String(page.target[key]);
+    setValue($(`slider-${key}`), String(page.target[key]));
     const num = $(`num-${key}`);
-    if (document.activeElement !== num) num.value = displayNumber(kind, page.target[key], unit);
-    num.step = String(displayStep(kind, unit));
-    $(`unit-${key}`).textContent = kind === 'length' ? LENGTH_UNITS[unit].label : ANGLE_UNITS[unit].label;
+    if (document.activeElement !== num) setValue(num, displayNumber(kind, page.target[key], unit));
+    const step = String(displayStep(kind, unit));
+    if (num.step !== step) num.step = step;
+    setText($(`unit-${key}`), kind === 'length' ? LENGTH_UNITS[unit].label : ANGLE_UNITS[unit].label);
   }
+}
+
+function setValue(input, value) {
+  if (input.value !== value) input.value = value;
 }
 
 function targetFromFields() {
@@ -240,7 +246,8 @@ function jointSliderMoved() {
 function markAt(el, q, i) {
   const input = $(`joint-${i}`);
   const lo = Number(input.min), hi = Number(input.max);
-  el.style.left = `calc(${(100 * (Math.min(hi, Math.max(lo, q)) - lo) / (hi - lo)).toFixed(2)}% - 1px)`;
+  const left = `calc(${(100 * (Math.min(hi, Math.max(lo, q)) - lo) / (hi - lo)).toFixed(2)}% - 1px)`;
+  if (el.dataset.left !== left) { el.dataset.left = left; el.style.left = left; }
 }
 
 function refreshJointValues() {
@@ -349,6 +356,8 @@ function renderSolutionTable() {
   });
 }
 
+let renderedWarnings = '';
+let renderedBars = '';
 function renderWarnings() {
   const ik = page.ik;
   const all = [];
@@ -358,25 +367,32 @@ function renderWarnings() {
   }
   if (page.state && Array.isArray(page.state.warnings)) all.push(...page.state.warnings);
   const rows = warningRows(all, page.units, page.near);
-  $('warnings').replaceChildren(...rows.map((r) => {
-    const li = document.createElement('li');
-    li.dataset.code = r.code;
-    li.style.borderLeftColor = rampColour(r.level);
-    li.innerHTML = '<b></b><span></span>';
-    li.firstChild.textContent = r.label;
-    li.lastChild.textContent = r.detail;
-    return li;
-  }));
+  const key = JSON.stringify(rows);
+  if (key !== renderedWarnings) {
+    renderedWarnings = key;
+    $('warnings').replaceChildren(...rows.map((r) => {
+      const li = document.createElement('li');
+      li.dataset.code = r.code;
+      li.style.borderLeftColor = rampColour(r.level);
+      li.innerHTML = '<b></b><span></span>';
+      li.firstChild.textContent = r.label;
+      li.lastChild.textContent = r.detail;
+      return li;
+    }));
+  }
   const ws = ik && ik.workspace;
   const line = $('workspace-line');
   if (ws && Number.isFinite(ws.margin)) {
-    line.textContent = ws.reachable === false
+    setText(line, ws.reachable === false
       ? `outside the workspace by ${formatLength(Math.abs(ws.margin), page.units.length)}: the red frame is the nearest reachable pose`
-      : `inside the workspace, ${formatLength(ws.margin, page.units.length)} from its boundary`;
+      : `inside the workspace, ${formatLength(ws.margin, page.units.length)} from its boundary`);
     line.dataset.reachable = String(ws.reachable !== false);
   }
   const slot = ik && page.chosen >= 0 ? ik.solutions[page.chosen] : null;
   const bars = singularityBars(slot && slot.singularity, page.units, page.near);
+  const barsKey = JSON.stringify(bars);
+  if (barsKey === renderedBars) return;
+  renderedBars = barsKey;
   $('singularity-bars').replaceChildren(...bars.map((b) => {
     const row = document.createElement('div');
     row.className = 'bar-row';

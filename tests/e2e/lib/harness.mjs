@@ -125,7 +125,17 @@ export async function openPage(context, url) {
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
   page.on('requestfailed', (r) => errors.push(`request failed: ${r.url()} ${r.failure() ? r.failure().errorText : ''}`));
-  await page.goto(url, { waitUntil: 'load', timeout: 90000 });
+  const pending = new Map();
+  page.on('request', (r) => pending.set(r, Date.now()));
+  page.on('requestfinished', (r) => pending.delete(r));
+  page.on('requestfailed', (r) => pending.delete(r));
+  try {
+    await page.goto(url, { waitUntil: 'load', timeout: 90000 });
+  } catch (e) {
+    const now = Date.now();
+    const open = [...pending].map(([r, t]) => `${r.url()} (${now - t} ms)`).join(', ');
+    throw new Error(`${e.message}\nrequests still open: ${open || 'none'}`);
+  }
   onFailureDump(async () => (page.isClosed() ? '' : `page events: ${await page.evaluate(() => document.getElementById('events').innerText)}`));
   return { page, errors };
 }
