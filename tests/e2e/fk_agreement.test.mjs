@@ -6,7 +6,7 @@ import { armFromRobot, forwardFrames, flangePose } from '../../web/js/kinematics
 import { quatAngle } from '../../web/js/pose.js';
 
 run('page FK agrees with /fk', async () => {
-  const server = await startServer();
+  const server = await startServer({ browser: false });
   const robot = await getJson(`${server.url}/api/v1/robot`);
   const arm = armFromRobot(robot);
   let seed = 5;

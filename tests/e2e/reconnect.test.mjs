@@ -7,7 +7,7 @@ import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, sk
 
 run('reconnects after the server restarts, live stays off', async () => {
   let server = await startServer();
-  if (!server.proc) skip('this test restarts its own server (IK6R_E2E_URL given)');
+  if (!server.proc) await skip('this test restarts its own server (IK6R_E2E_URL given)');
   const port = Number(new URL(server.url).port);
   const { context } = await launchBrowser();
   const { page, errors } = await openPage(context, `${server.url}/`);

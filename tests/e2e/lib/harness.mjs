@@ -18,8 +18,11 @@ const CHROMIUM = process.env.IK6R_CHROMIUM || '/usr/bin/chromium';
 const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-quic',
   '--no-first-run', '--disable-component-update', '--disable-sync'];
 
-export function skip(why) {
+// Ends the test as skipped, after stopping whatever it started (a server it spawned gets
+// SIGTERM, so it stops its mock board too).
+export async function skip(why) {
   console.log(`SKIP: ${why}`);
+  await cleanup();
   process.exit(SKIP);
 }
 
@@ -59,10 +62,11 @@ const liveChildren = new Set();
 
 // Starts the server and resolves {url, proc, output()} once it prints its first line
 // `listening on http://127.0.0.1:PORT`. IK6R_E2E_URL runs against a server already up.
-export async function startServer({ timeoutMs = 30000, extraArgs = [], port = 0 } = {}) {
+export async function startServer({ timeoutMs = 30000, extraArgs = [], port = 0, browser = true } = {}) {
+  if (browser) await browserPrerequisites();  // skip before starting anything
   if (process.env.IK6R_E2E_URL) return { url: process.env.IK6R_E2E_URL.replace(/\/$/, ''), proc: null, output: () => '' };
   const bin = serverBinary();
-  if (!fs.existsSync(bin)) skip(`server binary ${bin} is not built`);
+  if (!fs.existsSync(bin)) await skip(`server binary ${bin} is not built`);
   // IK6R_E2E_SERIAL=none runs the tests that need no motors against a server built without the bridge.
   const args = ['--serial', process.env.IK6R_E2E_SERIAL || 'mock', '--port', String(port), '--web-root', WEB_ROOT, ...extraArgs];
   const proc = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
@@ -104,11 +108,16 @@ export async function startServer({ timeoutMs = 30000, extraArgs = [], port = 0 
 }
 
 // Launches chromium with a fresh profile; returns {browser, context}.
-export async function launchBrowser() {
+async function browserPrerequisites() {
   const pw = loadPlaywright();
-  if (!pw) skip(`playwright-core is not installed (run npm ci in ${WEB_ROOT})`);
-  if (!fs.existsSync(path.join(WEB_ROOT, 'node_modules', 'three', 'build', 'three.module.js'))) skip('three is not installed (npm ci in web/)');
-  if (!fs.existsSync(CHROMIUM)) skip(`chromium not found at ${CHROMIUM}`);
+  if (!pw) await skip(`playwright-core is not installed (run npm ci in ${WEB_ROOT})`);
+  if (!fs.existsSync(path.join(WEB_ROOT, 'node_modules', 'three', 'build', 'three.module.js'))) await skip('three is not installed (npm ci in web/)');
+  if (!fs.existsSync(CHROMIUM)) await skip(`chromium not found at ${CHROMIUM}`);
+  return pw;
+}
+
+export async function launchBrowser() {
+  const pw = await browserPrerequisites();
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'ik6r-e2e-profile-'));
   cleanups.push(() => fs.rmSync(profile, { recursive: true, force: true }));
   const context = await pw.chromium.launchPersistentContext(profile, {
