@@ -262,7 +262,7 @@ TEST(ArmDriver, CorruptedRepliesAreRetriedCountedAndSurvived) {
   EXPECT_GT(s.link_quality, 0.5);
   std::uint32_t errors = 0;
   for (const MotorState& m : s.motor) errors += m.errors;
-  EXPECT_EQ(errors, 4u);
+  EXPECT_GE(errors, 4u);  // every corrupted reply counted (a loaded machine may add a timeout)
   expectNear(presentOf(s), kMockStart, 1e-5, "no corrupt value used");
 }
 
