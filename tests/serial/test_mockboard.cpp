@@ -135,6 +135,24 @@ TEST(MockBoardCli, UnplugClosesThePtyAndPlugMakesANewOneBehindTheLink) {
   EXPECT_TRUE(bus2.ping(1).ok());
 }
 
+TEST(MockBoardCli, TcpUnplugRefusesClientsUntilPlugOnTheSamePort) {
+  MockBoardProcess mock({}, true);
+  std::string error;
+  auto transport = openTransport(mock.endpoint(), 1000000, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  ASSERT_TRUE(bus.ping(1).ok());
+  ASSERT_EQ(mock.control("unplug"), "ok");
+  EXPECT_EQ(bus.ping(1).status, TxStatus::link_down);
+  EXPECT_EQ(openTransport(mock.endpoint(), 1000000, error), nullptr);
+  ASSERT_EQ(mock.control("plug"), "ok");
+  EXPECT_EQ(mock.readLine(std::chrono::seconds(10)), mock.endpoint());
+  auto again = openTransport(mock.endpoint(), 1000000, error);
+  ASSERT_TRUE(again) << error;
+  Bus bus2(*again, std::chrono::milliseconds(500));
+  EXPECT_TRUE(test::waitUntil([&] { return bus2.ping(1).ok(); }));
+}
+
 TEST(MockBoardCli, RecordsEveryInstructionAsJsonLines) {
   MockBoardProcess mock;
   std::string error;
