@@ -3,19 +3,14 @@
 // by the controller clears it.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, armAndGoLive, STEP_MS } from './lib/harness.mjs';
 
 run('e-stop latches and the server reports it', async () => {
   const server = await startServer();
   const { context } = await launchBrowser();
   const { page, errors } = await openPage(context, `${server.url}/`);
   await pageReady(page);
-  await page.click('#take-control');
-  await page.waitForFunction(() => window.ik6r.page.you && !document.getElementById('arm').disabled, null, { timeout: STEP_MS });
-  await page.click('#arm');
-  await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: STEP_MS });
-  await page.check('#live');
-  await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: STEP_MS });
+  await armAndGoLive(page);
 
   await page.keyboard.press('Escape');
   const s = await until('GET /state to report the e-stop', async () => {

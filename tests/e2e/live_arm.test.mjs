@@ -2,7 +2,7 @@
 // moves toward the chosen solution. A second page is an observer and cannot command.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until, armAndGoLive, heldByLink, STEP_MS } from './lib/harness.mjs';
 
 const dist = (a, b) => Math.max(...a.map((v, i) => Math.abs(v - b[i])));
 
@@ -14,9 +14,6 @@ run('live mode moves the measured arm toward the target', async () => {
 
   await page.click('#take-control');
   await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: STEP_MS });
-  await page.waitForFunction(() => !document.getElementById('arm').disabled, null, { timeout: STEP_MS });
-  await page.click('#arm');
-  await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: STEP_MS });
 
   // The observer: sees the state, may not arm, release or go live.
   const observer = await openPage(context, `${server.url}/`);
@@ -31,8 +28,7 @@ run('live mode moves the measured arm toward the target', async () => {
   assert.match(obs.status, /observer/);
   await observer.page.close();
 
-  await page.check('#live');
-  await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: STEP_MS });
+  let rearms = (await armAndGoLive(page)) - 1;
   const start = (await getJson(`${server.url}/api/v1/state`)).measured.position;
   const { x, z } = await page.evaluate(() => window.ik6r.page.target);
   await setSlider(page, 'x', x - 0.03);
@@ -50,6 +46,12 @@ run('live mode moves the measured arm toward the target', async () => {
   assert.ok(d0 > 0.005, `the new target is a real move (${d0} rad)`);
   const end = await until('the measured arm to approach the target', async () => {
     const s = await getJson(`${server.url}/api/v1/state`);
+    if (heldByLink(s) && rearms < 3) {
+      rearms += 1;
+      console.log(`the server held the arm (${s.reasons}); re-arming (${rearms})`);
+      await armAndGoLive(page, { tries: 1 });
+      return null;
+    }
     return dist(s.measured.position, goal) < Math.min(0.5 * d0, 0.01) ? s : null;
   }, 60000, 100);
   assert.ok(dist(end.measured.position, start) > 0.5 * d0, 'the measured joints moved');

@@ -3,7 +3,7 @@
 // session, and does not turn live back on.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, skip, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, skip, armAndGoLive, STEP_MS } from './lib/harness.mjs';
 
 run('reconnects after the server restarts, live stays off', async () => {
   let server = await startServer();
@@ -12,15 +12,13 @@ run('reconnects after the server restarts, live stays off', async () => {
   const { context } = await launchBrowser();
   const { page, errors } = await openPage(context, `${server.url}/`);
   await pageReady(page);
-  await page.click('#take-control');
-  await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: STEP_MS });
   // Live needs an armed supervisor, which needs the motor link: only with the mock board.
-  const canArm = await page.evaluate(() => !document.getElementById('arm').disabled);
-  if (canArm) {
-    await page.click('#arm');
-    await page.waitForFunction(() => window.ik6r.page.state.armed === true, null, { timeout: STEP_MS });
-    await page.check('#live');
-    await page.waitForFunction(() => window.ik6r.page.live === true, null, { timeout: STEP_MS });
+  const motors = await page.evaluate(() => window.ik6r.page.state.link && window.ik6r.page.state.link.state !== 'none');
+  if (motors) {
+    await armAndGoLive(page);
+  } else {
+    await page.click('#take-control');
+    await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: STEP_MS });
   }
   const session1 = await page.evaluate(() => window.ik6r.page.session);
 

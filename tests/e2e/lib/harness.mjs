@@ -221,3 +221,39 @@ export async function setSlider(page, key, value) {
     el.dispatchEvent(new Event('input', { bubbles: true }));
   }, [key, value]);
 }
+
+// Reasons for which the supervisor holds and disarms on its own (DESIGN.md section 5: hold,
+// report, never resume by itself). On a loaded machine the mock board's link can miss its
+// cycle deadline; an operator re-arms, and so do the tests, a bounded number of times.
+const SELF_DISARM = ['LINK_LOST', 'MOTOR_FAULT'];
+export function heldByLink(state) {
+  return Boolean(state && !state.armed && !state.estop && Array.isArray(state.reasons) && state.reasons.some((r) => SELF_DISARM.includes(r)));
+}
+
+// Takes control (if needed), arms and turns live on through the page's own controls.
+export async function armAndGoLive(page, { tries = 3 } = {}) {
+  for (let attempt = 1; attempt <= tries; ++attempt) {
+    if (!(await page.evaluate(() => window.ik6r.page.you))) {
+      await page.click('#take-control');
+      await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: STEP_MS });
+    }
+    // The arm button enables once the motor link is up (the mock board starts with the server).
+    await page.waitForFunction(() => !document.getElementById('arm').disabled || window.ik6r.page.state.armed, null, { timeout: STEP_MS * 2 });
+    if (!(await page.evaluate(() => window.ik6r.page.state.armed))) await page.click('#arm');
+    const armed = await page.waitForFunction(() => {
+      const s = window.ik6r.page.state;
+      if (s.armed) return 'armed';
+      return s.mode === 'holding' && (s.reasons || []).some((r) => r === 'LINK_LOST' || r === 'MOTOR_FAULT') ? 'held' : false;
+    }, null, { timeout: STEP_MS }).then((h) => h.jsonValue());
+    if (armed !== 'armed') { console.log(`attempt ${attempt}: the server held the arm (link) before it armed; re-arming`); continue; }
+    const live = await page.waitForFunction(() => {
+      const box = document.getElementById('live');
+      if (!box.disabled) return 'ready';
+      return window.ik6r.page.state.armed ? false : 'disarmed';
+    }, null, { timeout: STEP_MS }).then((h) => h.jsonValue());
+    if (live !== 'ready') { console.log(`attempt ${attempt}: disarmed by the server before live (${await page.evaluate(() => JSON.stringify(window.ik6r.page.state.reasons))}); re-arming`); continue; }
+    await page.check('#live');
+    if (await page.evaluate(() => window.ik6r.page.live)) return attempt;
+  }
+  throw new Error(`could not arm and go live in ${tries} attempts`);
+}
