@@ -64,7 +64,9 @@ class SupervisedMotion(unittest.TestCase):
         return (t0 + t1) / 2 - stats["t"]
 
     def connect(self):
-        return websockets.connect(self.server.ws_url, subprotocols=SUB, open_timeout=30)
+        # max_queue=None: these clients stream without reading every state frame; a bounded
+        # client queue would stop the client reading and stall its own close handshake.
+        return websockets.connect(self.server.ws_url, subprotocols=SUB, open_timeout=30, max_queue=None)
 
     async def take_control_and_arm(self, ws):
         await recv_op(ws, "hello")
