@@ -49,7 +49,9 @@ run('live mode moves the measured arm toward the target', async () => {
     if (heldByLink(s) && rearms < 3) {
       rearms += 1;
       console.log(`the server held the arm (${s.reasons}); re-arming (${rearms})`);
-      await armAndGoLive(page, { tries: 1 });
+      // Re-arm only once the page itself has seen the hold (its state stream lags REST).
+      await page.waitForFunction(() => !window.ik6r.page.state.armed && !window.ik6r.page.live, null, { timeout: STEP_MS });
+      await armAndGoLive(page, { tries: 2 });
       return null;
     }
     return dist(s.measured.position, goal) < Math.min(0.5 * d0, 0.01) ? s : null;

@@ -14,12 +14,12 @@ run('measure page figures', async () => {
   const server = await startServer();
   const { context } = await launchBrowser();
 
+  // First render, three times: a cold load, then reloads with the module cache warm.
   const firstRenders = [];
-  let page;
+  const { page } = await openPage(context, `${server.url}/`);
   for (let i = 0; i < 3; ++i) {
-    if (page) await page.close();
-    ({ page } = await openPage(context, `${server.url}/`));
-    await page.waitForFunction(() => window.ik6r && window.ik6r.stats.firstArmRenderMs !== null, null, { timeout: 20000, polling: 20 });
+    if (i > 0) await page.goto(`${server.url}/`, { waitUntil: 'load', timeout: 90000 });
+    await page.waitForFunction(() => window.ik6r && window.ik6r.stats.firstArmRenderMs !== null, null, { timeout: 60000, polling: 20 });
     firstRenders.push(await page.evaluate(() => window.ik6r.stats.firstArmRenderMs));
   }
   await pageReady(page);

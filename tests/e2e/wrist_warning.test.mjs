@@ -29,7 +29,7 @@ run('wrist-singular target shows the wrist warning', async () => {
       await page.locator(`#num-${k}`).blur();
     }
     // Wait for the answer to the last field, not to an intermediate one.
-    await page.waitForFunction((b) => window.ik6r.page.drawnSeq > b && window.ik6r.coalescer.pending === null
+    await page.waitForFunction((b) => window.ik6r.page.drawnSeq > b && window.ik6r.page.drawnSeq === window.ik6r.page.ikSeq && window.ik6r.coalescer.pending === null
       && window.ik6r.coalescer.inflight === null, before, { timeout: STEP_MS, polling: 10 });
   };
   await typePose(await fkOf(withPhi5(0.6)));

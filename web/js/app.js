@@ -30,7 +30,7 @@ const page = {
   target: { x: 0.5, y: 0, z: 0.5, roll: 0, pitch: 0, yaw: 0 },
   targetPose: null,
   targetTouched: false,
-  ik: null, chosen: -1, lockedBranch: null, drawnSeq: 0,
+  ik: null, chosen: -1, lockedBranch: null, ikSeq: 0, ikDirty: false, drawnSeq: 0,
   state: null, lastStateAt: null, drawnMeasured: null,
   you: false, owner: null, session: null,
   linkStatus: 'connecting',
@@ -276,12 +276,14 @@ function refreshJointValues() {
 }
 
 // ---------------------------------------------------------------- IK view
+// A reply is taken at once (seed, chosen slot) but drawn once per frame: during a drag the
+// replies can outpace the screen, and only the newest needs ghosts and panels.
 function onIk(msg) {
   const now = performance.now();
   const inputAt = coalescer.reply(msg.seq, now);
   stats.ikReplies += 1;
-  if (Number.isInteger(msg.seq) && msg.seq < page.drawnSeq) return;  // an older answer overtaken
-  page.drawnSeq = msg.seq || page.drawnSeq;
+  if (Number.isInteger(msg.seq) && msg.seq < page.ikSeq) return;  // an older answer overtaken
+  page.ikSeq = msg.seq || page.ikSeq;
   page.ik = msg;
   let chosen = chosenIndex(msg);
   if (chosen < 0) {
@@ -293,7 +295,14 @@ function onIk(msg) {
   }
   page.chosen = chosen;
   if (page.lockedBranch !== null && $('branch-lock').checked === false) page.lockedBranch = null;
+  page.ikDirty = true;
+  if (inputAt !== null) page.pendingLatencyInput = page.pendingLatencyInput ?? inputAt;
+}
 
+function drawIk() {
+  const msg = page.ik;
+  const chosen = page.chosen;
+  page.ikDirty = false;
   const ghosts = msg.solutions.map((s, i) => {
     const q = positionsInArmOrder(s.joint_state);
     if (!q) return null;
@@ -307,8 +316,8 @@ function onIk(msg) {
   renderSolutionTable();
   renderWarnings();
   refreshJointValues();
-  $('solve-time').textContent = Number.isFinite(msg.solve_us) ? `solved in ${msg.solve_us.toFixed(0)} µs${msg.accepted === false && page.live ? ' · not accepted' : ''}` : '';
-  if (inputAt !== null) page.pendingLatencyInput = page.pendingLatencyInput ?? inputAt;
+  setText($('solve-time'), Number.isFinite(msg.solve_us) ? `solved in ${msg.solve_us.toFixed(0)} µs${msg.accepted === false && page.live ? ' · not accepted' : ''}` : '');
+  page.drawnSeq = page.ikSeq;
 }
 
 // Slot flags in a few words: "near_wrist_singularity" -> "near wrist".
@@ -549,6 +558,7 @@ function command(op) {
 // ---------------------------------------------------------------- loops
 function frame() {
   requestAnimationFrame(frame);
+  if (page.ikDirty && page.arm) drawIk();
   if (!view || !(view.dirty || view.dragging)) return;
   view.render();
   const t = performance.now();
