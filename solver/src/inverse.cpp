@@ -434,6 +434,70 @@ void fillPair(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>
   finishSlot(opt, el, flip);
 }
 
+// All 8 slots at once, joint by joint: the 8 angles of one joint wrap and convert in a loop the
+// compiler can vectorise; only angles outside a narrow joint range take pickJoint's search.
+template <class S>
+void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt, const Goal<S>& g,
+             const Shoulder<S>& sh, const Elbow<S> (&el)[2], const Wrist<S> (&wr)[4], Solutions<S>& out) noexcept {
+  S phi[6][8];
+  for (int s = 0; s < 2; ++s)
+    for (int e = 0; e < 2; ++e) {
+      const int k = slotIndex(s, e, 0);
+      const Wrist<S>& w = wr[2 * s + e];
+      phi[0][k] = phi[0][k + 1] = sh.phi1[s];
+      phi[1][k] = phi[1][k + 1] = el[s].phi2[e];
+      phi[2][k] = phi[2][k + 1] = el[s].phi3[e];
+      phi[3][k] = w.phi4;
+      phi[3][k + 1] = w.phi4 + kPi<S>;
+      phi[4][k] = w.phi5;
+      phi[4][k + 1] = -w.phi5;
+      phi[5][k] = w.phi6;
+      phi[5][k + 1] = w.phi6 + kPi<S>;
+    }
+  const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
+  unsigned mask[8] = {};
+  for (int j = 0; j < 6; ++j) {
+    const std::size_t jj = static_cast<std::size_t>(j);
+    const S dir = arm.direction[jj], off = arm.offset[jj], cur = current[jj];
+    const bool continuous = arm.continuous[jj];
+    const S ref = continuous ? cur : S(0);  // continuous joints unwrap around the current angle (eq. 51)
+    S q[8];
+    int wild = 0;  // bitwise, not short-circuit, so the loop vectorises
+    for (int k = 0; k < 8; ++k) {
+      S a = dir * (phi[j][k] - off) - ref;
+      wild |= static_cast<int>(a > S(3) * pi) | static_cast<int>(a < S(-3) * pi);
+      a -= two_pi * static_cast<S>(a > pi);
+      a += two_pi * static_cast<S>(a <= -pi);
+      q[k] = ref + a;
+    }
+    if (wild)  // more than a turn and a half away: the general wrap
+      for (int k = 0; k < 8; ++k) q[k] = ref + wrapToPi(dir * (phi[j][k] - off) - ref);
+    if (opt.check_limits && !continuous) {
+      const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
+      const bool narrow = hi - lo < two_pi;
+      for (int k = 0; k < 8; ++k) {
+        if (narrow && q[k] >= lo && q[k] <= hi) continue;
+        S picked;
+        if (!pickJoint(arm, j, phi[j][k], cur, opt, picked)) mask[k] |= 1u << j;
+        q[k] = picked;
+      }
+    }
+    for (int k = 0; k < 8; ++k) out.slot[static_cast<std::size_t>(k)].q[jj] = q[k];
+  }
+  for (int s = 0; s < 2; ++s)
+    for (int e = 0; e < 2; ++e) {
+      const std::uint16_t flags = pairFlags(opt, g, sh, el[s], wr[2 * s + e]);
+      for (int w = 0; w < 2; ++w) {
+        const int k = slotIndex(s, e, w);
+        Slot<S>& slot = out.slot[static_cast<std::size_t>(k)];
+        slot.limit_mask = static_cast<std::uint8_t>(mask[k]);
+        slot.flags = flags;
+        slot.distance = SingularityDistance<S>{g.shoulder_distance, el[s].distance, wr[2 * s + e].sin5};
+        finishSlot(opt, el[s], slot);
+      }
+    }
+}
+
 template <class S>
 bool finiteJoints(const Joints<S>& q) noexcept {
   for (S v : q)
@@ -510,10 +574,7 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
     b2.run();
   }
   for (auto& w : wr) wristAngles(w, b2);
-  for (int s = 0; s < 2; ++s)
-    for (int e = 0; e < 2; ++e)
-      fillPair(arm, current, opt, g, sh, s, el[s], e, wr[2 * s + e], out.slot[static_cast<std::size_t>(slotIndex(s, e, 0))],
-               out.slot[static_cast<std::size_t>(slotIndex(s, e, 1))]);
+  fillAll(arm, current, opt, g, sh, el, wr, out);
   out.status = Status::unreachable;
   for (const auto& s : out.slot)
     if (rank(s.status) < rank(out.status)) out.status = s.status;
