@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ik6r/server/json_writer.hpp"
 #include "ik6r/server/pose_convert.hpp"
 
 namespace ik6r::server {
@@ -89,48 +90,6 @@ bool finiteJoints(const Joints<double>& q) noexcept {
 
 Json singularityJson(const SingularityDistance<double>& d) {
   return {{"shoulder", d.shoulder}, {"elbow", d.elbow}, {"wrist", d.wrist}};
-}
-
-Json slotJson(const ArmDescription& arm, const Slot<double>& s, int index, const Joints<double>& seed) {
-  const bool finite = finiteJoints(s.q);
-  Json reasons = Json::array();
-  if (!finite) {
-    reasons.push_back("NON_FINITE_RESULT");
-  } else {
-    switch (s.status) {
-      case Status::ok: break;
-      case Status::approximate: reasons.push_back("APPROXIMATE"); break;
-      case Status::joint_limit:
-        for (int i = 0; i < 6; ++i)
-          if (s.limit_mask & (1u << i)) reasons.push_back("JOINT_LIMIT:j" + std::to_string(i + 1));
-        break;
-      case Status::unreachable: reasons.push_back("UNREACHABLE"); break;
-      case Status::singular: reasons.push_back("SINGULAR"); break;
-      case Status::invalid_pose: reasons.push_back("INVALID_POSE"); break;
-      case Status::invalid_seed: reasons.push_back("INVALID_SEED"); break;
-    }
-    if (s.flags & kOutsideFoldLimit) reasons.push_back("FOLD_LIMIT");
-  }
-  Json flags = Json::array();
-  for (const auto& f : kFlagNames)
-    if (s.flags & f.bit) flags.push_back(f.name);
-  // A non-finite slot reports the seed so that no null reaches the client (protocol.md: the
-  // joint_state is always present).
-  const Joints<double>& shown = finite ? s.q : seed;
-  SingularityDistance<double> d = s.distance;
-  if (!std::isfinite(d.shoulder) || !std::isfinite(d.elbow) || !std::isfinite(d.wrist)) d = {};
-  return {{"index", index},
-          {"branch",
-           {{"shoulder", kShoulder[slotShoulder(index)]},
-            {"elbow", kElbow[slotElbow(index)]},
-            {"wrist", kWrist[slotWrist(index)]}}},
-          {"valid", finite && s.valid()},
-          {"status", finite ? to_string(s.status) : "unreachable"},
-          {"reasons", std::move(reasons)},
-          {"flags", std::move(flags)},
-          {"joint_state", jointStateJson(arm, shown)},
-          {"distance_from_seed", finite ? jointDistance(s.q, seed) : 0.0},
-          {"singularity", singularityJson(d)}};
 }
 
 Json singularityWarnings(const Slot<double>& s) {
@@ -313,31 +272,122 @@ Json jointStateJson(const ArmDescription& arm, const Joints<double>& q) {
   return {{"name", arm.joint_names}, {"position", q}};
 }
 
-Json ikReplyJson(const ArmDescription& arm, const IkAnswer& a) {
-  Json solutions = Json::array();
-  for (int i = 0; i < 8; ++i) solutions.push_back(slotJson(arm, a.solutions.slot[static_cast<std::size_t>(i)], i, a.seed));
+namespace {
+
+void writeJoints(JsonWriter& w, const ArmDescription& arm, const Joints<double>& q) {
+  w.beginObject().key("name").beginArray();
+  for (const auto& n : arm.joint_names) w.value(n);
+  w.endArray().key("position").beginArray();
+  for (const double v : q) w.value(v);
+  w.endArray().endObject();
+}
+
+void writeWarning(JsonWriter& w, const char* code, const std::string& message, std::optional<double> value,
+                  std::optional<int> joint) {
+  w.beginObject().key("code").value(code).key("message").value(message).key("value");
+  if (value && std::isfinite(*value)) w.value(*value);
+  else w.null();
+  w.key("joint");
+  if (joint) w.value(*joint);
+  else w.null();
+  w.endObject();
+}
+
+void writePose(JsonWriter& w, const Pose<double>& pose) {
+  const Quaternion q = toQuaternion(pose.R);
+  w.beginObject().key("position").beginObject().key("x").value(pose.p.x).key("y").value(pose.p.y).key("z").value(pose.p.z);
+  w.endObject().key("orientation").beginObject().key("x").value(q.x).key("y").value(q.y).key("z").value(q.z).key("w").value(q.w);
+  w.endObject().endObject();
+}
+
+}  // namespace
+
+std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json& extra) {
+  JsonWriter w;
   const bool ok = usable(a);
   const bool has_best = a.best.index >= 0 && finiteJoints(a.best.solution.q);
-  Json warnings = has_best ? singularityWarnings(a.best.solution) : Json::array();
+  w.beginObject().key("error_code").beginObject();
+  if (ok) {
+    w.key("val").value(kSuccess.val).key("name").value(kSuccess.name).key("message").value("");
+  } else {
+    w.key("val").value(kNoIkSolution.val).key("name").value(kNoIkSolution.name);
+    w.key("message").value(std::string("best slot: ") + (has_best ? to_string(a.best.status) : "none"));
+  }
+  w.endObject().key("best_index").value(has_best ? a.best.index : -1).key("solutions").beginArray();
+  for (int i = 0; i < 8; ++i) {
+    const Slot<double>& s = a.solutions.slot[static_cast<std::size_t>(i)];
+    const bool finite = finiteJoints(s.q);
+    w.beginObject().key("index").value(i).key("branch").beginObject();
+    w.key("shoulder").value(kShoulder[slotShoulder(i)]).key("elbow").value(kElbow[slotElbow(i)]);
+    w.key("wrist").value(kWrist[slotWrist(i)]).endObject();
+    w.key("valid").value(finite && s.valid()).key("status").value(finite ? to_string(s.status) : "unreachable");
+    w.key("reasons").beginArray();
+    if (!finite) {
+      w.value("NON_FINITE_RESULT");
+    } else {
+      switch (s.status) {
+        case Status::ok: break;
+        case Status::approximate: w.value("APPROXIMATE"); break;
+        case Status::joint_limit:
+          for (int j = 0; j < 6; ++j)
+            if (s.limit_mask & (1u << j)) w.value("JOINT_LIMIT:j" + std::to_string(j + 1));
+          break;
+        case Status::unreachable: w.value("UNREACHABLE"); break;
+        case Status::singular: w.value("SINGULAR"); break;
+        case Status::invalid_pose: w.value("INVALID_POSE"); break;
+        case Status::invalid_seed: w.value("INVALID_SEED"); break;
+      }
+      if (s.flags & kOutsideFoldLimit) w.value("FOLD_LIMIT");
+    }
+    w.endArray().key("flags").beginArray();
+    for (const auto& f : kFlagNames)
+      if (s.flags & f.bit) w.value(f.name);
+    w.endArray().key("joint_state");
+    // A non-finite slot reports the seed so that no null reaches the client (protocol.md: the
+    // joint_state is always present).
+    writeJoints(w, arm, finite ? s.q : a.seed);
+    w.key("distance_from_seed").value(finite ? jointDistance(s.q, a.seed) : 0.0);
+    SingularityDistance<double> d = s.distance;
+    if (!std::isfinite(d.shoulder) || !std::isfinite(d.elbow) || !std::isfinite(d.wrist)) d = {};
+    w.key("singularity").beginObject().key("shoulder").value(d.shoulder).key("elbow").value(d.elbow);
+    w.key("wrist").value(d.wrist).endObject().endObject();
+  }
+  w.endArray().key("warnings").beginArray();
   const double margin = std::isfinite(a.solutions.workspace_margin) ? a.solutions.workspace_margin : 0.0;
   const bool reachable = margin >= 0;
+  if (has_best) {
+    const Slot<double>& s = a.best.solution;
+    if (s.flags & kNearShoulderSingularity)
+      writeWarning(w, "NEAR_SHOULDER_SINGULARITY", "wrist point " + fmt(s.distance.shoulder) + " m from axis 1",
+                   s.distance.shoulder, std::nullopt);
+    if (s.flags & kNearElbowSingularity)
+      writeWarning(w, "NEAR_ELBOW_SINGULARITY", "arm " + fmt(s.distance.elbow) + " m from stretched or folded",
+                   s.distance.elbow, std::nullopt);
+    if (s.flags & kNearWristSingularity)
+      writeWarning(w, "NEAR_WRIST_SINGULARITY", "|sin phi5| = " + fmt(s.distance.wrist), s.distance.wrist, std::nullopt);
+  }
   if (!reachable)
-    warnings.push_back(warningJson("OUTSIDE_WORKSPACE", "pose is " + fmt(-margin) + " m outside the workspace", margin));
+    writeWarning(w, "OUTSIDE_WORKSPACE", "pose is " + fmt(-margin) + " m outside the workspace", margin, std::nullopt);
   if (has_best)
     for (int i = 0; i < 6; ++i)
       if (a.best.solution.limit_mask & (1u << i))
-        warnings.push_back(warningJson("JOINT_LIMIT", arm.joint_names[static_cast<std::size_t>(i)] + " outside its limits",
-                                       std::nullopt, i + 1));
-  Json reply = {{"error_code", ok ? errorCodeJson(kSuccess)
-                                  : errorCodeJson(kNoIkSolution, std::string("best slot: ") +
-                                                                     (has_best ? to_string(a.best.status) : "none"))},
-                {"best_index", has_best ? a.best.index : -1},
-                {"solutions", std::move(solutions)},
-                {"warnings", std::move(warnings)},
-                {"workspace", {{"reachable", reachable}, {"margin", margin}}}};
-  if (!reachable && has_best) reply["approximate_pose"] = poseJson(forward(arm.arm, a.best.solution.q));
-  return reply;
+        writeWarning(w, "JOINT_LIMIT", arm.joint_names[static_cast<std::size_t>(i)] + " outside its limits", std::nullopt,
+                     i + 1);
+  w.endArray().key("workspace").beginObject().key("reachable").value(reachable).key("margin").value(margin).endObject();
+  if (!reachable && has_best) {
+    w.key("approximate_pose");
+    writePose(w, forward(arm.arm, a.best.solution.q));
+  }
+  if (extra.is_object())
+    for (const auto& [k, v] : extra.items()) {
+      requireFinite(v);
+      w.key(k).raw(v.dump());
+    }
+  w.endObject();
+  return w.take();
 }
+
+Json ikReplyJson(const ArmDescription& arm, const IkAnswer& a) { return Json::parse(ikReplyText(arm, a)); }
 
 Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q) {
   const Pose<double> pose = forward(arm.arm, q);

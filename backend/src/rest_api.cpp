@@ -7,10 +7,10 @@ namespace {
 
 constexpr std::string_view kPrefix = "/api/v1";
 
-RestReply bad(const ApiError& e) { return {400, errorJson(e.field(), e.what()), ""}; }
+RestReply bad(const ApiError& e) { return {400, errorJson(e.field(), e.what()), "", ""}; }
 
 RestReply methodNotAllowed(const char* allow) {
-  return {405, errorJson("method", std::string("use ") + allow), allow};
+  return {405, errorJson("method", std::string("use ") + allow), allow, ""};
 }
 
 Json parseBody(std::string_view body) {
@@ -43,30 +43,30 @@ Json RestApi::controlJson(const std::string& client) const {
 
 RestReply RestApi::refusal(const Verdict& v) const {
   switch (v.refusal) {
-    case Refusal::ok: return {200, Json::object(), ""};
+    case Refusal::ok: return {200, Json::object(), "", ""};
     case Refusal::not_controller:
-      return {409, {{"error_code", errorCodeJson(kControlFailed, v.message)}, {"control", controlJson("")}}, ""};
-    case Refusal::estopped: return {423, {{"error_code", errorCodeJson(kPreempted, v.message)}}, ""};
+      return {409, {{"error_code", errorCodeJson(kControlFailed, v.message)}, {"control", controlJson("")}}, "", ""};
+    case Refusal::estopped: return {423, {{"error_code", errorCodeJson(kPreempted, v.message)}}, "", ""};
     case Refusal::disarmed:
     case Refusal::no_link:
-    case Refusal::driver_error: return {409, {{"error_code", errorCodeJson(kControlFailed, v.message)}}, ""};
+    case Refusal::driver_error: return {409, {{"error_code", errorCodeJson(kControlFailed, v.message)}}, "", ""};
     case Refusal::jump:
-    case Refusal::limits: return {422, {{"error_code", errorCodeJson(kInvalidMotionPlan, v.message)}}, ""};
+    case Refusal::limits: return {422, {{"error_code", errorCodeJson(kInvalidMotionPlan, v.message)}}, "", ""};
   }
-  return {500, errorJson("", "unknown refusal"), ""};
+  return {500, errorJson("", "unknown refusal"), "", ""};
 }
 
 RestReply RestApi::ik(const RestRequest& r) const {
   const IkRequest req = parseIkRequest(parseBody(r.body), arm_);
   const Joints<double> seed = req.seed ? *req.seed : supervisor_.commanded();
-  return {200, ikReplyJson(arm_, solveIk(arm_, req.pose, seed, req.options)), ""};
+  return {200, Json(), "", ikReplyText(arm_, solveIk(arm_, req.pose, seed, req.options))};
 }
 
 RestReply RestApi::fk(const RestRequest& r) const {
   const Json body = parseBody(r.body);
   const auto js = body.find("joint_state");
   if (js == body.end()) throw ApiError("joint_state", "missing");
-  return {200, fkReplyJson(arm_, parseJointState(*js, "joint_state", arm_)), ""};
+  return {200, fkReplyJson(arm_, parseJointState(*js, "joint_state", arm_)), "", ""};
 }
 
 RestReply RestApi::move(const RestRequest& r) const {
@@ -84,29 +84,29 @@ RestReply RestApi::move(const RestRequest& r) const {
     const IkAnswer a = solveIk(arm_, req.pose, seed, req.options);
     if (!usable(a)) {
       Json reply = ikReplyJson(arm_, a);
-      return {422, {{"error_code", reply["error_code"]}, {"ik", std::move(reply)}}, ""};
+      return {422, {{"error_code", reply["error_code"]}, {"ik", std::move(reply)}}, "", ""};
     }
     target = a.best.solution.q;
   }
   if (Verdict v = supervisor_.moveTarget(r.client, target); !v.ok()) return refusal(v);
-  return {202, {{"accepted", true}, {"target", jointStateJson(arm_, target)}}, ""};
+  return {202, {{"accepted", true}, {"target", jointStateJson(arm_, target)}}, "", ""};
 }
 
 RestReply RestApi::handle(const RestRequest& r) const {
   std::string_view path = r.path;
   if (path == "/ik") path = "/api/v1/ik";
   if (path == "/fk") path = "/api/v1/fk";
-  if (!isApiPath(path)) return {404, errorJson("path", "no such route"), ""};
+  if (!isApiPath(path)) return {404, errorJson("path", "no such route"), "", ""};
   const std::string_view route = path.substr(kPrefix.size());
   const bool get = r.method == "GET" || r.method == "HEAD";
   const bool post = r.method == "POST";
   try {
-    if (route == "/info") return get ? RestReply{200, info_, ""} : methodNotAllowed("GET");
-    if (route == "/robot") return get ? RestReply{200, robot_, ""} : methodNotAllowed("GET");
-    if (route == "/openapi.json") return get ? RestReply{200, openapi_, ""} : methodNotAllowed("GET");
+    if (route == "/info") return get ? RestReply{200, info_, "", ""} : methodNotAllowed("GET");
+    if (route == "/robot") return get ? RestReply{200, robot_, "", ""} : methodNotAllowed("GET");
+    if (route == "/openapi.json") return get ? RestReply{200, openapi_, "", ""} : methodNotAllowed("GET");
     if (route == "/state") {
       if (!get) return methodNotAllowed("GET");
-      return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), r.client), ""};
+      return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), r.client), "", ""};
     }
     if (route == "/ik") return post ? ik(r) : methodNotAllowed("POST");
     if (route == "/fk") return post ? fk(r) : methodNotAllowed("POST");
@@ -114,37 +114,37 @@ RestReply RestApi::handle(const RestRequest& r) const {
     if (route == "/estop") {
       if (!post) return methodNotAllowed("POST");
       supervisor_.estop(r.client, "REST /estop");
-      return {200, {{"estop", true}}, ""};
+      return {200, {{"estop", true}}, "", ""};
     }
     if (route == "/estop/reset") {
       if (!post) return methodNotAllowed("POST");
       if (Verdict v = supervisor_.resetEstop(r.client); !v.ok()) return refusal(v);
-      return {200, {{"estop", false}}, ""};
+      return {200, {{"estop", false}}, "", ""};
     }
     if (route == "/arm") {
       if (!post) return methodNotAllowed("POST");
       if (Verdict v = supervisor_.arm(r.client); !v.ok()) return refusal(v);
-      return {200, {{"armed", true}}, ""};
+      return {200, {{"armed", true}}, "", ""};
     }
     if (route == "/disarm") {
       if (!post) return methodNotAllowed("POST");
       supervisor_.disarm(r.client);
-      return {200, {{"armed", false}}, ""};
+      return {200, {{"armed", false}}, "", ""};
     }
     if (route == "/control/request") {
       if (!post) return methodNotAllowed("POST");
       const bool granted = supervisor_.requestControl(r.client);
-      return {granted ? 200u : 409u, controlJson(r.client), ""};
+      return {granted ? 200u : 409u, controlJson(r.client), "", ""};
     }
     if (route == "/control/release") {
       if (!post) return methodNotAllowed("POST");
       supervisor_.releaseControl(r.client);
-      return {200, controlJson(r.client), ""};
+      return {200, controlJson(r.client), "", ""};
     }
   } catch (const ApiError& e) {
     return bad(e);
   }
-  return {404, errorJson("path", "no such route"), ""};
+  return {404, errorJson("path", "no such route"), "", ""};
 }
 
 }  // namespace ik6r::server

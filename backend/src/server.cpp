@@ -428,23 +428,22 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         answer.best.status = slot.status;
       }
     }
-    Json reply = ikReplyJson(shared_.arm, answer);
+    Json extra = Json::object();
     bool accepted = false;
     if (live) {
       Verdict v;
       if (!usable(answer)) v = {Refusal::jump, "no valid IK solution: not sent"};
       else v = shared_.supervisor.streamTarget(id_, answer.best.solution.q, answer.best.index, received);
       accepted = v.ok();
-      if (!accepted) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
+      if (!accepted) extra["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
     }
     if (usable(answer)) last_solution_ = answer.best.solution.q;
-    reply["op"] = "ik";
-    reply["id"] = id;
-    reply["seq"] = seq ? Json(*seq) : Json(nullptr);
-    reply["accepted"] = accepted;
-    reply["solve_us"] = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-    requireFinite(reply);
-    pending_ik_ = std::make_shared<const std::string>(reply.dump());
+    extra["op"] = "ik";
+    extra["id"] = id;
+    extra["seq"] = seq ? Json(*seq) : Json(nullptr);
+    extra["accepted"] = accepted;
+    extra["solve_us"] = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    pending_ik_ = std::make_shared<const std::string>(ikReplyText(shared_.arm, answer, extra));
     maybeWrite();
   }
 
@@ -670,6 +669,14 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     return finish(std::move(res), req);
   }
 
+  http::message_generator textReply(const http::request<http::string_body>& req, unsigned status, const std::string& json) {
+    http::response<http::string_body> res{static_cast<http::status>(status), req.version()};
+    res.set(http::field::content_type, "application/json");
+    res.set(http::field::cache_control, "no-store");
+    if (req.method() != http::verb::head) res.body() = json;
+    return finish(std::move(res), req);
+  }
+
   // Token from "Authorization: Bearer T", the ik6r_token cookie, or (WebSocket) a
   // subprotocol "ik6r.token.T".
   bool tokenOk(const http::request<http::string_body>& req) const {
@@ -755,6 +762,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       r.body = req.body();
       if (const auto c = req.find("X-Ik6r-Client"); c != req.end()) r.client = restClient(c->value());
       const RestReply reply = shared_.rest->handle(r);
+      if (!reply.text.empty()) return textReply(req, reply.status, reply.text);
       return jsonReply(req, reply.status, reply.body, reply.allow);
     }
     if (shared_.config.web_root.empty()) return jsonReply(req, 404, errorJson("path", "no such route (no --web-root)"));

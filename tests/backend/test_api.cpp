@@ -198,3 +198,30 @@ TEST(RequireFinite, CatchesNaNBeforeItBecomesNull) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(IkReplyText, ParsesToTheSameValuesAsTheTreeAndRoundTripsDoubles) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < 100; ++n) {
+    Pose<double> pose = forward(paper().arm, Joints<double>{u(rng), 1 + u(rng), 1.5 + u(rng), u(rng), u(rng), u(rng)});
+    if (n % 10 == 0) pose.p = {2.0 + u(rng), u(rng), u(rng)};  // outside: approximate_pose, warnings
+    const IkAnswer a = solveIk(paper(), pose, Joints<double>{0, 1.2, 1.5, 0, 0.4, 0}, {});
+    const Json extra = {{"op", "ik"}, {"id", "x\"y"}, {"seq", 7}};
+    const Json parsed = Json::parse(ikReplyText(paper(), a, extra));
+    EXPECT_EQ(parsed["op"], "ik");
+    EXPECT_EQ(parsed["id"], "x\"y");
+    EXPECT_EQ(parsed["seq"], 7);
+    for (std::size_t s = 0; s < 8; ++s)
+      for (std::size_t i = 0; i < 6; ++i)
+        EXPECT_EQ(parsed["solutions"][s]["joint_state"]["position"][i].get<double>(), a.solutions.slot[s].q[i]);
+  }
+}
+
+TEST(IkReplyText, RefusesNonFiniteExtras) {
+  const IkAnswer a = solveIk(paper(), forward(paper().arm, Joints<double>{0, 1.2, 1.5, 0, 0.4, 0}), {}, {});
+  EXPECT_THROW(ikReplyText(paper(), a, Json{{"solve_us", std::nan("")}}), std::logic_error);
+}
+
+}  // namespace

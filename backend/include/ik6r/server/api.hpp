@@ -81,6 +81,9 @@ Json poseJson(const Pose<double>& pose);
 Json rpyJson(const Pose<double>& pose);
 Json jointStateJson(const ArmDescription& arm, const Joints<double>& q);
 Json ikReplyJson(const ArmDescription& arm, const IkAnswer& answer);
+// The same reply serialised directly (the hot path), with the members of `extra` (an object,
+// e.g. op, id, seq) appended. Throws std::logic_error on a non-finite number.
+std::string ikReplyText(const ArmDescription& arm, const IkAnswer& answer, const Json& extra = Json());
 Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q);
 Json limitsJson(const ArmDescription& arm);
 Json robotJson(const ArmDescription& arm);

@@ -23,6 +23,7 @@ struct RestReply {
   unsigned status = 200;
   Json body;
   std::string allow;  // for 405
+  std::string text;   // when not empty: the body, already serialised (the /ik hot path)
 };
 
 class RestApi {
