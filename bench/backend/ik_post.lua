@@ -13,10 +13,10 @@ end
 
 done = function(summary, latency, requests)
   local seconds = summary.duration / 1e6
-  io.write(string.format("rest_ik requests=%d seconds=%.2f req_per_s=%.0f errors=%d non200=%d\n",
-    summary.requests, seconds, summary.requests / seconds,
-    summary.errors.connect + summary.errors.read + summary.errors.write + summary.errors.timeout,
-    non200))
+  io.write(string.format("rest_ik requests=%d seconds=%.2f req_per_s=%.0f non200=%d " ..
+    "errors connect=%d read=%d write=%d timeout=%d\n",
+    summary.requests, seconds, summary.requests / seconds, non200,
+    summary.errors.connect, summary.errors.read, summary.errors.write, summary.errors.timeout))
   io.write(string.format("rest_ik latency_ms p50=%.3f p90=%.3f p99=%.3f p99.9=%.3f max=%.3f\n",
     latency:percentile(50) / 1e3, latency:percentile(90) / 1e3, latency:percentile(99) / 1e3,
     latency:percentile(99.9) / 1e3, latency.max / 1e3))

@@ -25,7 +25,7 @@ port=$(sed -n 's/^listening on http:\/\/127.0.0.1:\([0-9]*\)$/\1/p' "$out")
 rss() { awk '/VmRSS/ {print $2}' /proc/$pid/status; }
 
 # Warm-up, then the measured run.
-wrk -t1 -c4 -d2s -s bench/backend/ik_post.lua "http://127.0.0.1:$port" >/dev/null
+wrk -t1 -c"$CONNECTIONS" -d3s -s bench/backend/ik_post.lua "http://127.0.0.1:$port" >/dev/null
 rss_before=$(rss)
 wrk -t"$THREADS" -c"$CONNECTIONS" -d"$DURATION" -s bench/backend/ik_post.lua "http://127.0.0.1:$port" | grep '^rest_ik'
 rss_after=$(rss)
