@@ -51,7 +51,7 @@ run('live mode moves the measured arm toward the target', async () => {
       console.log(`the server held the arm (${s.reasons}); re-arming (${rearms})`);
       // Re-arm only once the page itself has seen the hold (its state stream lags REST).
       await page.waitForFunction(() => !window.ik6r.page.state.armed && !window.ik6r.page.live, null, { timeout: STEP_MS });
-      await armAndGoLive(page, { tries: 2 });
+      await armAndGoLive(page);
       return null;
     }
     return dist(s.measured.position, goal) < Math.min(0.5 * d0, 0.01) ? s : null;

@@ -230,30 +230,33 @@ export function heldByLink(state) {
   return Boolean(state && !state.armed && !state.estop && Array.isArray(state.reasons) && state.reasons.some((r) => SELF_DISARM.includes(r)));
 }
 
-// Takes control (if needed), arms and turns live on through the page's own controls.
+// Takes control (if needed), arms and turns live on through the page's own controls. A
+// loop on what the page shows, clicking only a control that is enabled in that same moment:
+// the server may hold and re-arm between two looks, so no step assumes the previous one.
 export async function armAndGoLive(page, { tries = 3 } = {}) {
-  for (let attempt = 1; attempt <= tries; ++attempt) {
-    if (!(await page.evaluate(() => window.ik6r.page.you))) {
-      await page.click('#take-control');
-      await page.waitForFunction(() => window.ik6r.page.you === true, null, { timeout: STEP_MS });
+  const deadline = Date.now() + STEP_MS * (tries + 1);
+  let armClicks = 0;
+  let lastArmClick = -Infinity;
+  for (;;) {
+    const now = Date.now();
+    const act = await page.evaluate((mayArm) => {
+      const p = window.ik6r.page;
+      const el = (id) => document.getElementById(id);
+      if (p.live) return 'live';
+      if (!p.you) { if (!el('take-control').disabled) el('take-control').click(); return 'control'; }
+      if (!p.state.armed) {
+        if (mayArm && !el('arm').disabled) { el('arm').click(); return 'arm-clicked'; }
+        return 'waiting-arm';
+      }
+      if (!el('live').disabled && !el('live').checked) { el('live').click(); return 'live-clicked'; }
+      return 'waiting-live';
+    }, now - lastArmClick > 1500 && armClicks < tries);
+    if (act === 'live') return Math.max(1, armClicks);
+    if (act === 'arm-clicked') { armClicks += 1; lastArmClick = now; }
+    if (now > deadline) {
+      const st = await page.evaluate(() => JSON.stringify({ mode: window.ik6r.page.state.mode, reasons: window.ik6r.page.state.reasons }));
+      throw new Error(`could not arm and go live (${armClicks} arm clicks, last step ${act}, state ${st})`);
     }
-    // The arm button enables once the motor link is up (the mock board starts with the server).
-    await page.waitForFunction(() => !document.getElementById('arm').disabled || window.ik6r.page.state.armed, null, { timeout: STEP_MS * 2 });
-    if (!(await page.evaluate(() => window.ik6r.page.state.armed))) await page.click('#arm');
-    const armed = await page.waitForFunction(() => {
-      const s = window.ik6r.page.state;
-      if (s.armed) return 'armed';
-      return s.mode === 'holding' && (s.reasons || []).some((r) => r === 'LINK_LOST' || r === 'MOTOR_FAULT') ? 'held' : false;
-    }, null, { timeout: STEP_MS }).then((h) => h.jsonValue());
-    if (armed !== 'armed') { console.log(`attempt ${attempt}: the server held the arm (link) before it armed; re-arming`); continue; }
-    const live = await page.waitForFunction(() => {
-      const box = document.getElementById('live');
-      if (!box.disabled) return 'ready';
-      return window.ik6r.page.state.armed ? false : 'disarmed';
-    }, null, { timeout: STEP_MS }).then((h) => h.jsonValue());
-    if (live !== 'ready') { console.log(`attempt ${attempt}: disarmed by the server before live (${await page.evaluate(() => JSON.stringify(window.ik6r.page.state.reasons))}); re-arming`); continue; }
-    await page.check('#live');
-    if (await page.evaluate(() => window.ik6r.page.live)) return attempt;
+    await new Promise((r) => setTimeout(r, 50));
   }
-  throw new Error(`could not arm and go live in ${tries} attempts`);
 }
