@@ -32,6 +32,17 @@ inline std::string makeTempDir() {
   return dir;
 }
 
+// Removes a temp dir made by makeTempDir and the files the mock board leaves in it.
+inline void removeTempDir(const std::string& dir) {
+  for (const char* name : {"/control.sock", "/record.jsonl", "/bus", "/bus.tmp"}) ::unlink((dir + name).c_str());
+  ::rmdir(dir.c_str());
+}
+
+struct ScopedTempDir {
+  std::string path = makeTempDir();
+  ~ScopedTempDir() { removeTempDir(path); }
+};
+
 // Polls `condition` until it holds or `timeout` passes (no fixed sleeps in tests).
 inline bool waitUntil(const std::function<bool()>& condition,
                       std::chrono::milliseconds timeout = std::chrono::milliseconds(10000)) {
@@ -100,13 +111,16 @@ class MockBoardProcess {
   // `extra` are additional flags; by default a pty with a control socket, a record file and a
   // stable --link symlink in a fresh temp dir.
   explicit MockBoardProcess(std::vector<std::string> extra = {}, bool tcp = false, std::string dir = "")
-      : dir_(dir.empty() ? makeTempDir() : std::move(dir)), tcp_(tcp), extra_(std::move(extra)) {
+      : owns_dir_(dir.empty()), dir_(dir.empty() ? makeTempDir() : std::move(dir)), tcp_(tcp), extra_(std::move(extra)) {
     control_ = dir_ + "/control.sock";
     record_ = dir_ + "/record.jsonl";
     link_ = dir_ + "/bus";
     start();
   }
-  ~MockBoardProcess() { kill(SIGKILL); }
+  ~MockBoardProcess() {
+    kill(SIGKILL);
+    if (owns_dir_) removeTempDir(dir_);
+  }
   MockBoardProcess(const MockBoardProcess&) = delete;
   MockBoardProcess& operator=(const MockBoardProcess&) = delete;
 
@@ -217,6 +231,7 @@ class MockBoardProcess {
   std::string port() const { return tcp_ ? endpoint_ : link_; }
 
  private:
+  bool owns_dir_;  // made here: removed on destruction
   std::string dir_, control_, record_, link_;
   bool tcp_;
   int tcp_port_ = 0;

@@ -285,7 +285,8 @@ TEST(ArmDriver, SilentBoardIsLostWithinThreeCycles) {
 }
 
 TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
-  const std::string dir = test::makeTempDir();
+  const test::ScopedTempDir scoped;  // shared by both mock processes, removed at the end
+  const std::string& dir = scoped.path;
   auto mock = std::make_unique<MockBoardProcess>(std::vector<std::string>{}, false, dir);
   auto driver = makeArmDriver(configFor(*mock));
   ASSERT_TRUE(startArmed(*driver));
