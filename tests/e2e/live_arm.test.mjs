@@ -63,8 +63,12 @@ run('live mode moves the measured arm toward the target', async () => {
     return Math.max(...m.map((v, i) => Math.abs(v - g[i]))) < 0.02;
   }, goal), STEP_MS);
   await page.screenshot({ path: path.join(screenshotDir(), 'live_arm.png') });
-  await page.uncheck('#live');
-  await page.click('#disarm');
-  await page.waitForFunction(() => window.ik6r.page.state.armed === false, null, { timeout: STEP_MS });
+  // Back to preview and disarmed (the server may have held the arm on its own already).
+  await page.evaluate(() => {
+    const live = document.getElementById('live'), disarm = document.getElementById('disarm');
+    if (live.checked) live.click();
+    if (!disarm.disabled) disarm.click();
+  });
+  await page.waitForFunction(() => window.ik6r.page.state.armed === false && !window.ik6r.page.live, null, { timeout: STEP_MS });
   assert.deepEqual(errors, []);
 });
