@@ -10,7 +10,8 @@ export const RAMP_SPAN = 3;
 // 0 = far (green) .. 1 = at or past the warning distance (red).
 export function singularityLevel(distance, near) {
   if (!Number.isFinite(distance) || !(near > 0)) return 0;
-  const d = Math.abs(distance);
+  // Negative is past the singularity (the elbow distance outside the reach bounds).
+  const d = distance;
   if (d <= near) return 1;
   const far = near * RAMP_SPAN;
   if (d >= far) return 0;

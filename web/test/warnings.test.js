@@ -11,6 +11,7 @@ test('ramp: 0 far away, rising before the warning distance, 1 inside it', () => 
   assert.equal(singularityLevel(0.1, 0.1), 1);
   assert.equal(singularityLevel(0.01, 0.1), 1);
   assert.equal(singularityLevel(-0.01, 0.02), 1, 'outside the elbow bound is past it');
+  assert.equal(singularityLevel(-1.3, 0.02), 1, 'far outside is still past it, not far from it');
   assert.equal(singularityLevel(NaN, 0.1), 0);
   assert.match(rampColour(0), /hsl\(120/);
   assert.match(rampColour(1), /hsl\(0,/);
