@@ -38,22 +38,30 @@ run('live mode moves the measured arm toward the target', async () => {
     const c = window.ik6r.coalescer;
     return c.pending === null ? c.seq : null;
   }), STEP_MS);
-  const goal = await until('an accepted live IK reply to the moved target', () => page.evaluate((seq) => {
-    const p = window.ik6r.page;
-    return p.ik && p.drawnSeq >= seq && p.ik.accepted === true && p.chosen >= 0 ? p.ik.solutions[p.chosen].joint_state.position : null;
-  }, sentSeq), STEP_MS);
+  // The server holds and disarms on a lost link (loaded machines): re-arm, as an operator
+  // would, a bounded number of times; going live again re-sends the target.
+  const rearmIfHeld = async () => {
+    const s = await getJson(`${server.url}/api/v1/state`);
+    if (!heldByLink(s) || rearms >= 3) return false;
+    rearms += 1;
+    console.log(`the server held the arm (${s.reasons}); re-arming (${rearms})`);
+    // Re-arm only once the page itself has seen the hold (its state stream lags REST).
+    await page.waitForFunction(() => !window.ik6r.page.state.armed && !window.ik6r.page.live, null, { timeout: STEP_MS });
+    await armAndGoLive(page);
+    return true;
+  };
+  const goal = await until('an accepted live IK reply to the moved target', async () => {
+    if (await rearmIfHeld()) return null;
+    return page.evaluate((seq) => {
+      const p = window.ik6r.page;
+      return p.ik && p.drawnSeq >= seq && p.ik.accepted === true && p.chosen >= 0 ? p.ik.solutions[p.chosen].joint_state.position : null;
+    }, sentSeq);
+  }, STEP_MS * 2);
   const d0 = dist(start, goal);
   assert.ok(d0 > 0.005, `the new target is a real move (${d0} rad)`);
   const end = await until('the measured arm to approach the target', async () => {
+    if (await rearmIfHeld()) return null;
     const s = await getJson(`${server.url}/api/v1/state`);
-    if (heldByLink(s) && rearms < 3) {
-      rearms += 1;
-      console.log(`the server held the arm (${s.reasons}); re-arming (${rearms})`);
-      // Re-arm only once the page itself has seen the hold (its state stream lags REST).
-      await page.waitForFunction(() => !window.ik6r.page.state.armed && !window.ik6r.page.live, null, { timeout: STEP_MS });
-      await armAndGoLive(page);
-      return null;
-    }
     return dist(s.measured.position, goal) < Math.min(0.5 * d0, 0.01) ? s : null;
   }, 60000, 100);
   assert.ok(dist(end.measured.position, start) > 0.5 * d0, 'the measured joints moved');

@@ -9,24 +9,29 @@ import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 
 const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 10, 1, false);
+const GHOST_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 6, 1, true);
 const UNIT_SPHERE = new THREE.SphereGeometry(1, 12, 8);
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
 
 // Links as cylinders between consecutive points, joints as spheres; all share unit geometry
 // and are scaled per update, so a redraw allocates nothing.
+// Ghosts (withJoints false) draw links only: eight translucent arms are the costliest part
+// of a frame under software rendering, and the joint balls add little to a ghost.
 class ArmFigure {
-  constructor(material, radius, maxPoints = 8) {
+  constructor(material, radius, { maxPoints = 8, withJoints = true } = {}) {
     this.group = new THREE.Group();
     this.radius = radius;
+    this.material = material;
     this.links = [];
     this.joints = [];
     for (let i = 0; i < maxPoints; ++i) {
       const j = new THREE.Mesh(UNIT_SPHERE, material);
       j.scale.setScalar(radius * 1.35);
+      j.visible = withJoints;
       this.joints.push(j);
-      this.group.add(j);
+      if (withJoints) this.group.add(j);
       if (i > 0) {
-        const l = new THREE.Mesh(UNIT_CYLINDER, material);
+        const l = new THREE.Mesh(withJoints ? UNIT_CYLINDER : GHOST_CYLINDER, material);
         this.links.push(l);
         this.group.add(l);
       }
@@ -38,6 +43,7 @@ class ArmFigure {
 
   setPoints(points) {
     for (let i = 0; i < this.joints.length; ++i) {
+      if (!this.joints[i].parent) continue;
       const visible = i < points.length;
       this.joints[i].visible = visible;
       if (visible) this.joints[i].position.fromArray(points[i]);
@@ -100,7 +106,7 @@ export class ArmView {
     this.scene.add(this.measured.group);
     this.ghosts = [];
     for (let i = 0; i < 8; ++i) {
-      const fig = new ArmFigure(ghostMaterial(0xcfd8e3, 0.22), 0.012);
+      const fig = new ArmFigure(ghostMaterial(0xcfd8e3, 0.3), 0.012, { withJoints: false });
       const el = document.createElement('div');
       el.className = 'ghost-label';
       const label = new CSS2DObject(el);
@@ -158,21 +164,40 @@ export class ArmView {
     this.dirty = true;
   }
 
-  // Outer and inner reach spheres about the shoulder (GET /robot "workspace").
+  // Outer and inner reach spheres about the shoulder (GET /robot "workspace"), drawn as a
+  // few latitude and meridian circles: a full wireframe sphere over the whole view costs
+  // more per frame than the arms.
   setWorkspace(ws) {
     this.shell.clear();
     if (!ws || !Number.isFinite(ws.reach_max)) return;
     const c = ws.center || { x: 0, y: 0, z: 0 };
-    const outer = new THREE.Mesh(new THREE.SphereGeometry(ws.reach_max, 28, 14),
-      new THREE.MeshBasicMaterial({ color: 0x5f8fbf, wireframe: true, transparent: true, opacity: 0.05, depthWrite: false }));
-    outer.position.set(c.x, c.y, c.z);
-    this.shell.add(outer);
-    if (Number.isFinite(ws.reach_min) && ws.reach_min > 0) {
-      const inner = new THREE.Mesh(new THREE.SphereGeometry(ws.reach_min, 18, 10),
-        new THREE.MeshBasicMaterial({ color: 0xbf6f5f, wireframe: true, transparent: true, opacity: 0.12, depthWrite: false }));
-      inner.position.set(c.x, c.y, c.z);
-      this.shell.add(inner);
-    }
+    const sphere = (r, colour, opacity) => {
+      const pts = [];
+      const n = 96;
+      const ring = (lat) => {
+        const z = r * Math.sin(lat), rr = r * Math.cos(lat);
+        for (let i = 0; i < n; ++i) {
+          const a = (2 * Math.PI * i) / n, b = (2 * Math.PI * (i + 1)) / n;
+          pts.push(rr * Math.cos(a), rr * Math.sin(a), z, rr * Math.cos(b), rr * Math.sin(b), z);
+        }
+      };
+      const meridian = (lon) => {
+        for (let i = 0; i < n; ++i) {
+          const a = (2 * Math.PI * i) / n, b = (2 * Math.PI * (i + 1)) / n;
+          pts.push(r * Math.cos(a) * Math.cos(lon), r * Math.cos(a) * Math.sin(lon), r * Math.sin(a),
+            r * Math.cos(b) * Math.cos(lon), r * Math.cos(b) * Math.sin(lon), r * Math.sin(b));
+        }
+      };
+      for (const lat of [-60, -30, 0, 30, 60]) ring((lat * Math.PI) / 180);
+      for (const lon of [0, 45, 90, 135]) meridian((lon * Math.PI) / 180);
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.Float32BufferAttribute(pts, 3));
+      const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: colour, transparent: true, opacity, depthWrite: false }));
+      lines.position.set(c.x, c.y, c.z);
+      return lines;
+    };
+    this.shell.add(sphere(ws.reach_max, 0x5f8fbf, 0.35));
+    if (Number.isFinite(ws.reach_min) && ws.reach_min > 0) this.shell.add(sphere(ws.reach_min, 0xbf6f5f, 0.4));
     // Frame the whole reach sphere from the front-right, slightly above.
     const r = ws.reach_max;
     this.orbit.target.set(c.x + r * 0.25, c.y, c.z + r * 0.2);
@@ -213,7 +238,7 @@ export class ArmView {
       fig.visible = Boolean(g) && !g.chosen;
       if (!g) return;
       fig.setPoints(g.points);
-      fig.joints[0].material.opacity = g.valid ? 0.25 : 0.08;
+      fig.material.opacity = g.valid ? 0.3 : 0.1;
       const wrist = g.points[Math.max(0, g.points.length - 3)];
       fig.label.position.fromArray(wrist);
       fig.labelEl.textContent = g.label;
