@@ -1,6 +1,10 @@
 // ik6r-server: the page, the REST API and the WebSocket on one port, and the only path by
 // which anything reaches the motors (DESIGN.md section 1).
+#include <chrono>
 #include <climits>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -36,6 +40,44 @@ std::filesystem::path selfDirectory() {
   buf[n] = '\0';
   return std::filesystem::path(buf).parent_path();
 }
+#endif
+
+#ifdef IK6R_HAVE_SERIAL
+// Retries ArmDriver::start() once a second until it succeeds or the server stops.
+class DriverStarter {
+ public:
+  explicit DriverStarter(dxl::ArmDriver& driver)
+      : thread_([this, &driver] {
+          std::string last;
+          std::unique_lock lock(mutex_);
+          while (!wake_.wait_for(lock, std::chrono::seconds(1), [this] { return stopping_; })) {
+            lock.unlock();
+            std::string error;
+            const bool ok = driver.start(error);
+            lock.lock();
+            if (ok) {
+              std::cerr << "ik6r-server: serial link started\n";
+              return;
+            }
+            if (error != last) std::cerr << "ik6r-server: serial: " << error << " (retrying)\n";
+            last = error;
+          }
+        }) {}
+  ~DriverStarter() {
+    {
+      std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
 #endif
 
 std::string generateToken() {
@@ -128,6 +170,7 @@ int main(int argc, char** argv) {
   std::string port = serial;
 #ifdef IK6R_HAVE_SERIAL
   std::unique_ptr<dxl::ArmDriver> driver;
+  std::optional<DriverStarter> starter;
   if (serial == "mock") {
     const auto dir = selfDirectory();
     const std::string exe = server::findExecutable(
@@ -162,9 +205,10 @@ int main(int argc, char** argv) {
     driver = dxl::makeArmDriver(dc);
     std::string error;
     if (!driver->start(error)) {
-      // Not fatal: the page still works and the state says why the arm cannot be armed; the
-      // driver keeps trying to connect if its implementation reconnects.
-      std::cerr << "ik6r-server: serial " << port << ": " << error << "\n";
+      // Not fatal: the page still works, the state says why the arm cannot be armed, and the
+      // start is retried (a board plugged in later, a mock board not answering yet).
+      std::cerr << "ik6r-server: serial " << port << ": " << error << " (retrying every second)\n";
+      starter.emplace(*driver);
     }
   }
   dxl::ArmDriver* driver_ptr = driver.get();
@@ -199,6 +243,7 @@ int main(int argc, char** argv) {
   }
   loop.reset();
 #ifdef IK6R_HAVE_SERIAL
+  starter.reset();
   if (driver) driver->stop();
 #endif
   mock_process.terminate();

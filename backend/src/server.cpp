@@ -706,8 +706,13 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (const auto h = req.find(http::field::host); h == req.end() || !shared_.hostAllowed(h->value()))
       return std::make_pair(421u, std::string("Host is not one of this server's names"));
     if (state_changing)
-      if (const auto o = req.find(http::field::origin); o != req.end() && !shared_.originAllowed(o->value()))
-        return std::make_pair(403u, "Origin " + std::string(o->value()) + " is not allowed");
+      if (const auto o = req.find(http::field::origin); o != req.end() && !shared_.originAllowed(o->value())) {
+        // Same origin (the page this server served, under whatever name the Host allowlist
+        // or, off loopback, the token admits) is fine.
+        const auto h = req.find(http::field::host);
+        if (lower(o->value()) != "http://" + lower(h->value()))
+          return std::make_pair(403u, "Origin " + std::string(o->value()) + " is not allowed");
+      }
     return std::nullopt;
   }
 

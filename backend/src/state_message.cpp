@@ -66,7 +66,8 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
           {"tcp_pose", poseJson(forward(arm.arm, measured))},
           {"target_pose", s.has_target ? poseJson(forward(arm.arm, s.target)) : Json(nullptr)},
           {"link",
-           {{"state", linkStateName(s.driver.link)},
+           // A driver that is not running (not started yet, or stopped) has no link: "lost".
+           {{"state", !s.has_driver ? "none" : s.driver.link == dxl::LinkState::stopped ? "lost" : linkStateName(s.driver.link)},
             {"quality", s.has_driver ? quality : 0.0},
             {"age_s", s.has_driver ? age : 0.0},
             {"message", s.has_driver ? s.driver.message : "no serial link (--serial none)"}}},

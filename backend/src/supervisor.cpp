@@ -292,7 +292,13 @@ void Supervisor::tick(Clock::time_point now) {
                fault_reason_ + (s.message.empty() ? "" : ": " + s.message) + "; holding, arm again to continue");
     return;
   }
-  if (!armed_ || estop_ || kind_ == TargetKind::none || stale_) return;
+  if (!armed_) {
+    // Disarmed, nothing is commanded: the reference for IK seeds and for the next arming is
+    // where the motors are (they may be moved by hand with torque off).
+    if (s.link == dxl::LinkState::connected) target_ = commanded_ = presentPositions(s);
+    return;
+  }
+  if (estop_ || kind_ == TargetKind::none || stale_) return;
   if (kind_ == TargetKind::stream && now - last_receive_ > std::chrono::duration<double>(config_.stale_timeout_s)) {
     stale_ = true;
     ++stale_holds_;

@@ -57,6 +57,13 @@ TEST_F(SupervisorTest, DisarmedByDefaultSendsNothing) {
   EXPECT_EQ(driver.goalCount(), 0u);
 }
 
+TEST_F(SupervisorTest, DisarmedCommandedFollowsThePresentPosition) {
+  driver.setPresent(offset(0.2));  // moved by hand, torque off
+  run(1);
+  EXPECT_EQ(sup->commanded(), offset(0.2));
+  EXPECT_EQ(driver.goalCount(), 0u);
+}
+
 TEST_F(SupervisorTest, ArmingNeedsControlNoEstopAndALink) {
   EXPECT_EQ(sup->arm("a").refusal, Refusal::not_controller);
   ASSERT_TRUE(sup->requestControl("a"));

@@ -58,7 +58,25 @@ class Server:
                 if not chunk:
                     continue
                 buf += chunk
-        return buf.split(b"\n", 1)[0].decode()
+        first, self._rest = buf.split(b"\n", 1)
+        return first.decode()
+
+    def next_line(self, timeout=START_TIMEOUT_S):
+        """The next stdout line after the first (e.g. the generated token)."""
+        deadline = time.monotonic() + timeout
+        fd = self.proc.stdout.fileno()
+        while b"\n" not in self._rest:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise AssertionError("no further stdout line")
+            r, _, _ = select.select([fd], [], [], left)
+            if r:
+                chunk = os.read(fd, 4096)
+                if not chunk:
+                    raise AssertionError("stdout closed")
+                self._rest += chunk
+        line, self._rest = self._rest.split(b"\n", 1)
+        return line.decode()
 
     def url(self, path):
         return self.base + path

@@ -45,13 +45,11 @@ def changes(frames):
 class SupervisedMotion(unittest.TestCase):
     def setUp(self):
         self.server = Server(mock=True)
+        self.addCleanup(self.server.close)  # also when the rest of setUp fails
         self.http = requests.Session()
+        self.addCleanup(self.http.close)
         wait_for(lambda: self.state()["link"]["state"] == "connected", 60, what="link connected")
         self.info = self.http.get(self.server.url("/api/v1/info"), timeout=30).json()
-
-    def tearDown(self):
-        self.http.close()
-        self.server.close()
 
     def state(self):
         return self.http.get(self.server.url("/api/v1/state"), timeout=30).json()

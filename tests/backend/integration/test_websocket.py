@@ -239,6 +239,24 @@ class Shutdown(unittest.TestCase):
 
 
 class Token(unittest.TestCase):
+    def test_off_loopback_a_token_is_generated_and_same_origin_is_allowed(self):
+        server = Server("--bind", "0.0.0.0")
+        try:
+            self.assertEqual(requests.get(server.url("/api/v1/info").replace("0.0.0.0", "127.0.0.1"), timeout=30).status_code, 401)
+            # The token is printed on the second stdout line.
+            line = server.next_line()
+            self.assertTrue(line.startswith("token: "), line)
+            token = line.split()[1]
+            url = "http://127.0.0.1:%d/api/v1/estop" % server.port
+            auth = {"Authorization": "Bearer " + token}
+            lan = {"Host": "robot.lan:%d" % server.port}
+            r = requests.post(url, headers=dict(auth, **lan, Origin="http://robot.lan:%d" % server.port), timeout=30)
+            self.assertEqual(r.status_code, 200)
+            r = requests.post(url, headers=dict(auth, **lan, Origin="http://evil.example"), timeout=30)
+            self.assertEqual(r.status_code, 403)
+        finally:
+            server.close()
+
     def test_token_required_when_given(self):
         server = Server("--token", "s3cret")
         try:
