@@ -196,7 +196,7 @@ export class ArmView {
       lines.position.set(c.x, c.y, c.z);
       return lines;
     };
-    this.shell.add(sphere(ws.reach_max, 0x5f8fbf, 0.35));
+    this.shell.add(sphere(ws.reach_max, 0x5f8fbf, 0.22));
     if (Number.isFinite(ws.reach_min) && ws.reach_min > 0) this.shell.add(sphere(ws.reach_min, 0xbf6f5f, 0.4));
     // Frame the whole reach sphere from the front-right, slightly above.
     const r = ws.reach_max;
