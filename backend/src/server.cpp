@@ -612,6 +612,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void doWrite() {
+    // tcp_stream::expires_after only re-arms the timer of an operation that is not pending:
+    // a read started while a write was in flight left the write deadline at its first value,
+    // which closed busy keep-alive connections after 10 s. Each write gets its own deadline.
+    stream_.expires_after(shared_.config.read_timeout);
     const bool keep_alive = queue_.front().keep_alive() && !shared_.stopping;
     beast::async_write(stream_, std::move(queue_.front()),
                        beast::bind_front_handler(&HttpSession::onWrite, shared_from_this(), keep_alive));

@@ -104,5 +104,53 @@ class HttpLimits(unittest.TestCase):
         self.assertEqual(out.count(b"HTTP/1.1 200 OK"), 21)
 
 
+class Deadlines(unittest.TestCase):
+    """With --read-timeout 1: a busy keep-alive connection lives on; a slow one is cut."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.server = Server("--read-timeout", "1")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.close()
+
+    def test_busy_keep_alive_connection_outlives_the_deadline(self):
+        s = socket.create_connection(("127.0.0.1", self.server.port), timeout=10)
+        req = ("GET /api/v1/info HTTP/1.1\r\nHost: %s\r\n\r\n" % self.server.host).encode()
+        t0 = time.monotonic()
+        n = 0
+        buf = b""
+        try:
+            while time.monotonic() - t0 < 2.5:
+                s.sendall(req)
+                while True:
+                    if b"\r\n\r\n" in buf:
+                        head, rest = buf.split(b"\r\n\r\n", 1)
+                        cl = [h for h in head.split(b"\r\n") if h.lower().startswith(b"content-length")]
+                        length = int(cl[0].split(b":")[1])
+                        if len(rest) >= length:
+                            buf = rest[length:]
+                            break
+                    chunk = s.recv(65536)
+                    self.assertTrue(chunk, "closed after %.2f s and %d requests" % (time.monotonic() - t0, n))
+                    buf += chunk
+                n += 1
+        finally:
+            s.close()
+        self.assertGreater(n, 10)
+
+    def test_slow_header_is_cut_at_the_deadline(self):
+        s = socket.create_connection(("127.0.0.1", self.server.port), timeout=30)
+        try:
+            s.sendall(b"GET /api/v1/info HTTP/1.1\r\nHost: x")
+            t0 = time.monotonic()
+            self.assertEqual(s.recv(100), b"")  # closed by the server, no reply
+            self.assertLess(time.monotonic() - t0, 20)
+        finally:
+            s.close()
+        self.assertEqual(requests.get(self.server.url("/api/v1/info"), timeout=30).status_code, 200)
+
+
 if __name__ == "__main__":
     unittest.main()
