@@ -836,6 +836,9 @@ struct Server::Impl {
         beast::error_code ignored;
         socket.close(ignored);  // refuse fast: the lease holder's stream keeps its cadence
       } else {
+        // Small frames must not wait for an ACK (Nagle + delayed ACK cost 40 ms per reply).
+        beast::error_code ignored;
+        socket.set_option(tcp::no_delay(true), ignored);
         std::make_shared<HttpSession>(std::move(socket), shared)->run();
       }
       if (acceptor.is_open()) accept();
