@@ -276,9 +276,13 @@ bool DxlArmDriver::readFeedback(bool retry, std::array<bool, 6>& ok) {
 }
 
 // Torque Enable and Hardware Error Status of every motor; false if any did not answer.
+// A status packet names no address, so a reply that arrives after its transaction timed out
+// can pass for the answer to the next read of the same ID and length: a late Torque Enable = 1
+// once read as Hardware Error Status = 1 ("input voltage") on a loaded machine. Torque Enable is
+// therefore read as two bytes (with LED Red behind it), a length no other read of the cycle uses.
 bool DxlArmDriver::pollStatus() {
   std::vector<Reply> torque, hw;
-  if (bus_->syncRead(pro::kTorqueEnable, 1, ids_, torque) == TxStatus::link_down ||
+  if (bus_->syncRead(pro::kTorqueEnable, 2, ids_, torque) == TxStatus::link_down ||
       bus_->syncRead(pro::kHardwareErrorStatus, 1, ids_, hw) == TxStatus::link_down) {
     tx_link_down_ = true;
     return false;
