@@ -205,6 +205,12 @@ int main(int argc, char** argv) {
     dc.baud = baud;
     dc.cycle_hz = cycle_hz;
     dc.arm = arm;
+    if (serial == "mock") {
+      // The simulated board shares the CPU with everything else on the machine: a stall of the
+      // scheduler is not a broken cable, so give it more time before calling the link lost.
+      dc.reply_margin_s = 0.1;
+      dc.lost_after_failed_cycles = 5;
+    }
     driver = dxl::makeArmDriver(dc);
     std::string error;
     if (!driver->start(error)) {
