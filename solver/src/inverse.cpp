@@ -31,7 +31,7 @@ struct Tolerances<float> {
 template <class S>
 struct Atan2Batch {
   static constexpr int kCapacity = 12;
-  S y[kCapacity], x[kCapacity], out[kCapacity];
+  S y[kCapacity], x[kCapacity];  // after run(), y holds the angles
   int n = 0;
   int push(S yy, S xx) noexcept {
     y[n] = yy;
@@ -45,9 +45,9 @@ struct Atan2Batch {
       x[m] = S(1);
       ++m;
     }
-    detail::atan2Batch(y, x, out, m);
+    detail::atan2Batch(y, x, y, m);
   }
-  S operator[](int i) const noexcept { return out[i]; }
+  S operator[](int i) const noexcept { return y[i]; }
   void clear() noexcept { n = 0; }
 };
 
@@ -439,50 +439,47 @@ void fillPair(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>
 template <class S>
 void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt, const Goal<S>& g,
              const Shoulder<S>& sh, const Elbow<S> (&el)[2], const Wrist<S> (&wr)[4], Solutions<S>& out) noexcept {
-  S phi[6][8];
-  for (int s = 0; s < 2; ++s)
-    for (int e = 0; e < 2; ++e) {
-      const int k = slotIndex(s, e, 0);
-      const Wrist<S>& w = wr[2 * s + e];
-      phi[0][k] = phi[0][k + 1] = sh.phi1[s];
-      phi[1][k] = phi[1][k + 1] = el[s].phi2[e];
-      phi[2][k] = phi[2][k + 1] = el[s].phi3[e];
-      phi[3][k] = w.phi4;
-      phi[3][k + 1] = w.phi4 + kPi<S>;
-      phi[4][k] = w.phi5;
-      phi[4][k + 1] = -w.phi5;
-      phi[5][k] = w.phi6;
-      phi[5][k + 1] = w.phi6 + kPi<S>;
-    }
   const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
   unsigned mask[8] = {};
   for (int j = 0; j < 6; ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
+    // The 8 model angles of joint j, in slot order (flip: phi4 + pi, -phi5, phi6 + pi).
+    S phi[8];
+    for (int s = 0; s < 2; ++s)
+      for (int e = 0; e < 2; ++e) {
+        const int k = slotIndex(s, e, 0);
+        const Wrist<S>& w = wr[2 * s + e];
+        switch (j) {
+          case 0: phi[k] = phi[k + 1] = sh.phi1[s]; break;
+          case 1: phi[k] = phi[k + 1] = el[s].phi2[e]; break;
+          case 2: phi[k] = phi[k + 1] = el[s].phi3[e]; break;
+          case 3: phi[k] = w.phi4; phi[k + 1] = w.phi4 + pi; break;
+          case 4: phi[k] = w.phi5; phi[k + 1] = -w.phi5; break;
+          default: phi[k] = w.phi6; phi[k + 1] = w.phi6 + pi; break;
+        }
+      }
     const S dir = arm.direction[jj], off = arm.offset[jj], cur = current[jj];
     const bool continuous = arm.continuous[jj];
     const S ref = continuous ? cur : S(0);  // continuous joints unwrap around the current angle (eq. 51)
-    S q[8];
     int wild = 0;  // bitwise, not short-circuit, so the loop vectorises
     for (int k = 0; k < 8; ++k) {
-      S a = dir * (phi[j][k] - off) - ref;
+      S a = dir * (phi[k] - off) - ref;
       wild |= static_cast<int>(a > S(3) * pi) | static_cast<int>(a < S(-3) * pi);
       a -= two_pi * static_cast<S>(a > pi);
       a += two_pi * static_cast<S>(a <= -pi);
-      q[k] = ref + a;
+      out.slot[static_cast<std::size_t>(k)].q[jj] = ref + a;
     }
     if (wild)  // more than a turn and a half away: the general wrap
-      for (int k = 0; k < 8; ++k) q[k] = ref + wrapToPi(dir * (phi[j][k] - off) - ref);
+      for (int k = 0; k < 8; ++k) out.slot[static_cast<std::size_t>(k)].q[jj] = ref + wrapToPi(dir * (phi[k] - off) - ref);
     if (opt.check_limits && !continuous) {
       const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
       const bool narrow = hi - lo < two_pi;
       for (int k = 0; k < 8; ++k) {
-        if (narrow && q[k] >= lo && q[k] <= hi) continue;
-        S picked;
-        if (!pickJoint(arm, j, phi[j][k], cur, opt, picked)) mask[k] |= 1u << j;
-        q[k] = picked;
+        S& q = out.slot[static_cast<std::size_t>(k)].q[jj];
+        if (narrow && q >= lo && q <= hi) continue;
+        if (!pickJoint(arm, j, phi[k], cur, opt, q)) mask[k] |= 1u << j;
       }
     }
-    for (int k = 0; k < 8; ++k) out.slot[static_cast<std::size_t>(k)].q[jj] = q[k];
   }
   for (int s = 0; s < 2; ++s)
     for (int e = 0; e < 2; ++e) {
