@@ -340,6 +340,22 @@ void wristAngles(Wrist<S>& w, const Atan2Batch<S>& batch) noexcept {
   w.phi6 = batch[w.i_phi6];
 }
 
+// Angles of n wrists whose matrices are set, in one batch (two for variant 1, which needs
+// phi5 before phi4 and phi6). The batch is cleared first: its earlier results must be taken.
+template <class S>
+void solveWrists(Wrist<S>* w, int n, S phi4_current, const Options<S>& opt, Atan2Batch<S>& batch) noexcept {
+  batch.clear();
+  for (int i = 0; i < n; ++i) wristAlgebra(phi4_current, opt, w[i], batch);
+  batch.run();
+  if (variantNumber(opt.variant) == 1) {
+    for (int i = 0; i < n; ++i) takePhi5(w[i], batch);
+    batch.clear();
+    for (int i = 0; i < n; ++i) wristAlgebra1(opt, w[i], batch);
+    batch.run();
+  }
+  for (int i = 0; i < n; ++i) wristAngles(w[i], batch);
+}
+
 // ---- slots ------------------------------------------------------------------------------
 
 // (-pi, pi] like wrapToPi, without a division for the usual case of at most a turn or two.
@@ -512,6 +528,31 @@ int rank(Status s) noexcept {
   }
 }
 
+// The best slot seen so far: exact before approximate before joint-limited, then the least
+// joint motion (eq. 49).
+template <class S>
+struct BestSoFar {
+  Nearest<S>& out;
+  const Joints<S>& current;
+  int rank_ = 4;
+  S distance = std::numeric_limits<S>::infinity();
+
+  // True when the slot is an exact solution.
+  bool consider(const Slot<S>& slot, int index) noexcept {
+    const int r = rank(slot.status);
+    if (r >= 3) return false;
+    const S d = jointDistance(slot.q, current);
+    if (r < rank_ || (r == rank_ && d < distance)) {
+      rank_ = r;
+      distance = d;
+      out.solution = slot;
+      out.index = index;
+      out.status = slot.status;
+    }
+    return r == 0;
+  }
+};
+
 template <class S>
 S subgroupDistance(const Joints<S>& q, const Joints<S>& current, int first, int last) noexcept {
   S d = S(0);
@@ -519,10 +560,6 @@ S subgroupDistance(const Joints<S>& q, const Joints<S>& current, int first, int 
   return d;
 }
 
-template <class S>
-int wristPasses(const Options<S>& opt) noexcept {
-  return variantNumber(opt.variant) == 1 ? 2 : 1;
-}
 
 }  // namespace
 
@@ -555,22 +592,11 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
   // Subgroup 3 for the four shoulder/elbow pairs, again as one batch.
   const S phi4_current = arm.toModel(3, current[3]);
   Wrist<S> wr[4];
-  Atan2Batch<S>& b2 = b1;
-  b2.clear();
   for (int s = 0; s < 2; ++s)
-    for (int e = 0; e < 2; ++e) {
-      Wrist<S>& w = wr[2 * s + e];
-      wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], el[s].phi2[e], el[s].phi3[e], el[s].c23[e], el[s].s23[e], opt, w);
-      wristAlgebra(phi4_current, opt, w, b2);
-    }
-  b2.run();
-  if (wristPasses(opt) == 2) {
-    for (auto& w : wr) takePhi5(w, b2);
-    b2.clear();
-    for (auto& w : wr) wristAlgebra1(opt, w, b2);
-    b2.run();
-  }
-  for (auto& w : wr) wristAngles(w, b2);
+    for (int e = 0; e < 2; ++e)
+      wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], el[s].phi2[e], el[s].phi3[e], el[s].c23[e], el[s].s23[e], opt,
+                  wr[2 * s + e]);
+  solveWrists(wr, 4, phi4_current, opt, b1);  // b1's results are all taken
   fillAll(arm, current, opt, g, sh, el, wr, out);
   out.status = Status::unreachable;
   for (const auto& s : out.slot)
@@ -582,21 +608,8 @@ template <class S>
 Nearest<S> nearestOf(const Solutions<S>& solutions, const Joints<S>& current) noexcept {
   Nearest<S> best{};
   best.status = solutions.status;
-  S best_d = std::numeric_limits<S>::infinity();
-  int best_rank = 4;
-  for (int i = 0; i < 8; ++i) {
-    const Slot<S>& s = solutions.slot[static_cast<std::size_t>(i)];
-    const int r = rank(s.status);
-    if (r >= 3) continue;
-    const S d = jointDistance(s.q, current);
-    if (r < best_rank || (r == best_rank && d < best_d)) {
-      best_rank = r;
-      best_d = d;
-      best.index = i;
-      best.solution = s;
-      best.status = s.status;
-    }
-  }
+  BestSoFar<S> pick{best, current};
+  for (int i = 0; i < 8; ++i) pick.consider(solutions.slot[static_cast<std::size_t>(i)], i);
   return best;
 }
 
@@ -633,21 +646,7 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     }
   }
   const S phi4_current = arm.toModel(3, current[3]);
-  int best_rank = 4;
-  S best_d = std::numeric_limits<S>::infinity();
-  auto consider = [&](const Slot<S>& slot, int index) {
-    const int r = rank(slot.status);
-    if (r >= 3) return false;
-    const S d = jointDistance(slot.q, current);
-    if (r < best_rank || (r == best_rank && d < best_d)) {
-      best_rank = r;
-      best_d = d;
-      out.solution = slot;
-      out.index = index;
-      out.status = slot.status;
-    }
-    return r == 0;
-  };
+  BestSoFar<S> pick{out, current};
 
   for (int s : shoulder_order) {
     Elbow<S> e_s;
@@ -678,24 +677,15 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
       const int e = elbow_order[k];
       Wrist<S> w;
       wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], e_s.phi2[e], e_s.phi3[e], e_s.c23[e], e_s.s23[e], opt, w);
-      batch.clear();  // the elbow's results are taken
-      wristAlgebra(phi4_current, opt, w, batch);
-      batch.run();
-      if (wristPasses(opt) == 2) {
-        takePhi5(w, batch);
-        batch.clear();
-        wristAlgebra1(opt, w, batch);
-        batch.run();
-      }
-      wristAngles(w, batch);
+      solveWrists(&w, 1, phi4_current, opt, batch);  // the elbow's results are taken
       Slot<S> slot[2];
       fillPair(arm, current, opt, g, sh, s, e_s, e, w, slot[0], slot[1]);
       const bool flip_first = rank(slot[1].status) < rank(slot[0].status) ||
                               (rank(slot[1].status) == rank(slot[0].status) &&
                                subgroupDistance(slot[1].q, current, 3, 5) < subgroupDistance(slot[0].q, current, 3, 5));
       const int w0 = flip_first ? 1 : 0;
-      if (consider(slot[w0], slotIndex(s, e, w0))) return out;
-      if (consider(slot[1 - w0], slotIndex(s, e, 1 - w0))) return out;
+      if (pick.consider(slot[w0], slotIndex(s, e, w0))) return out;
+      if (pick.consider(slot[1 - w0], slotIndex(s, e, 1 - w0))) return out;
     }
   }
   if (out.index < 0) out.status = opt.approximate ? Status::approximate : Status::unreachable;
