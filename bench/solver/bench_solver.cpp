@@ -68,11 +68,13 @@ void BM_InverseAll(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
-template <class S>
+// check_limits = true: the server's default options (limits checked, turns chosen near the
+// current joints); false: the paper's protocol.
+template <class S, bool check_limits = false>
 void BM_Nearest(benchmark::State& state) {
   const DataSet<S>& d = dataSet<S>();
   Options<S> opt;
-  opt.check_limits = false;
+  opt.check_limits = check_limits;
   std::size_t i = 0;
   for (auto _ : state) {
     const Nearest<S> n = nearest(d.arm, d.poses[i], d.joints[i], opt);
@@ -80,18 +82,6 @@ void BM_Nearest(benchmark::State& state) {
     i = (i + 1) % kPoses;
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-}
-
-// The server's default options: joint limits checked, turns chosen near the current joints.
-void BM_NearestWithLimits(benchmark::State& state) {
-  const DataSet<double>& d = dataSet<double>();
-  const Options<double> opt;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const Nearest<double> n = nearest(d.arm, d.poses[i], d.joints[i], opt);
-    benchmark::DoNotOptimize(n);
-    i = (i + 1) % kPoses;
-  }
 }
 
 template <class S>
@@ -109,7 +99,7 @@ BENCHMARK(BM_InverseAll<double>)->Name("inverse_all/double");
 BENCHMARK(BM_Nearest<double>)->Name("nearest/double");
 BENCHMARK(BM_InverseAll<float>)->Name("inverse_all/float");
 BENCHMARK(BM_Nearest<float>)->Name("nearest/float");
-BENCHMARK(BM_NearestWithLimits)->Name("nearest_limits/double");
+BENCHMARK(BM_Nearest<double, true>)->Name("nearest_limits/double");
 BENCHMARK(BM_Forward<double>)->Name("forward/double");
 
 #ifdef IK6R_HAVE_KDL
@@ -152,9 +142,9 @@ const KdlData& kdlData() {
   return d;
 }
 
-void BM_KdlLma(benchmark::State& state) {
-  const KdlData& d = kdlData();
-  KDL::ChainIkSolverPos_LMA solver(d.chain, 1e-10, 500, 1e-15);
+// Times any KDL position solver over the data set and reports how often it converged.
+template <class Solver>
+void runKdl(benchmark::State& state, const KdlData& d, Solver& solver) {
   KDL::JntArray out(6);
   std::size_t i = 0, converged = 0, calls = 0;
   for (auto _ : state) {
@@ -164,6 +154,12 @@ void BM_KdlLma(benchmark::State& state) {
     i = (i + 1) % kPoses;
   }
   state.counters["converged"] = static_cast<double>(converged) / static_cast<double>(calls);
+}
+
+void BM_KdlLma(benchmark::State& state) {
+  const KdlData& d = kdlData();
+  KDL::ChainIkSolverPos_LMA solver(d.chain, 1e-10, 500, 1e-15);
+  runKdl(state, d, solver);
 }
 
 void BM_KdlNrJl(benchmark::State& state) {
@@ -176,15 +172,7 @@ void BM_KdlNrJl(benchmark::State& state) {
   KDL::ChainFkSolverPos_recursive fk(d.chain);
   KDL::ChainIkSolverVel_pinv vel(d.chain);
   KDL::ChainIkSolverPos_NR_JL solver(d.chain, lo, hi, fk, vel, 500, 1e-10);
-  KDL::JntArray out(6);
-  std::size_t i = 0, converged = 0, calls = 0;
-  for (auto _ : state) {
-    const int rc = solver.CartToJnt(d.seeds[i], d.targets[i], out);
-    converged += rc >= 0 ? 1 : 0;
-    ++calls;
-    i = (i + 1) % kPoses;
-  }
-  state.counters["converged"] = static_cast<double>(converged) / static_cast<double>(calls);
+  runKdl(state, d, solver);
 }
 
 BENCHMARK(BM_KdlLma)->Name("kdl_lma/double");
