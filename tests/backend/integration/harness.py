@@ -1,6 +1,7 @@
 """Starts the real ik6r-server (optionally with the real mock board on a pty) for integration
 tests: an ephemeral port read from the server's first stdout line, temp dirs, and no process
 left behind. Poll-with-deadline helpers instead of sleeps (the CI machine is loaded)."""
+import asyncio
 import json
 import os
 import select
@@ -9,6 +10,7 @@ import socket
 import subprocess
 import tempfile
 import time
+import unittest
 
 SERVER = os.environ.get("IK6R_SERVER", "")
 MOCKBOARD = os.environ.get("IK6R_MOCKBOARD", "")
@@ -195,3 +197,28 @@ def raw_http(port, data, timeout=10.0):
     if out.startswith(b"HTTP/1."):
         return int(out.split(b" ")[1]), out
     return None, out
+
+
+class ServerTestCase(unittest.TestCase):
+    """One server per test class, started with the class's SERVER_ARGS and stopped after it."""
+    SERVER_ARGS = ()
+
+    @classmethod
+    def setUpClass(cls):
+        cls.server = Server(*cls.SERVER_ARGS)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.close()
+
+
+async def recv_op(ws, op, timeout=20.0, id=None):
+    """The next WebSocket message with this op (and id, if given); others are skipped."""
+    deadline = time.monotonic() + timeout
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise AssertionError("no %s message" % op)
+        m = json.loads(await asyncio.wait_for(ws.recv(), left))
+        if m["op"] == op and (id is None or m.get("id") == id):
+            return m

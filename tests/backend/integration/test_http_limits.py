@@ -6,19 +6,12 @@ import unittest
 
 import requests
 
-from harness import Server, raw_http
+from harness import ServerTestCase, raw_http
 
 IK = b'{"pose":{"position":{"x":0.6,"y":0.1,"z":0.4},"orientation":{"x":0,"y":0.7071068,"z":0,"w":0.7071068}}}'
 
 
-class HttpLimits(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.close()
+class HttpLimits(ServerTestCase):
 
     def request(self, head, body=b""):
         return raw_http(self.server.port, head.replace("HOST", self.server.host).encode() + body)
@@ -104,16 +97,10 @@ class HttpLimits(unittest.TestCase):
         self.assertEqual(out.count(b"HTTP/1.1 200 OK"), 21)
 
 
-class Deadlines(unittest.TestCase):
+class Deadlines(ServerTestCase):
     """With --read-timeout 1: a busy keep-alive connection lives on; a slow one is cut."""
 
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server("--read-timeout", "1")
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.close()
+    SERVER_ARGS = ("--read-timeout", "1")
 
     def test_busy_keep_alive_connection_outlives_the_deadline(self):
         s = socket.create_connection(("127.0.0.1", self.server.port), timeout=10)

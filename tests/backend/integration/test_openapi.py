@@ -5,17 +5,10 @@ import unittest
 
 import requests
 
-from harness import Server
+from harness import ServerTestCase
 
 
-class OpenApi(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.close()
+class OpenApi(ServerTestCase):
 
     def resolve(self, doc, schema):
         while "$ref" in schema:

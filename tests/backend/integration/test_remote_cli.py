@@ -4,20 +4,13 @@ import os
 import subprocess
 import unittest
 
-from harness import Server
+from harness import ServerTestCase
 
 CLI = os.environ.get("IK6R_CLI", "")
 
 
 @unittest.skipUnless(CLI, "IK6R_CLI not set")
-class RemoteCli(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.close()
+class RemoteCli(ServerTestCase):
 
     def run_cli(self, *args):
         p = subprocess.run([CLI, "remote", *args, "--url", self.server.base], capture_output=True, text=True, timeout=60)

@@ -8,23 +8,11 @@ import unittest
 import requests
 import websockets
 
-from harness import Server, wait_for
+from harness import recv_op, Server, wait_for
 
 SUB = ["ik6r.v1"]
 CYCLE_S = 0.01          # --control-rate 100 (default)
 STALE_S = 0.15
-
-
-async def recv_op(ws, op, timeout=20.0, id=None):
-    """The next message with this op (and id, if given); others are skipped."""
-    deadline = time.monotonic() + timeout
-    while True:
-        left = deadline - time.monotonic()
-        if left <= 0:
-            raise AssertionError("no %s message" % op)
-        m = json.loads(await asyncio.wait_for(ws.recv(), left))
-        if m["op"] == op and (id is None or m.get("id") == id):
-            return m
 
 
 def goals(frames):

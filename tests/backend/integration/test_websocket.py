@@ -11,31 +11,13 @@ import unittest
 import requests
 import websockets
 
-from harness import POSE, Server
+from harness import recv_op, ServerTestCase, POSE, Server
 
 SUB = ["ik6r.v1"]
 
 
-async def recv_op(ws, op, timeout=20.0):
-    """The next message with this op (others are skipped)."""
-    deadline = time.monotonic() + timeout
-    while True:
-        left = deadline - time.monotonic()
-        if left <= 0:
-            raise AssertionError("no %s message" % op)
-        m = json.loads(await asyncio.wait_for(ws.recv(), left))
-        if m["op"] == op:
-            return m
-
-
-class WebSocket(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server("--state-rate", "50")
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.close()
+class WebSocket(ServerTestCase):
+    SERVER_ARGS = ("--state-rate", "50")
 
     def run_async(self, coro):
         return asyncio.run(asyncio.wait_for(coro, 120))
