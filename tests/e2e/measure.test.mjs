@@ -15,12 +15,18 @@ run('measure page figures', async () => {
   const { context } = await launchBrowser();
 
   // First render, three times: a cold load, then reloads with the module cache warm.
+  // firstArmRenderMs: the arm's first frame is submitted (WebGL calls made); the next
+  // animation frame comes once the browser has composited that frame, under --disable-gpu
+  // after reading the WebGL canvas back from SwiftShader.
   const firstRenders = [];
+  const nextFrames = [];
   const { page } = await openPage(context, `${server.url}/`);
   for (let i = 0; i < 3; ++i) {
     if (i > 0) await page.goto(`${server.url}/`, { waitUntil: 'load', timeout: 90000 });
-    await page.waitForFunction(() => window.ik6r && window.ik6r.stats.firstArmRenderMs !== null, null, { timeout: 60000, polling: 20 });
-    firstRenders.push(await page.evaluate(() => window.ik6r.stats.firstArmRenderMs));
+    await page.waitForFunction(() => window.ik6r && window.ik6r.stats.nextFrameAfterArmMs !== null, null, { timeout: 60000, polling: 20 });
+    const s = await page.evaluate(() => ({ ...window.ik6r.stats }));
+    firstRenders.push(s.firstArmRenderMs);
+    nextFrames.push(s.nextFrameAfterArmMs);
   }
   await pageReady(page);
 
@@ -86,6 +92,7 @@ run('measure page figures', async () => {
     machine: { cpus: os.cpus().length, loadavg_1min: Number(os.loadavg()[0].toFixed(2)) },
     render_ms_per_frame: Number(frameMs.toFixed(2)),
     first_render_ms: firstRenders.map((v) => Number(v.toFixed(0))),
+    next_frame_after_arm_ms: nextFrames.map((v) => Number(v.toFixed(0))),
     drag_fps: Number(drag.fps.toFixed(1)),
     drag_worst_frame_gap_ms: Number(drag.worstGapMs.toFixed(1)),
     slider_to_ghosts_ms: { p50: Number(percentile(lat, 50).toFixed(1)), p95: Number(percentile(lat, 95).toFixed(1)), max: Number(Math.max(...lat).toFixed(1)), n: lat.length },
@@ -93,6 +100,7 @@ run('measure page figures', async () => {
   };
   console.log(`FIGURES ${JSON.stringify(figures)}`);
   console.log(`first render (navigation -> arm drawn): ${figures.first_render_ms.join(', ')} ms (target <= 1000)`);
+  console.log(`next frame after the arm's (that frame composited): ${figures.next_frame_after_arm_ms.join(', ')} ms`);
   console.log(`gizmo drag: ${figures.drag_fps} fps, worst frame gap ${figures.drag_worst_frame_gap_ms} ms (target >= 30 fps)`);
   console.log(`one frame of the view (WebGL + labels, gl.finish): ${figures.render_ms_per_frame} ms`);
   console.log(`slider -> new ghosts on screen: p50 ${figures.slider_to_ghosts_ms.p50} ms, p95 ${figures.slider_to_ghosts_ms.p95} ms (target p95 <= 50 ms)`);

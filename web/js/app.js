@@ -20,9 +20,12 @@ const AXES = [
   { key: 'roll', kind: 'angle' }, { key: 'pitch', kind: 'angle' }, { key: 'yaw', kind: 'angle' },
 ];
 const PLOT_WINDOW_S = 10;
+// Start-up milestones on the Performance timeline (tests/e2e/profile_load.mjs prints them).
+const mark = (name) => { try { performance.mark(`ik6r:${name}`); } catch { /* no timeline */ } };
+mark('modules-evaluated');
 
 // Read-only figures for the e2e measurements (first render, frame times, input->ghost latency).
-const stats = { firstArmRenderMs: null, renders: [], latencies: [], ikReplies: 0, badMessages: [] };
+const stats = { firstArmRenderMs: null, nextFrameAfterArmMs: null, renders: [], latencies: [], ikReplies: 0, badMessages: [] };
 
 const page = {
   robot: null, arm: null, names: null,
@@ -282,6 +285,7 @@ function onIk(msg) {
   const now = performance.now();
   const inputAt = coalescer.reply(msg.seq, now);
   stats.ikReplies += 1;
+  if (stats.ikReplies === 1) mark('first-ik');
   if (Number.isInteger(msg.seq) && msg.seq < page.ikSeq) return;  // an older answer overtaken
   page.ikSeq = msg.seq || page.ikSeq;
   page.ik = msg;
@@ -418,6 +422,7 @@ function renderWarnings() {
 // ---------------------------------------------------------------- state and control
 function onState(msg) {
   const first = page.state === null;
+  if (first) mark('first-state');
   page.state = msg;
   page.lastStateAt = performance.now();
   if (typeof msg.you_control === 'boolean') page.you = msg.you_control;
@@ -488,6 +493,7 @@ function onControl(msg) {
 function onMessage(msg) {
   switch (msg.op) {
     case 'hello':
+      mark('ws-hello');
       page.session = msg.session;
       if (Number.isFinite(msg.stale_timeout_s) && msg.stale_timeout_s > 0) page.staleTimeoutS = msg.stale_timeout_s;
       logEvent(`connected (session ${String(msg.session).slice(0, 8)}, server ${msg.version || '?'})`);
@@ -558,13 +564,14 @@ function command(op) {
 // ---------------------------------------------------------------- loops
 function frame() {
   requestAnimationFrame(frame);
+  if (stats.firstArmRenderMs !== null && stats.nextFrameAfterArmMs === null) { stats.nextFrameAfterArmMs = performance.now(); mark('next-frame-after-arm'); }
   if (page.ikDirty && page.arm) drawIk();
   if (!view || !(view.dirty || view.dragging)) return;
   view.render();
   const t = performance.now();
   stats.renders.push(t);
   if (stats.renders.length > 600) stats.renders.splice(0, stats.renders.length - 600);
-  if (stats.firstArmRenderMs === null && view.solid.visible) stats.firstArmRenderMs = t;
+  if (stats.firstArmRenderMs === null && view.solid.visible) { stats.firstArmRenderMs = t; mark('first-arm-frame'); }
   if (page.pendingLatencyInput !== null) {
     stats.latencies.push(t - page.pendingLatencyInput);
     if (stats.latencies.length > 2000) stats.latencies.shift();
@@ -642,8 +649,10 @@ function bindControls() {
 async function main() {
   const robotLoaded = loadRobot();  // in flight while WebGL starts up
   view = new ArmView($('view'));
+  mark('view-created');
   requestAnimationFrame(frame);
   const robot = await robotLoaded;
+  mark('robot-loaded');
   page.robot = robot;
   page.arm = armFromRobot(robot);
   page.names = page.arm.names;
@@ -658,6 +667,7 @@ async function main() {
   buildSolutionRows();
   setTargetPose(flangePose(page.arm, q0));
   view.setSolid(linkPoints(page.arm, q0));
+  mark('arm-set');
   bindControls();
   updateButtons();
   setLive(false);
@@ -670,6 +680,7 @@ async function main() {
     onBadMessage: (m) => { stats.badMessages.push(m); logEvent(`ignored a bad message: ${m}`); },
   });
   conn.open();
+  mark('ws-opening');
   setInterval(tick, 20);
   setInterval(() => { if (conn && connected()) conn.send(pingMessage(newId('p'), performance.now())); }, 1000);
 }

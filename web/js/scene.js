@@ -7,6 +7,7 @@ import { TransformControls } from 'three/addons/controls/TransformControls.js';
 import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
 
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+performance.mark('ik6r:three-evaluated');
 
 const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 10, 1, false);
 const GHOST_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 6, 1, true);
@@ -100,9 +101,13 @@ export class ArmView {
     const axes = new THREE.AxesHelper(0.25);
     this.scene.add(axes);
 
+    // Hidden until setSolid/setMeasured give them points: unplaced, every link is the unit
+    // cylinder (1 m radius) at the origin.
     this.solid = new ArmFigure(new THREE.MeshLambertMaterial({ color: 0x4aa3ff }), 0.022);
+    this.solid.visible = false;
     this.scene.add(this.solid.group);
     this.measured = new ArmFigure(ghostMaterial(0xffa23a, 0.45), 0.028);
+    this.measured.visible = false;
     this.scene.add(this.measured.group);
     this.ghosts = [];
     for (let i = 0; i < 8; ++i) {
