@@ -1,7 +1,8 @@
 #pragma once
 // atan2 over a small batch. The solver gathers every atan2 of a subgroup first and evaluates
 // them together: on the host that is a few 4-wide SIMD calls (SLEEF, atan2_batch_sleef.cpp),
-// on a microcontroller a plain loop. Sizes are padded to a multiple of 4 by the caller.
+// on a microcontroller a plain loop over exactly n lanes (a padded lane would cost a whole
+// atan2 there). `out` may alias `y`.
 namespace ik6r::detail {
 
 void atan2Batch(const double* y, const double* x, double* out, int n) noexcept;

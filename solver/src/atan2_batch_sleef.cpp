@@ -4,17 +4,35 @@
 
 namespace ik6r::detail {
 
+// A last partial vector goes through a padded copy: a lane of atan2(0, 1) costs nothing here.
 void atan2BatchSleefAvx2(const double* y, const double* x, double* out, int n) noexcept {
-  for (int i = 0; i < n; i += 4)
+  int i = 0;
+  for (; i + 4 <= n; i += 4)
     _mm256_storeu_pd(out + i, Sleef_atan2d4_u10avx2(_mm256_loadu_pd(y + i), _mm256_loadu_pd(x + i)));
+  if (i == n) return;
+  alignas(32) double ty[4] = {0, 0, 0, 0}, tx[4] = {1, 1, 1, 1};
+  for (int k = 0; i + k < n; ++k) {
+    ty[k] = y[i + k];
+    tx[k] = x[i + k];
+  }
+  _mm256_store_pd(ty, Sleef_atan2d4_u10avx2(_mm256_load_pd(ty), _mm256_load_pd(tx)));
+  for (int k = 0; i + k < n; ++k) out[i + k] = ty[k];
 }
 
 void atan2BatchSleefAvx2(const float* y, const float* x, float* out, int n) noexcept {
   int i = 0;
   for (; i + 8 <= n; i += 8)
     _mm256_storeu_ps(out + i, Sleef_atan2f8_u10avx2(_mm256_loadu_ps(y + i), _mm256_loadu_ps(x + i)));
-  for (; i < n; i += 4)
+  for (; i + 4 <= n; i += 4)
     _mm_storeu_ps(out + i, Sleef_atan2f4_u10avx2128(_mm_loadu_ps(y + i), _mm_loadu_ps(x + i)));
+  if (i == n) return;
+  alignas(16) float ty[4] = {0, 0, 0, 0}, tx[4] = {1, 1, 1, 1};
+  for (int k = 0; i + k < n; ++k) {
+    ty[k] = y[i + k];
+    tx[k] = x[i + k];
+  }
+  _mm_store_ps(ty, Sleef_atan2f4_u10avx2128(_mm_load_ps(ty), _mm_load_ps(tx)));
+  for (int k = 0; i + k < n; ++k) out[i + k] = ty[k];
 }
 
 }  // namespace ik6r::detail

@@ -38,15 +38,7 @@ struct Atan2Batch {
     x[n] = xx;
     return n++;
   }
-  void run() noexcept {
-    int m = n;
-    while (m % 4) {  // pad with a harmless lane
-      y[m] = S(0);
-      x[m] = S(1);
-      ++m;
-    }
-    detail::atan2Batch(y, x, y, m);
-  }
+  void run() noexcept { detail::atan2Batch(y, x, y, n); }
   S operator[](int i) const noexcept { return y[i]; }
   void clear() noexcept { n = 0; }
 };
@@ -66,13 +58,10 @@ bool finite(S v) noexcept {
 
 template <class S>
 bool prepareGoal(const BasicArm<S>& arm, const Pose<S>& pose, Goal<S>& g) noexcept {
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      if (!finite(pose.R.m[i][j])) return false;
-  if (!finite(pose.p.x) || !finite(pose.p.y) || !finite(pose.p.z)) return false;
   // Beyond this the squares of eq. 22 overflow; no arm of this class is a kilometre long.
+  // Written so that NaN and infinity fail too; isRotation rejects them in the matrix.
   const S far = S(1e6);
-  if (std::fabs(pose.p.x) > far || std::fabs(pose.p.y) > far || std::fabs(pose.p.z) > far) return false;
+  if (!(std::fabs(pose.p.x) <= far && std::fabs(pose.p.y) <= far && std::fabs(pose.p.z) <= far)) return false;
   if (!isRotation(pose.R, Tolerances<S>::rotation)) return false;
   const bool plain_tool = arm.tool.p.x == S(0) && arm.tool.p.y == S(0) && arm.tool.p.z == S(0) &&
                           arm.tool.R.m[0][0] == S(1) && arm.tool.R.m[1][1] == S(1) && arm.tool.R.m[2][2] == S(1);
@@ -239,7 +228,7 @@ struct Wrist {
   S m6x, m6y, m6z, n6x, n6y, n6z, o6x;
   S sin5;  // |sin phi5|
   bool singular;
-  S phi4, phi5, phi6;  // noflip
+  S phi4 = S(0), phi5 = S(0), phi6 = S(0);  // noflip
   int i_phi4 = -1, i_phi5 = -1, i_phi6 = -1;
 };
 

@@ -50,14 +50,13 @@ inline PoseError<S> poseError(const Pose<S>& a, const Pose<S>& b) noexcept {
 // Orthonormal and right handed within tol (max abs entry of R^T R - I, and det > 0).
 template <class S>
 inline bool isRotation(const Mat3<S>& R, S tol) noexcept {
-  const Mat3<S> g = transpose(R) * R;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      const S e = g.m[i][j] - (i == j ? S(1) : S(0));
-      if (!(std::fabs(e) <= tol)) return false;  // also false for NaN
-    }
-  const S det = dot(R.col(0), cross(R.col(1), R.col(2)));
-  return det > S(0);
+  // R^T R is symmetric: its 6 distinct entries against the identity. A NaN or an infinity
+  // anywhere makes some entry NaN or infinite, and the comparison false.
+  const Vec3<S> c0 = R.col(0), c1 = R.col(1), c2 = R.col(2);
+  const S e[6] = {dot(c0, c0) - S(1), dot(c1, c1) - S(1), dot(c2, c2) - S(1), dot(c0, c1), dot(c0, c2), dot(c1, c2)};
+  bool ok = true;
+  for (S v : e) ok = ok && std::fabs(v) <= tol;
+  return ok && dot(c0, cross(c1, c2)) > S(0);
 }
 
 }  // namespace ik6r
