@@ -571,7 +571,11 @@ function frame() {
   const t = performance.now();
   stats.renders.push(t);
   if (stats.renders.length > 600) stats.renders.splice(0, stats.renders.length - 600);
-  if (stats.firstArmRenderMs === null && view.solid.visible) { stats.firstArmRenderMs = t; mark('first-arm-frame'); }
+  if (stats.firstArmRenderMs === null && view.solid.visible) {
+    stats.firstArmRenderMs = t;
+    mark('first-arm-frame');
+    setTimeout(afterFirstFrame, 0);  // runs once this frame has been composited
+  }
   if (page.pendingLatencyInput !== null) {
     stats.latencies.push(t - page.pendingLatencyInput);
     if (stats.latencies.length > 2000) stats.latencies.shift();
@@ -593,12 +597,23 @@ function tick() {
 }
 
 // ---------------------------------------------------------------- start-up
+async function fetchRobot() {
+  const res = await fetch('/api/v1/robot');
+  if (!res.ok) throw new Error(`GET /api/v1/robot: HTTP ${res.status}`);
+  return res.json();
+}
+
+// The first try is the request index.html started before the modules loaded.
 async function loadRobot() {
-  for (;;) {
+  const early = window.ik6rEarly && window.ik6rEarly.robot;
+  for (let attempt = 0; ; ++attempt) {
     try {
-      const res = await fetch('/api/v1/robot');
-      if (!res.ok) throw new Error(`GET /api/v1/robot: HTTP ${res.status}`);
-      return await res.json();
+      if (attempt === 0 && early) {
+        const r = await early;
+        if (r.error) throw r.error;
+        return r.robot;
+      }
+      return await fetchRobot();
     } catch (e) {
       setBanner(`Cannot load the robot description (${e.message}); retrying…`);
       await new Promise((r) => setTimeout(r, 2000));
@@ -643,31 +658,34 @@ function bindControls() {
       renderWarnings();
     });
   }
-  view.gizmo.addEventListener('objectChange', targetFromGizmo);
+}
+
+// What the arm's first frame does not need: the drag gizmo and the workspace shell.
+function afterFirstFrame() {
+  view.addGizmo().addEventListener('objectChange', targetFromGizmo);
+  view.setWorkspace(page.robot.workspace);
+  mark('gizmo-and-shell');
 }
 
 async function main() {
-  const robotLoaded = loadRobot();  // in flight while WebGL starts up
-  view = new ArmView($('view'));
-  mark('view-created');
-  requestAnimationFrame(frame);
-  const robot = await robotLoaded;
+  const robot = await loadRobot();  // GET /robot started by index.html before the modules loaded
   mark('robot-loaded');
   page.robot = robot;
   page.arm = armFromRobot(robot);
   page.names = page.arm.names;
+  // The panels and the top bar get their content before the view measures its container:
+  // the robot name and the control status can wrap the top bar, and a resize afterwards
+  // reallocates the drawing buffer.
   $('robot-name').textContent = robot.title || robot.name || '';
-  $('plot-legend').replaceChildren(...page.names.map((n, i) => Object.assign(document.createElement('span'), { textContent: n, style: `color:${JOINT_COLOURS[i]}` })));
   setBanner('');
-  view.setWorkspace(robot.workspace);
+  $('plot-legend').replaceChildren(...page.names.map((n, i) => Object.assign(document.createElement('span'), { textContent: n, style: `color:${JOINT_COLOURS[i]}` })));
   const home = robot.home && positionsInArmOrder(robot.home);
   const q0 = home || [0, 0, 0, 0, 0, 0];
+  page.targetPose = parsePose(flangePose(page.arm, q0));
+  Object.assign(page.target, page.targetPose.position, quatToRpy(page.targetPose.orientation, page.target));
   buildTargetRows();
   buildJointRows();
   buildSolutionRows();
-  setTargetPose(flangePose(page.arm, q0));
-  view.setSolid(linkPoints(page.arm, q0));
-  mark('arm-set');
   bindControls();
   updateButtons();
   setLive(false);
@@ -679,8 +697,16 @@ async function main() {
     onStatus: onLinkStatus,
     onBadMessage: (m) => { stats.badMessages.push(m); logEvent(`ignored a bad message: ${m}`); },
   });
-  conn.open();
+  conn.open();  // its messages come in later tasks, after the view below exists
   mark('ws-opening');
+  view = new ArmView($('view'));
+  mark('view-created');
+  view.frameWorkspace(robot.workspace);
+  view.setTargetPose(page.targetPose);
+  view.setSolid(linkPoints(page.arm, q0));
+  mark('arm-set');
+  // The first frame is the arm's: nothing is drawn before the robot is known.
+  requestAnimationFrame(frame);
   setInterval(tick, 20);
   setInterval(() => { if (conn && connected()) conn.send(pingMessage(newId('p'), performance.now())); }, 1000);
 }

@@ -75,8 +75,14 @@ function ghostMaterial(colour, opacity) {
 export class ArmView {
   constructor(container) {
     this.container = container;
-    this.renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 1.5));
+    // The canvas gets its size before the context: resizing it later reallocates the
+    // drawing buffer and waits for the GPU process.
+    const pixelRatio = Math.min(window.devicePixelRatio || 1, 1.5);
+    const canvas = document.createElement('canvas');
+    canvas.width = Math.floor(Math.max(1, container.clientWidth) * pixelRatio);
+    canvas.height = Math.floor(Math.max(1, container.clientHeight) * pixelRatio);
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(pixelRatio);
     this.renderer.setClearColor(0x1b1f24);
     container.appendChild(this.renderer.domElement);
     this.labels = new CSS2DRenderer();
@@ -126,15 +132,11 @@ export class ArmView {
     this.target = new THREE.Group();
     this.target.add(new THREE.AxesHelper(0.12));
     this.scene.add(this.target);
-    this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
-    this.gizmo.setSize(0.8);
-    this.gizmo.attach(this.target);
-    this.scene.add(this.gizmo.getHelper());
+    // The drag gizmo comes with addGizmo(), after the arm's first frame: building its
+    // handles and compiling their shaders is a third of the start-up under SwiftShader.
+    this.gizmo = null;
+    this.gizmoMode = 'translate';
     this.dragging = false;
-    this.gizmo.addEventListener('dragging-changed', (e) => {
-      this.dragging = e.value;
-      this.orbit.enabled = !e.value;
-    });
 
     this.approx = new THREE.Group();
     this.approx.add(new THREE.AxesHelper(0.09));
@@ -153,13 +155,34 @@ export class ArmView {
 
     this.dirty = true;
     this.orbit.addEventListener('change', () => { this.dirty = true; });
-    this.gizmo.addEventListener('change', () => { this.dirty = true; });
+    this.size = null;
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
   }
 
+  // Creates the TransformControls on the target (once); returns it.
+  addGizmo() {
+    if (this.gizmo) return this.gizmo;
+    this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
+    this.gizmo.setSize(0.8);
+    this.gizmo.setMode(this.gizmoMode);
+    this.gizmo.attach(this.target);
+    this.scene.add(this.gizmo.getHelper());
+    this.gizmo.addEventListener('dragging-changed', (e) => {
+      this.dragging = e.value;
+      this.orbit.enabled = !e.value;
+    });
+    this.gizmo.addEventListener('change', () => { this.dirty = true; });
+    this.dirty = true;
+    return this.gizmo;
+  }
+
+  // Only on a real change of size: a resize reallocates the drawing buffer and waits for
+  // the GPU process, and the ResizeObserver's first call repeats the constructor's.
   resize() {
     const w = Math.max(1, this.container.clientWidth), h = Math.max(1, this.container.clientHeight);
+    if (this.size && this.size.w === w && this.size.h === h) return;
+    this.size = { w, h };
     this.renderer.setSize(w, h, false);
     this.renderer.domElement.style.width = `${w}px`;
     this.renderer.domElement.style.height = `${h}px`;
@@ -169,9 +192,22 @@ export class ArmView {
     this.dirty = true;
   }
 
+  // Frames the whole reach sphere (GET /robot "workspace") from the front-right, slightly above.
+  frameWorkspace(ws) {
+    if (!ws || !Number.isFinite(ws.reach_max)) return;
+    const c = ws.center || { x: 0, y: 0, z: 0 };
+    const r = ws.reach_max;
+    this.orbit.target.set(c.x + r * 0.25, c.y, c.z + r * 0.2);
+    this.camera.position.set(c.x + r * 1.9, c.y - r * 1.7, c.z + r * 1.2);
+    this.camera.far = r * 20;
+    this.camera.updateProjectionMatrix();
+    this.orbit.update();
+    this.dirty = true;
+  }
+
   // Outer and inner reach spheres about the shoulder (GET /robot "workspace"), drawn as a
   // few latitude and meridian circles: a full wireframe sphere over the whole view costs
-  // more per frame than the arms.
+  // more per frame than the arms. Frames the view as frameWorkspace does.
   setWorkspace(ws) {
     this.shell.clear();
     if (!ws || !Number.isFinite(ws.reach_max)) return;
@@ -203,14 +239,7 @@ export class ArmView {
     };
     this.shell.add(sphere(ws.reach_max, 0x5f8fbf, 0.22));
     if (Number.isFinite(ws.reach_min) && ws.reach_min > 0) this.shell.add(sphere(ws.reach_min, 0xbf6f5f, 0.4));
-    // Frame the whole reach sphere from the front-right, slightly above.
-    const r = ws.reach_max;
-    this.orbit.target.set(c.x + r * 0.25, c.y, c.z + r * 0.2);
-    this.camera.position.set(c.x + r * 1.9, c.y - r * 1.7, c.z + r * 1.2);
-    this.camera.far = r * 20;
-    this.camera.updateProjectionMatrix();
-    this.orbit.update();
-    this.dirty = true;
+    this.frameWorkspace(ws);
   }
 
   setTargetPose(pose) {
@@ -268,7 +297,8 @@ export class ArmView {
   }
 
   setGizmoMode(mode) {
-    this.gizmo.setMode(mode);
+    this.gizmoMode = mode;
+    if (this.gizmo) this.gizmo.setMode(mode);
     this.dirty = true;
   }
 
