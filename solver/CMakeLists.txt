@@ -19,6 +19,9 @@ if(IK6R_USE_SLEEF AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
     message(STATUS "solver: SLEEF not found, atan2 batches through libm")
   endif()
 endif()
+# An extended-precision instantiation for reference figures (host only; the firmware build
+# lists the sources itself and never defines this).
+target_compile_definitions(ik6r_solver PUBLIC IK6R_SOLVER_EXTENDED=1)
 target_include_directories(ik6r_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(ik6r_solver PUBLIC cxx_std_17)
 # The hot path must never throw or need RTTI; -fno-math-errno lets sqrt/atan2 inline.

@@ -27,6 +27,12 @@ void atan2Batch(const float* y, const float* x, float* out, int n) noexcept {
   for (int i = 0; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
 }
 
+#ifdef IK6R_SOLVER_EXTENDED
+void atan2Batch(const long double* y, const long double* x, long double* out, int n) noexcept {
+  for (int i = 0; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
+}
+#endif
+
 const char* atan2BatchBackend() noexcept {
 #ifdef IK6R_SOLVER_SLEEF
   if (kHaveAvx2) return "sleef-avx2";

@@ -7,6 +7,9 @@ namespace ik6r::detail {
 
 void atan2Batch(const double* y, const double* x, double* out, int n) noexcept;
 void atan2Batch(const float* y, const float* x, float* out, int n) noexcept;
+#ifdef IK6R_SOLVER_EXTENDED
+void atan2Batch(const long double* y, const long double* x, long double* out, int n) noexcept;
+#endif
 // Which implementation atan2Batch(double) uses on this machine ("sleef-avx2" or "libm").
 const char* atan2BatchBackend() noexcept;
 

@@ -61,5 +61,8 @@ template JointFrames<float> forwardFrames(const BasicArm<float>&, const Joints<f
 template JointFrames<double> forwardFrames(const BasicArm<double>&, const Joints<double>&) noexcept;
 template Vec3<float> wristPoint(const BasicArm<float>&, const Pose<float>&) noexcept;
 template Vec3<double> wristPoint(const BasicArm<double>&, const Pose<double>&) noexcept;
+#ifdef IK6R_SOLVER_EXTENDED
+template Pose<long double> forward(const BasicArm<long double>&, const Joints<long double>&) noexcept;
+#endif
 
 }  // namespace ik6r

@@ -24,6 +24,13 @@ struct Tolerances<float> {
   static constexpr float rotation = 1e-3f;
   static constexpr float limit = 1e-5f;
 };
+#ifdef IK6R_SOLVER_EXTENDED
+template <>
+struct Tolerances<long double> {
+  static constexpr long double rotation = 1e-6L;  // it checks double poses
+  static constexpr long double limit = 1e-12L;
+};
+#endif
 
 // Arguments of the atan2s of one stage, evaluated together. 12 lanes hold the largest stage
 // (the 4 wrists' phi4, phi5, phi6); one batch is reused stage after stage to keep the stack
@@ -687,5 +694,12 @@ template Nearest<float> nearest(const BasicArm<float>&, const Pose<float>&, cons
 template Nearest<double> nearest(const BasicArm<double>&, const Pose<double>&, const Joints<double>&, const Options<double>&) noexcept;
 template Nearest<float> nearestOf(const Solutions<float>&, const Joints<float>&) noexcept;
 template Nearest<double> nearestOf(const Solutions<double>&, const Joints<double>&) noexcept;
+#ifdef IK6R_SOLVER_EXTENDED
+// Host only, for reference: the same IK in x87 extended precision, so `ik6r paper-table
+// --floor` can show how much of a double tail is the pose's own rounding.
+template Solutions<long double> inverse(const BasicArm<long double>&, const Pose<long double>&,
+                                        const Joints<long double>&, const Options<long double>&) noexcept;
+template Nearest<long double> nearestOf(const Solutions<long double>&, const Joints<long double>&) noexcept;
+#endif
 
 }  // namespace ik6r

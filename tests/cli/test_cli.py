@@ -146,6 +146,21 @@ class PaperTable(unittest.TestCase):
                 self.assertLess(float(f["pos"]), 1e-12)
         self.assertIn("paper PC", out)
 
+    def test_floor_solves_the_same_poses_in_a_wider_type(self):
+        rc, out, err = run("paper-table", "--samples", "2000", "--seed", "3", "--floor")
+        self.assertEqual(rc, 0, err)
+        floors = {}
+        for line in out.splitlines():
+            if line.startswith("FLOOR"):
+                f = dict(kv.split("=", 1) for kv in line.split("  (")[0].split()[1:])
+                floors[f["scalar"]] = f
+        self.assertEqual(floors["double"]["solved_in"], "long-double")
+        self.assertEqual(floors["float"]["solved_in"], "double")
+        # The wider type still misses the generating joints by the pose's rounding, not by more.
+        self.assertGreater(float(floors["double"]["p50"]), 0)
+        self.assertLess(float(floors["double"]["p99"]), 1e-12)
+        self.assertLess(float(floors["float"]["p50"]), 1e-5)
+
     def test_arguments_checked(self):
         self.assertEqual(run("paper-table", "--samples", "0")[0], 2)
         self.assertEqual(run("paper-table", "--seed", "-1")[0], 2)
