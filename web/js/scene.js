@@ -72,6 +72,23 @@ function ghostMaterial(colour, opacity) {
   return new THREE.MeshLambertMaterial({ color: colour, transparent: true, opacity, depthWrite: false });
 }
 
+// The measured arm is an outline: the back faces of a figure a little thicker than the
+// chosen one, unlit. Where the two agree (at rest, or live once the arm has caught up) it
+// is an orange rim around the blue arm and hides none of it (its front faces are not
+// drawn); where they differ it is a flat translucent orange silhouette, unlike any shaded
+// figure.
+function outlineMaterial(colour, opacity) {
+  return new THREE.MeshBasicMaterial({ color: colour, side: THREE.BackSide, transparent: true, opacity, depthWrite: false });
+}
+
+// Sizes and colours of the figures; the legend in index.html (css .sw) uses the same colours.
+const CHOSEN_RADIUS = 0.022;
+const MEASURED_RADIUS = 0.033;   // the rim is this less the chosen radius, 3-4 px at the default framing
+const GHOST_RADIUS = 0.012;
+const CHOSEN_COLOUR = 0x1f8fff, CHOSEN_EMISSIVE = 0x0b3470;  // saturated, lit from inside a little
+const MEASURED_COLOUR = 0xff8a1f;
+const GHOST_COLOUR = 0xcfd8e3;
+
 export class ArmView {
   constructor(container) {
     this.container = container;
@@ -109,15 +126,15 @@ export class ArmView {
 
     // Hidden until setSolid/setMeasured give them points: unplaced, every link is the unit
     // cylinder (1 m radius) at the origin.
-    this.solid = new ArmFigure(new THREE.MeshLambertMaterial({ color: 0x4aa3ff }), 0.022);
+    this.solid = new ArmFigure(new THREE.MeshLambertMaterial({ color: CHOSEN_COLOUR, emissive: CHOSEN_EMISSIVE }), CHOSEN_RADIUS);
     this.solid.visible = false;
     this.scene.add(this.solid.group);
-    this.measured = new ArmFigure(ghostMaterial(0xffa23a, 0.45), 0.028);
+    this.measured = new ArmFigure(outlineMaterial(MEASURED_COLOUR, 0.55), MEASURED_RADIUS);
     this.measured.visible = false;
     this.scene.add(this.measured.group);
     this.ghosts = [];
     for (let i = 0; i < 8; ++i) {
-      const fig = new ArmFigure(ghostMaterial(0xcfd8e3, 0.3), 0.012, { withJoints: false });
+      const fig = new ArmFigure(ghostMaterial(GHOST_COLOUR, 0.3), GHOST_RADIUS, { withJoints: false });
       const el = document.createElement('div');
       el.className = 'ghost-label';
       const label = new CSS2DObject(el);
