@@ -4,19 +4,18 @@
 
 namespace ik6r::detail {
 
-// A last partial vector goes through a padded copy: a lane of atan2(0, 1) costs nothing here.
+// A last partial vector is loaded under a mask and padded with atan2(0, 1), which costs
+// nothing here.
 void atan2BatchSleefAvx2(const double* y, const double* x, double* out, int n) noexcept {
   int i = 0;
   for (; i + 4 <= n; i += 4)
     _mm256_storeu_pd(out + i, Sleef_atan2d4_u10avx2(_mm256_loadu_pd(y + i), _mm256_loadu_pd(x + i)));
-  if (i == n) return;
-  alignas(32) double ty[4] = {0, 0, 0, 0}, tx[4] = {1, 1, 1, 1};
-  for (int k = 0; i + k < n; ++k) {
-    ty[k] = y[i + k];
-    tx[k] = x[i + k];
-  }
-  _mm256_store_pd(ty, Sleef_atan2d4_u10avx2(_mm256_load_pd(ty), _mm256_load_pd(tx)));
-  for (int k = 0; i + k < n; ++k) out[i + k] = ty[k];
+  const int left = n - i;
+  if (left == 0) return;
+  const __m256i mask = _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_set_epi64x(3, 2, 1, 0));
+  const __m256d yy = _mm256_maskload_pd(y + i, mask);  // masked lanes read as 0
+  const __m256d xx = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_maskload_pd(x + i, mask), _mm256_castsi256_pd(mask));
+  _mm256_maskstore_pd(out + i, mask, Sleef_atan2d4_u10avx2(yy, xx));
 }
 
 void atan2BatchSleefAvx2(const float* y, const float* x, float* out, int n) noexcept {
