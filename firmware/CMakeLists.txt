@@ -68,12 +68,11 @@ if(IK6R_BUILD_TESTS)
   add_test(NAME firmware.paper_table
            COMMAND ${ik6r_firmware_check} --host-twin $<TARGET_FILE:ik6r-firmware-host-twin> --check accuracy)
   # Deterministic cost (instructions under -icount), stack high-water mark and code size,
-  # against issue 7's targets. One is not met yet: float nearest measures 3458 instructions
-  # per call (explicit-2) against 3000, so its ceiling is a regression guard just above the
-  # measured figure until the solver gets there; the test output prints MET/MISSED.
+  # against issue 7's targets (float explicit-2 nearest measures about 2,880 instructions per
+  # call, all 8 about 6,750); the test output prints MET/MISSED for each.
   add_test(NAME firmware.cost
            COMMAND ${ik6r_firmware_check} --check cost
-                   --max-float-nearest 3600 --max-float-inverse 8000 --max-stack 2048 --max-solver-text 12288
+                   --max-float-nearest 3000 --max-float-inverse 8000 --max-stack 2048 --max-solver-text 12288
                    --size-tool ${IK6R_ARM_SIZE} --solver-library ${ik6r_firmware_dir}/libik6r_solver_m7.a
                    --size-map ${ik6r_firmware_dir}/ik6r-solver-float.map
                    --size-map ${ik6r_firmware_dir}/ik6r-solver-double.map)
