@@ -241,7 +241,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                   {"version", PROJECT_VERSION_STRING},
                   {"session", id_},
                   {"robot", shared_.hello_robot},
-                  {"capabilities", {"ik", "fk", "target", "joints", "estop", "control", "arm", "ping"}},
+                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "estop", "control", "arm", "ping"}},
                   {"state_rate_hz", shared_.config.state_rate_hz},
                   {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
     queueEvent(std::make_shared<const std::string>(hello.dump()));
@@ -321,6 +321,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     try {
       if (op == "target") return acceptTarget(std::move(msg), received);
       if (op == "joints") return joints(msg, id, received);
+      if (op == "jog") return jog(msg, id, received);
       if (op == "estop") {
         shared_.supervisor.estop(id_, "WebSocket estop");
         return ack(id, "estop", {{"estop", true}});
@@ -359,6 +360,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       return sendError(&id, "op", "unknown op \"" + op + "\"");
     } catch (const ApiError& e) {
       return sendError(&id, e.field(), e.what());
+    } catch (const std::logic_error& e) {
+      return sendError(&id, "reply", e.what());  // a non-finite number caught before sending
     }
   }
 
@@ -464,6 +467,52 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     maybeWrite();
   }
 
+  // A bounded increment (docs/protocol.md `jog`): never a velocity, and the same path to the
+  // arm as `joints` (control, arming, e-stop, stale hold, jump guard and speed limits all
+  // apply). Not coalesced: each increment is solved as it arrives (one FK and at most one IK),
+  // and the reply is latest-wins like `ik` and `joints`.
+  void jog(const Json& msg, const Json& id, Clock::time_point received) {
+    std::optional<std::int64_t> seq;
+    if (const auto s = msg.find("seq"); s != msg.end() && !s->is_null()) {
+      if (!s->is_number_integer()) throw ApiError("seq", "must be an integer");
+      seq = s->get<std::int64_t>();
+      if (last_jog_seq_ && *seq <= *last_jog_seq_)
+        throw ApiError("seq", "not newer than " + std::to_string(*last_jog_seq_) + ": ignored");
+    }
+    const JogRequest request = parseJog(msg, shared_.arm);
+    const bool live = liveFlag(msg);
+    if (seq) last_jog_seq_ = seq;
+    const SupervisorSnapshot snap = shared_.supervisor.snapshot();
+    // Cartesian increments add up from the previous jog's pose while the supervisor still
+    // follows exactly that target for this session; anything else (stale, another target,
+    // disarm, e-stop) starts again from the commanded joints.
+    if (jog_anchor_ && !(snap.live && snap.controller == id_ && snap.target == jog_anchor_->q)) jog_anchor_.reset();
+    const JogAnchor* anchor = request.cartesian && jog_anchor_ ? &*jog_anchor_ : nullptr;
+    const JogResult r = applyJog(shared_.arm, request, snap.commanded, anchor);
+    Json reply = {{"op", "jog"},
+                  {"id", id},
+                  {"seq", seq ? Json(*seq) : Json(nullptr)},
+                  {"accepted", false},
+                  {"saturated", r.saturated},
+                  {"error_code", r.ok ? errorCodeJson(kSuccess) : errorCodeJson(kNoIkSolution, r.message)},
+                  {"best_index", r.branch},
+                  {"from", jointStateJson(shared_.arm, anchor ? anchor->q : snap.commanded)},
+                  {"joint_state", jointStateJson(shared_.arm, r.q)},
+                  {"pose", poseJson(r.pose)}};
+    if (live) {
+      // A refusal for who is asking comes first (an observer hears not_controller, not limits).
+      Verdict v = shared_.supervisor.mayCommand(id_);
+      if (v.ok()) v = r.ok ? shared_.supervisor.streamTarget(id_, r.q, r.branch, received) : Verdict{Refusal::limits, r.message};
+      reply["accepted"] = v.ok();
+      if (!v.ok()) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
+      if (v.ok() && request.cartesian) jog_anchor_ = JogAnchor{r.pose, r.q, r.branch};
+      else jog_anchor_.reset();
+    }
+    requireFinite(reply);
+    pending_ik_ = std::make_shared<const std::string>(reply.dump());
+    maybeWrite();
+  }
+
   void queueEvent(std::shared_ptr<const std::string> msg) {
     if (finished_ || closing_) return;
     if (events_.size() >= kMaxQueuedEvents) {
@@ -532,6 +581,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   Clock::time_point pending_received_{};
   bool solve_posted_ = false;
   std::optional<std::int64_t> last_seq_;
+  std::optional<std::int64_t> last_jog_seq_;
+  std::optional<JogAnchor> jog_anchor_;
   std::optional<Joints<double>> last_solution_;
   std::uint64_t coalesced_targets_ = 0;
   std::uint64_t stale_seq_ = 0;

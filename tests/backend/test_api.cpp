@@ -225,3 +225,172 @@ TEST(IkReplyText, RefusesNonFiniteExtras) {
 }
 
 }  // namespace
+
+namespace {
+
+// The field (and message) an ApiError names for a jog message.
+std::string jogError(const std::string& text) {
+  try {
+    parseJog(Json::parse(text), paper());
+  } catch (const ApiError& e) {
+    return e.field() + ": " + e.what();
+  }
+  return "";
+}
+std::string jogField(const std::string& text) {
+  const std::string e = jogError(text);
+  return e.substr(0, e.find(':'));
+}
+
+// The mock board's start pose for the paper arm (0, 90, 90, 0, 45, 0 degrees).
+const Joints<double> kMid{0, 1.5707963267948966, 1.5707963267948966, 0, 0.7853981633974483, 0};
+
+Mat3<double> rotZ(double a) { return {{{std::cos(a), -std::sin(a), 0}, {std::sin(a), std::cos(a), 0}, {0, 0, 1}}}; }
+Mat3<double> rotX(double a) { return {{{1, 0, 0}, {0, std::cos(a), -std::sin(a)}, {0, std::sin(a), std::cos(a)}}}; }
+
+TEST(ParseJog, NamesTheFieldOfEveryMistake) {
+  EXPECT_EQ(jogError(R"({"joint_delta":{"position":[0.01,0,0,0,0,0]}})"), "");
+  EXPECT_EQ(jogError(R"({"cartesian":{"linear":{"x":0.01,"y":0,"z":0}},"frame":"tool"})"), "");
+  EXPECT_EQ(jogError(R"({"cartesian":{"angular":{"x":0,"y":0,"z":-0.05}},"frame":"base"})"), "");
+  EXPECT_NE(jogError(R"({"joint_delta":{"position":[0,0,0,0,0,0]},"cartesian":{"linear":{"x":0,"y":0,"z":0}}})")
+                .find("cartesian: give exactly one of joint_delta and cartesian"), std::string::npos);
+  EXPECT_EQ(jogField(R"({"op":"jog"})"), "joint_delta");
+  EXPECT_EQ(jogField(R"({"joint_delta":{"position":[0,0,0]}})"), "joint_delta.position");
+  EXPECT_EQ(jogField(R"({"joint_delta":{"position":[0,"0.01",0,0,0,0]}})"), "joint_delta.position[1]");
+  EXPECT_EQ(jogField(R"({"joint_delta":[0,0,0,0,0,0]})"), "joint_delta");
+  EXPECT_NE(jogError(R"({"joint_delta":{"position":[0,0,0.06,0,0,0]}})").find("joint_delta.position[2]: step 0.06 rad is over the jog limit"),
+            std::string::npos);
+  EXPECT_EQ(jogField(R"({"joint_delta":{"position":[0,0,0,0,0,-0.051]}})"), "joint_delta.position[5]");
+  // Named in another order: the field names the value as the client sent it.
+  EXPECT_EQ(jogField(R"({"joint_delta":{"name":["joint6","joint5","joint4","joint3","joint2","joint1"],"position":[0.2,0,0,0,0,0]}})"),
+            "joint_delta.position[0]");
+  EXPECT_EQ(jogField(R"({"joint_delta":{"position":[0,0,0,0,0,0]},"frame":"tool"})"), "frame");
+  EXPECT_EQ(jogField(R"({"cartesian":[0,0,0]})"), "cartesian");
+  EXPECT_EQ(jogField(R"({"cartesian":{}})"), "cartesian.linear");
+  EXPECT_EQ(jogField(R"({"cartesian":{"linear":{"x":0,"y":0}}})"), "cartesian.linear.z");
+  EXPECT_EQ(jogField(R"({"cartesian":{"angular":{"x":0,"y":null,"z":0}}})"), "cartesian.angular.y");
+  EXPECT_NE(jogError(R"({"cartesian":{"linear":{"x":0.008,"y":0.008,"z":0}}})").find("cartesian.linear: step of"), std::string::npos);
+  EXPECT_EQ(jogField(R"({"cartesian":{"angular":{"x":0,"y":0.06,"z":0}}})"), "cartesian.angular");
+  EXPECT_EQ(jogField(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0}},"frame":"world"})"), "frame");
+  EXPECT_EQ(jogField(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0}},"frame":1})"), "frame");
+}
+
+TEST(ParseJog, ReadsBothForms) {
+  const JogRequest j = parseJog(
+      Json::parse(R"({"joint_delta":{"name":["joint6","joint5","joint4","joint3","joint2","joint1"],"position":[0.05,0,0,0,0,-0.01]}})"), paper());
+  EXPECT_FALSE(j.cartesian);
+  EXPECT_EQ(j.joint_delta, (Joints<double>{-0.01, 0, 0, 0, 0, 0.05}));
+  const JogRequest c = parseJog(Json::parse(R"({"cartesian":{"linear":{"x":0.001,"y":-0.002,"z":0.003},"angular":{"x":0.01,"y":0,"z":0}},"frame":"tool"})"), paper());
+  EXPECT_TRUE(c.cartesian);
+  EXPECT_EQ(c.frame, JogFrame::tool);
+  EXPECT_DOUBLE_EQ(c.linear.y, -0.002);
+  EXPECT_DOUBLE_EQ(c.angular.x, 0.01);
+  EXPECT_EQ(parseJog(Json::parse(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0}}})"), paper()).frame, JogFrame::base);
+}
+
+TEST(ApplyJog, JointFormAddsTheDelta) {
+  JogRequest j;
+  j.joint_delta = {0.05, -0.01, 0, 0, 0, 0.02};
+  const JogResult r = applyJog(paper(), j, kMid);
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.branch, -1);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(r.q[i], kMid[i] + j.joint_delta[i]);
+  EXPECT_LT(poseError(r.pose, forward(paper().arm, r.q)).position, 1e-15);
+}
+
+TEST(ApplyJog, CartesianStepsInTheBaseAndTheToolFrame) {
+  const Pose<double> now = forward(paper().arm, kMid);
+  const int branch = nearestOf(inverse(paper().arm, now, kMid, Options<double>{}), kMid).index;
+  struct Case {
+    JogFrame frame;
+    Vec3<double> v, w;
+    Pose<double> expected;
+  };
+  const Vec3<double> v{0.004, -0.006, 0.005};
+  const std::vector<Case> cases = {
+      {JogFrame::base, v, {}, {now.R, now.p + v}},
+      {JogFrame::tool, v, {}, {now.R, now.p + now.R * v}},
+      {JogFrame::base, {}, {0, 0, 0.03}, {rotZ(0.03) * now.R, now.p}},
+      {JogFrame::tool, {}, {0.04, 0, 0}, {now.R * rotX(0.04), now.p}},
+  };
+  for (const auto& c : cases) {
+    JogRequest j;
+    j.cartesian = true;
+    j.frame = c.frame;
+    j.linear = c.v;
+    j.angular = c.w;
+    const JogResult r = applyJog(paper(), j, kMid);
+    ASSERT_TRUE(r.ok) << r.message;
+    EXPECT_EQ(r.branch, branch);  // a small step stays on its branch
+    const Pose<double> reached = forward(paper().arm, r.q);
+    EXPECT_LT(poseError(reached, c.expected).position, 1e-9);
+    EXPECT_LT(poseError(reached, c.expected).rotation, 1e-9);
+    double step = 0;
+    for (std::size_t i = 0; i < 6; ++i) step = std::max(step, std::fabs(r.q[i] - kMid[i]));
+    EXPECT_GT(step, 0.0);
+    EXPECT_LT(step, 0.1);
+  }
+}
+
+TEST(ApplyJog, AnchoredIncrementsAddUpAndTheLeadIsBounded) {
+  JogRequest j;
+  j.cartesian = true;
+  j.frame = JogFrame::tool;
+  j.linear = {kJogMaxLinear, 0, 0};
+  j.angular = {0, 0, 0.01};
+  const Pose<double> start = forward(paper().arm, kMid);
+  // The commanded joints stay at kMid (the arm lags): the first increment starts there, the
+  // second from the first's pose, the third would lead by three increments.
+  const JogResult first = applyJog(paper(), j, kMid);
+  ASSERT_TRUE(first.ok);
+  const JogAnchor a1{first.pose, first.q, first.branch};
+  const JogResult second = applyJog(paper(), j, kMid, &a1);
+  ASSERT_TRUE(second.ok);
+  EXPECT_FALSE(second.saturated);
+  Pose<double> twice = start;
+  for (int k = 0; k < 2; ++k) {
+    twice.p = twice.p + twice.R * j.linear;
+    twice.R = twice.R * rotZ(0.01);
+  }
+  EXPECT_LT(poseError(forward(paper().arm, second.q), twice).position, 1e-9);
+  EXPECT_LT(poseError(forward(paper().arm, second.q), twice).rotation, 1e-9);
+  const JogAnchor a2{second.pose, second.q, second.branch};
+  const JogResult third = applyJog(paper(), j, kMid, &a2);
+  EXPECT_TRUE(third.ok);
+  EXPECT_TRUE(third.saturated);
+  EXPECT_EQ(third.q, second.q);
+  EXPECT_EQ(third.branch, second.branch);
+  // Once the arm has caught up, the increment is taken again.
+  const JogResult caught_up = applyJog(paper(), j, second.q, &a2);
+  EXPECT_FALSE(caught_up.saturated);
+  EXPECT_NE(caught_up.q, second.q);
+  // The joint form ignores an anchor: always commanded + delta.
+  JogRequest jd;
+  jd.joint_delta = {0.01, 0, 0, 0, 0, 0};
+  EXPECT_DOUBLE_EQ(applyJog(paper(), jd, kMid, &a2).q[0], kMid[0] + 0.01);
+}
+
+TEST(ApplyJog, JoggingOutwardStopsAtTheWorkspaceBoundary) {
+  JogRequest j;
+  j.cartesian = true;
+  j.linear = {kJogMaxLinear, 0, 0};
+  Joints<double> q = kMid;
+  const double x0 = forward(paper().arm, q).p.x;
+  int steps = 0;
+  for (; steps < 300; ++steps) {
+    const JogResult r = applyJog(paper(), j, q);
+    if (!r.ok) {
+      EXPECT_NE(r.message.find("no valid IK solution"), std::string::npos);
+      EXPECT_EQ(r.q, q);  // nothing new to go to
+      EXPECT_EQ(r.branch, -1);
+      break;
+    }
+    for (const double v : r.q) ASSERT_TRUE(std::isfinite(v));
+    q = r.q;
+  }
+  EXPECT_LT(steps, 300) << "never reached the boundary";
+  EXPECT_GT(steps, 10);
+  EXPECT_NEAR(forward(paper().arm, q).p.x - x0, steps * kJogMaxLinear, 1e-6);
+}
+
+}  // namespace

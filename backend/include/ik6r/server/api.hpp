@@ -2,6 +2,7 @@
 // The API layer: JSON on the wire (docs/protocol.md) <-> solver types. Parsing validates every
 // field (DESIGN.md section 4) and throws ApiError naming the field; building replies checks
 // that every number is finite, because nlohmann would silently write NaN as null.
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -76,6 +77,56 @@ IkAnswer solveIk(const ArmDescription& arm, const Pose<double>& pose, const Join
 
 // True when every joint value of the chosen solution is finite and the status is ok.
 bool usable(const IkAnswer& answer) noexcept;
+
+// The WebSocket `jog` op (docs/protocol.md): a bounded position increment, in joint space or
+// in Cartesian space (base or tool frame). Never a velocity: the target leads the commanded
+// joints by at most one increment (joint form) or kJogMaxLead* (Cartesian form), so a jog
+// stream that stops leaves the arm at most that far from where it was commanded, and the
+// stale hold stops it there.
+inline constexpr double kJogMaxJointStep = 0.05;  // rad per message, each joint
+inline constexpr double kJogMaxLinear = 0.01;     // m per message, length of the step
+inline constexpr double kJogMaxAngular = 0.05;    // rad per message, rotation angle
+inline constexpr double kJogMaxLeadLinear = 2 * kJogMaxLinear;    // m, Cartesian target ahead of the commanded pose
+inline constexpr double kJogMaxLeadAngular = 2 * kJogMaxAngular;  // rad
+
+enum class JogFrame : std::uint8_t { base, tool };
+
+struct JogRequest {
+  bool cartesian = false;
+  Joints<double> joint_delta{};  // arm order (joint form)
+  Vec3<double> linear{};         // m (Cartesian form)
+  Vec3<double> angular{};        // rad, a rotation vector (axis times angle)
+  JogFrame frame = JogFrame::base;
+};
+// The `joint_delta` / `cartesian` / `frame` members of a jog message; throws ApiError naming
+// the field (both forms, neither, a bad number, an increment over the kJogMax* bounds).
+JogRequest parseJog(const Json& msg, const ArmDescription& arm);
+
+// The previous Cartesian jog of a stream the supervisor still follows: its pose and target.
+struct JogAnchor {
+  Pose<double> pose;
+  Joints<double> q{};
+  int branch = -1;
+};
+
+struct JogResult {
+  Joints<double> q{};      // the jog target
+  Pose<double> pose;       // its flange pose (Cartesian form: the jogged pose asked for)
+  int branch = -1;         // the IK slot (Cartesian form), -1 for the joint form
+  bool ok = true;          // false: no valid IK solution (Cartesian form)
+  bool saturated = false;  // the arm is behind: the increment was not added (the anchor again)
+  std::string message;     // why not ok
+};
+// Joint form: commanded + delta. Cartesian form: a base pose moved by `linear` and turned by
+// `angular` about the flange point, both in the base frame (p + v, Rot(w) R) or in the tool
+// frame (p + R v, R Rot(w)), then the IK solution nearest to the base pose's joints. The base
+// pose is the anchor's where one is given (so that the increments add up exactly: FK of the
+// commanded joints drifts, because the supervisor limits each joint on its own), else
+// FK(commanded). With an anchor, a pose that would lead FK(commanded) by more than
+// kJogMaxLead* is not taken: the result is the anchor itself, `saturated`. Limits are the
+// supervisor's to judge (a live jog outside them is refused there).
+JogResult applyJog(const ArmDescription& arm, const JogRequest& jog, const Joints<double>& commanded,
+                   const JogAnchor* anchor = nullptr);
 
 Json poseJson(const Pose<double>& pose);
 Json rpyJson(const Pose<double>& pose);
