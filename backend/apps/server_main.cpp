@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> mock_args;
   int baud = 1000000;
   int read_timeout_s = 10;
+  int ws_idle_timeout_s = 10;
   double cycle_hz = 100.0;
 
   po::options_description opts("ik6r-server options");
@@ -124,6 +125,7 @@ int main(int argc, char** argv) {
       ("jump-threshold", po::value(&supervision.jump_threshold_rad)->default_value(supervision.jump_threshold_rad), "rad: a streamed target step above this is refused")
       ("io-threads", po::value(&config.io_threads)->default_value(config.io_threads), "network threads")
       ("read-timeout", po::value(&read_timeout_s)->default_value(read_timeout_s), "s allowed for one HTTP request (header and body) or one response write")
+      ("ws-idle-timeout", po::value(&ws_idle_timeout_s)->default_value(ws_idle_timeout_s), "s without a frame from a WebSocket client before it is closed (pinged at half of it)")
       ("mockboard", po::value(&mockboard), "path of ik6r-mockboard for --serial mock (default: next to this build, then $PATH)")
       ("mock-record", po::value(&mock_record), "--serial mock: the mock board records every instruction packet to this file")
       ("mock-control", po::value(&mock_control), "--serial mock: the mock board's fault-injection socket")
@@ -145,12 +147,14 @@ int main(int argc, char** argv) {
       !(supervision.stale_timeout_s >= 0.02 && supervision.stale_timeout_s <= 5) ||
       !(supervision.tcp_speed_max > 0 && supervision.tcp_speed_max <= 2) ||
       !(supervision.jump_threshold_rad > 0 && supervision.jump_threshold_rad <= 3.2) ||
-      config.io_threads < 1 || config.io_threads > 64 || read_timeout_s < 1 || read_timeout_s > 300) {
+      config.io_threads < 1 || config.io_threads > 64 || read_timeout_s < 1 || read_timeout_s > 300 ||
+      ws_idle_timeout_s < 1 || ws_idle_timeout_s > 300) {
     std::cerr << "ik6r-server: a rate, timeout, speed or thread count is out of range (see --help)\n";
     return 2;
   }
   supervision.control_hz = cycle_hz;
   config.read_timeout = std::chrono::seconds(read_timeout_s);
+  config.ws_idle_timeout = std::chrono::seconds(ws_idle_timeout_s);
 
   ArmDescription arm;
   try {
