@@ -12,6 +12,9 @@ import tempfile
 import time
 import unittest
 
+import requests
+import websockets
+
 SERVER = os.environ.get("IK6R_SERVER", "")
 MOCKBOARD = os.environ.get("IK6R_MOCKBOARD", "")
 WEB_ROOT = os.environ.get("IK6R_WEB_ROOT", "")
@@ -19,6 +22,9 @@ START_TIMEOUT_S = 60.0
 
 POSE = {"position": {"x": 0.6, "y": 0.1, "z": 0.4},
         "orientation": {"x": 0, "y": 0.7071068, "z": 0, "w": 0.7071068}}
+SUB = ["ik6r.v1"]
+CYCLE_S = 0.01          # --control-rate 100 (default)
+STALE_S = 0.15          # --stale-timeout (default)
 
 
 class Server:
@@ -222,3 +228,68 @@ async def recv_op(ws, op, timeout=20.0, id=None):
         m = json.loads(await asyncio.wait_for(ws.recv(), left))
         if m["op"] == op and (id is None or m.get("id") == id):
             return m
+
+
+async def take_control_and_arm(ws):
+    """hello, request_control, arm; returns the hello. Raises AssertionError when refused."""
+    hello = await recv_op(ws, "hello")
+    await ws.send(json.dumps({"op": "request_control", "id": "c"}))
+    c = await recv_op(ws, "control", id="c")
+    if not c["you"]:
+        raise AssertionError("control refused: %r" % c)
+    await ws.send(json.dumps({"op": "arm", "id": "a"}))
+    deadline = time.monotonic() + 20
+    while True:
+        m = json.loads(await asyncio.wait_for(ws.recv(), max(0.01, deadline - time.monotonic())))
+        if m.get("id") == "a" and m["op"] in ("ack", "error"):
+            if m["op"] == "error" or not m["armed"]:
+                raise AssertionError("arm refused: %r" % m)
+            return hello
+
+
+# --- the mock board's goal frames -------------------------------------------------------------
+def goals(frames):
+    return [[f["goal_rad"][str(i)] for i in range(1, 7)] for f in frames]
+
+
+def changes(frames):
+    """(t, goal) of each goal frame that differs from the one before it."""
+    out, prev = [], None
+    for f in frames:
+        g = [f["goal_rad"][str(i)] for i in range(1, 7)]
+        if prev is not None and max(abs(a - b) for a, b in zip(g, prev)) > 1e-9:
+            out.append((f["t"], g))
+        prev = g
+    return out
+
+
+class MockServerTestCase(unittest.TestCase):
+    """A fresh server with the real mock board for each test (the class's SERVER_ARGS), its
+    link connected; assertions read what reached the serial line (server.goal_frames())."""
+    SERVER_ARGS = ()
+
+    def setUp(self):
+        self.server = Server(*self.SERVER_ARGS, mock=True)
+        self.addCleanup(self.server.close)  # also when the rest of setUp fails
+        self.http = requests.Session()
+        self.addCleanup(self.http.close)
+        wait_for(lambda: self.state()["link"]["state"] == "connected", 60, what="link connected")
+        self.info = self.http.get(self.server.url("/api/v1/info"), timeout=30).json()
+
+    def state(self):
+        return self.http.get(self.server.url("/api/v1/state"), timeout=30).json()
+
+    def mock_offset(self):
+        """python monotonic time minus the mock board's record clock."""
+        t0 = time.monotonic()
+        stats = json.loads(self.server.mock_command("stats"))
+        t1 = time.monotonic()
+        return (t0 + t1) / 2 - stats["t"]
+
+    def connect(self):
+        # max_queue=None: these clients stream without reading every state frame; a bounded
+        # client queue would stop the client reading and stall its own close handshake.
+        return websockets.connect(self.server.ws_url, subprotocols=SUB, open_timeout=30, max_queue=None)
+
+    async def take_control_and_arm(self, ws):
+        return await take_control_and_arm(ws)

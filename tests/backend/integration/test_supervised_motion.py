@@ -5,65 +5,10 @@ import json
 import time
 import unittest
 
-import requests
-import websockets
-
-from harness import recv_op, Server, wait_for
-
-SUB = ["ik6r.v1"]
-CYCLE_S = 0.01          # --control-rate 100 (default)
-STALE_S = 0.15
+from harness import CYCLE_S, STALE_S, MockServerTestCase, changes, goals, recv_op, wait_for
 
 
-def goals(frames):
-    return [[f["goal_rad"][str(i)] for i in range(1, 7)] for f in frames]
-
-
-def changes(frames):
-    """(t, goal) of each goal frame that differs from the one before it."""
-    out, prev = [], None
-    for f in frames:
-        g = [f["goal_rad"][str(i)] for i in range(1, 7)]
-        if prev is not None and max(abs(a - b) for a, b in zip(g, prev)) > 1e-9:
-            out.append((f["t"], g))
-        prev = g
-    return out
-
-
-class SupervisedMotion(unittest.TestCase):
-    def setUp(self):
-        self.server = Server(mock=True)
-        self.addCleanup(self.server.close)  # also when the rest of setUp fails
-        self.http = requests.Session()
-        self.addCleanup(self.http.close)
-        wait_for(lambda: self.state()["link"]["state"] == "connected", 60, what="link connected")
-        self.info = self.http.get(self.server.url("/api/v1/info"), timeout=30).json()
-
-    def state(self):
-        return self.http.get(self.server.url("/api/v1/state"), timeout=30).json()
-
-    def mock_offset(self):
-        """python monotonic time minus the mock board's record clock."""
-        t0 = time.monotonic()
-        stats = json.loads(self.server.mock_command("stats"))
-        t1 = time.monotonic()
-        return (t0 + t1) / 2 - stats["t"]
-
-    def connect(self):
-        # max_queue=None: these clients stream without reading every state frame; a bounded
-        # client queue would stop the client reading and stall its own close handshake.
-        return websockets.connect(self.server.ws_url, subprotocols=SUB, open_timeout=30, max_queue=None)
-
-    async def take_control_and_arm(self, ws):
-        await recv_op(ws, "hello")
-        await ws.send(json.dumps({"op": "request_control", "id": "c"}))
-        c = await recv_op(ws, "control")
-        while c.get("id") != "c":
-            c = await recv_op(ws, "control")
-        self.assertTrue(c["you"])
-        await ws.send(json.dumps({"op": "arm", "id": "a"}))
-        self.assertTrue((await recv_op(ws, "ack"))["armed"])
-
+class SupervisedMotion(MockServerTestCase):
     async def stream(self, ws, start, seconds, rate_hz=50.0, speed=0.3):
         """Live joint targets ramping joint 1 at `speed` rad/s; returns the time of the last send."""
         t0 = time.monotonic()
