@@ -43,7 +43,7 @@ if(IK6R_SYSTEM_PYTHON AND NOT IK6R_PY_MODULES_MISSING)
     list(APPEND IK6R_PY_TESTS remote_cli)
   endif()
   if(TARGET ik6r-mockboard)
-    list(APPEND IK6R_PY_TESTS supervised_motion jog)
+    list(APPEND IK6R_PY_TESTS supervised_motion jog stalled_client)
   endif()
   foreach(t ${IK6R_PY_TESTS})
     add_test(NAME backend.${t} COMMAND ${IK6R_SYSTEM_PYTHON} -m unittest -v test_${t}
