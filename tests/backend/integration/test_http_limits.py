@@ -1,5 +1,6 @@
 """HTTP abuse against the real server (safety-and-robustness.md 4.2 V7-V9, 4.4): body and
 header limits, Transfer-Encoding rules, slow and vanishing clients. After each, it still serves."""
+import selectors
 import socket
 import time
 import unittest
@@ -137,6 +138,76 @@ class Deadlines(ServerTestCase):
         finally:
             s.close()
         self.assertEqual(requests.get(self.server.url("/api/v1/info"), timeout=30).status_code, 200)
+
+    def test_slowloris_200_connections_while_rest_keeps_working(self):
+        """200 connections dribble a header one byte at a time (safety-and-robustness.md 4.4 L3):
+        each is cut at the 1 s request deadline, without a reply, while another client's
+        /api/v1/ik calls keep being answered."""
+        head = ("GET /api/v1/info HTTP/1.1\r\nHost: %s\r\nUser-Agent: slowloris\r\nX-Slow: %s\r\n\r\n"
+                % (self.server.host, "a" * 100)).encode()
+        n, read_timeout = 200, 1.0
+        sel = selectors.DefaultSelector()
+        socks, sent, opened, closed = [], [0] * n, [0.0] * n, {}
+        try:
+            for i in range(n):
+                s = socket.create_connection(("127.0.0.1", self.server.port), timeout=10)
+                s.setblocking(False)
+                opened[i] = time.monotonic()
+                socks.append(s)
+                sel.register(s, selectors.EVENT_READ, i)
+            http = requests.Session()
+            replies, worst, got = 0, 0.0, set()
+            next_byte = 0.0
+            deadline = time.monotonic() + read_timeout + 20
+            while len(closed) < n and time.monotonic() < deadline:
+                now = time.monotonic()
+                if now >= next_byte:  # one more byte on every open connection, 10 times a second
+                    for i, s in enumerate(socks):
+                        if i in closed or sent[i] >= len(head) - 1:
+                            continue
+                        try:
+                            sent[i] += s.send(head[sent[i]:sent[i] + 1])
+                        except BlockingIOError:
+                            pass
+                        except OSError:
+                            closed[i] = now
+                            sel.unregister(s)
+                    next_byte = now + 0.1
+                for key, _ in sel.select(timeout=0):
+                    i = key.data
+                    try:
+                        data = key.fileobj.recv(4096)
+                    except BlockingIOError:
+                        continue
+                    except OSError:
+                        data = b""
+                    if data:
+                        got.add(i)
+                        continue
+                    closed[i] = time.monotonic()
+                    sel.unregister(key.fileobj)
+                t = time.monotonic()
+                r = http.post(self.server.url("/api/v1/ik"), data=IK, headers={"Content-Type": "application/json"},
+                              timeout=30)
+                self.assertEqual(r.status_code, 200)
+                worst = max(worst, time.monotonic() - t)
+                replies += 1
+            http.close()
+        finally:
+            for s in socks:
+                s.close()
+            sel.close()
+        lifetimes = sorted(closed[i] - opened[i] for i in closed)
+        print("slowloris: %d of %d cut after %.2f-%.2f s (%d..%d header bytes sent), %d /ik replies meanwhile, "
+              "slowest %.0f ms" % (len(closed), n, lifetimes[0] if lifetimes else -1, lifetimes[-1] if lifetimes else -1,
+                                   min(sent), max(sent), replies, worst * 1e3))
+        self.assertEqual(len(closed), n, "connections still open after %.0f s" % (read_timeout + 20))
+        self.assertEqual(got, set(), "a slow connection got a reply")
+        self.assertLess(max(sent), len(head) - 1)  # no header was ever complete
+        self.assertGreaterEqual(lifetimes[0], read_timeout - 0.1)
+        self.assertLess(lifetimes[-1], read_timeout + 2.0)  # L3: closed <= deadline + 2 s
+        self.assertGreater(replies, 20)
+        self.assertTrue(self.server.alive())
 
 
 if __name__ == "__main__":
