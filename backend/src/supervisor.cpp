@@ -255,26 +255,52 @@ Joints<double> Supervisor::boundedStepLocked(double dt) {
       for (auto& s : step) s *= scale;
     }
   };
-  // 1. The step each joint wants: at most v_max, and slow enough to stop at the target with
-  //    decelerations of a_max per cycle (n cycles of braking cover a*dt^2*n(n+1)/2).
-  Joints<double> step{};
+  // 1. The step the arm wants: each joint at most v_max, and slow enough to stop at the target
+  //    with decelerations of a_max per cycle (n cycles of braking cover a*dt^2*n(n+1)/2). All
+  //    joints take the same fraction of their error, the one the most limited joint allows, so
+  //    the arm moves on the straight line in joint space towards the target (and a streamed
+  //    Cartesian path stays near its line) instead of some joints arriving early.
+  double fraction = 1.0;
   for (std::size_t i = 0; i < 6; ++i) {
-    const double err = target_[i] - commanded_[i];
+    const double err = std::fabs(target_[i] - commanded_[i]);
+    if (err == 0.0) continue;
     const double a_dt = amax_[i] * dt;
-    const double n = 0.5 * (std::sqrt(1.0 + 8.0 * std::fabs(err) / (a_dt * dt)) - 1.0);
-    const double v = std::min({std::fabs(err) / dt, vmax_[i], a_dt * n});
-    step[i] = std::copysign(v * dt, err);
+    const double n = 0.5 * (std::sqrt(1.0 + 8.0 * err / (a_dt * dt)) - 1.0);
+    const double v = std::min({err / dt, vmax_[i], a_dt * n});
+    fraction = std::min(fraction, v * dt / err);
   }
+  Joints<double> step{};
+  for (std::size_t i = 0; i < 6; ++i) step[i] = fraction * (target_[i] - commanded_[i]);
   // 2. The TCP cap on the wanted step, so that the acceleration bound below starts from it.
   capTcp(step);
-  // 3. Acceleration bound against the previous cycle's velocity, never past the target.
+  // 3. Acceleration bound against the previous cycle's velocity. Where one common scale of the
+  //    step satisfies every joint's bound, it is used (the line is kept); where none does (the
+  //    target changed direction, or the arrival brakes harder), each joint is clamped on its own.
+  double lo = 0.0, hi = 1.0;
   for (std::size_t i = 0; i < 6; ++i) {
-    const double err = target_[i] - commanded_[i];
     const double a_dt = amax_[i] * dt;
-    double v = std::clamp(step[i] / dt, velocity_[i] - a_dt, velocity_[i] + a_dt);
-    double s = v * dt;
-    if ((err >= 0 && s > err) || (err < 0 && s < err)) s = err;
-    step[i] = s;
+    const double w = step[i] / dt, v_lo = velocity_[i] - a_dt, v_hi = velocity_[i] + a_dt;
+    if (w > 0) {
+      lo = std::max(lo, v_lo / w);
+      hi = std::min(hi, v_hi / w);
+    } else if (w < 0) {
+      lo = std::max(lo, v_hi / w);
+      hi = std::min(hi, v_lo / w);
+    } else if (v_lo > 0 || v_hi < 0) {
+      hi = -1.0;  // this joint must keep moving: no common scale
+    }
+  }
+  if (lo <= hi) {
+    for (auto& s : step) s *= hi;
+  } else {
+    for (std::size_t i = 0; i < 6; ++i) {
+      const double err = target_[i] - commanded_[i];
+      const double a_dt = amax_[i] * dt;
+      double v = std::clamp(step[i] / dt, velocity_[i] - a_dt, velocity_[i] + a_dt);
+      double s = v * dt;
+      if ((err >= 0 && s > err) || (err < 0 && s < err)) s = err;
+      step[i] = s;
+    }
   }
   // 4. The TCP cap once more: it wins over the acceleration bound (safety first).
   capTcp(step);

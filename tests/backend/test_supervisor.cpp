@@ -129,6 +129,37 @@ TEST_F(SupervisorTest, EveryStepRespectsSpeedAccelerationAndTcpLimits) {
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(driver.goals.back()[i], target[i], 1e-9);
 }
 
+// Joints with small and large errors move together: every goal lies on the straight joint-space
+// line from the start to the target, so no joint arrives early and bends the flange's path.
+TEST_F(SupervisorTest, MovesOnTheStraightJointSpaceLineToTheTarget) {
+  armFor("a");
+  Joints<double> target = kStart;
+  target[0] += 0.5;
+  target[1] -= 0.05;
+  target[2] += 0.2;
+  target[5] += 1.0;
+  ASSERT_TRUE(sup->moveTarget("a", target).ok());
+  run(400);
+  ASSERT_GT(driver.goals.size(), 10u);
+  double len = 0;
+  for (std::size_t i = 0; i < 6; ++i) len += (target[i] - kStart[i]) * (target[i] - kStart[i]);
+  len = std::sqrt(len);
+  for (const auto& g : driver.goals) {
+    // Distance of g from the line: |(g - s) - ((g - s).u) u| with u the unit direction.
+    double along = 0;
+    for (std::size_t i = 0; i < 6; ++i) along += (g[i] - kStart[i]) * (target[i] - kStart[i]) / len;
+    double off = 0;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const double d = (g[i] - kStart[i]) - along * (target[i] - kStart[i]) / len;
+      off += d * d;
+    }
+    EXPECT_LT(std::sqrt(off), 1e-9);
+    EXPECT_GE(along, -1e-12);
+    EXPECT_LE(along, len + 1e-12);
+  }
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(driver.goals.back()[i], target[i], 1e-9);
+}
+
 TEST_F(SupervisorTest, StaleStreamHoldsWithinTimeoutPlusOneCycle) {
   armFor("a");
   Clock::time_point last{};

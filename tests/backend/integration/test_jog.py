@@ -115,9 +115,9 @@ class Jog(MockServerTestCase):
             self.assertGreater(abs(sum(q0[c] * q1[c] for c in "xyzw")), 1 - 1e-9, r["seq"])
         self.assertGreater(sum(1 for r in replies if not r["saturated"]), 5)
         # On the serial line: the flange moved along the tool axis. The targets lie on that
-        # line, but the supervisor limits each joint on its own (speed, braking distance), so
-        # the commanded pose trails them off the line: never by more than the lead a jog
-        # target may have (kJogMaxLeadLinear = 20 mm; measured 12-15 mm at ~150 mm/s).
+        # line and the supervisor scales all joints together (straight in joint space between
+        # targets at most 20 mm apart), so the flange stays on it to well under a millimetre
+        # (measured 0.0 mm; 12-15 mm when each joint was limited on its own).
         moved = changes(self.server.goal_frames())
         self.assertGreater(len(moved), 10)
         along, lateral = 0.0, 0.0
@@ -130,7 +130,7 @@ class Jog(MockServerTestCase):
             lateral = max(lateral, lat)
         print("tool jog: %.1f mm along the axis, at most %.1f mm off it" % (along * 1e3, lateral * 1e3))
         self.assertGreater(along, 0.03)
-        self.assertLess(lateral, 0.02 + 0.002)
+        self.assertLess(lateral, 0.001)
 
     def test_observer_jog_is_refused(self):
         async def go():
