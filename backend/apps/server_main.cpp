@@ -97,6 +97,15 @@ std::string serialKind(const std::string& serial) {
 
 }  // namespace
 
+namespace {
+// "0.15", not "0.14999999999999999", in --help.
+std::string shortest(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   server::ServerConfig config;
   server::SupervisorConfig supervision;
@@ -118,11 +127,11 @@ int main(int argc, char** argv) {
       ("web-root", po::value(&config.web_root), "directory of the page (index.html at /)")
       ("token", po::value(&config.token), "access token (generated and printed when binding off loopback)")
       ("allow-origin", po::value(&config.allowed_origins)->composing(), "extra browser Origin allowed (repeatable)")
-      ("state-rate", po::value(&config.state_rate_hz)->default_value(config.state_rate_hz), "state messages per second")
+      ("state-rate", po::value(&config.state_rate_hz)->default_value(config.state_rate_hz, shortest(config.state_rate_hz)), "state messages per second")
       ("control-rate", po::value(&cycle_hz)->default_value(cycle_hz), "supervisor and driver cycles per second")
-      ("stale-timeout", po::value(&supervision.stale_timeout_s)->default_value(supervision.stale_timeout_s), "s without a streamed target before the arm holds")
-      ("tcp-speed", po::value(&supervision.tcp_speed_max)->default_value(supervision.tcp_speed_max), "m/s TCP speed cap")
-      ("jump-threshold", po::value(&supervision.jump_threshold_rad)->default_value(supervision.jump_threshold_rad), "rad: a streamed target step above this is refused")
+      ("stale-timeout", po::value(&supervision.stale_timeout_s)->default_value(supervision.stale_timeout_s, shortest(supervision.stale_timeout_s)), "s without a streamed target before the arm holds")
+      ("tcp-speed", po::value(&supervision.tcp_speed_max)->default_value(supervision.tcp_speed_max, shortest(supervision.tcp_speed_max)), "m/s TCP speed cap")
+      ("jump-threshold", po::value(&supervision.jump_threshold_rad)->default_value(supervision.jump_threshold_rad, shortest(supervision.jump_threshold_rad)), "rad: a streamed target step above this is refused")
       ("io-threads", po::value(&config.io_threads)->default_value(config.io_threads), "network threads")
       ("read-timeout", po::value(&read_timeout_s)->default_value(read_timeout_s), "s allowed for one HTTP request (header and body) or one response write")
       ("ws-idle-timeout", po::value(&ws_idle_timeout_s)->default_value(ws_idle_timeout_s), "s without a frame from a WebSocket client before it is closed (pinged at half of it)")
