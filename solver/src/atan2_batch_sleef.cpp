@@ -4,18 +4,23 @@
 
 namespace ik6r::detail {
 
+// Double uses SLEEF's 3.5-ulp kernel: here it has twice the throughput of the 1-ulp one (7.9 vs
+// 18 ns per 4 lanes, independent calls), and the paper protocol cannot tell them apart (10^5
+// samples, explicit-2: p99 3.9e-14 with both, median 4.4e-16 vs 5.6e-16, pose residual 1.1e-15
+// vs 1.0e-15 m), since the joint error is set by the conditioning of the pose, not by the last
+// ulp of an atan2. Float keeps the 1-ulp kernels: a float ulp is a large part of its budget.
 // A last partial vector is loaded under a mask and padded with atan2(0, 1), which costs
 // nothing here.
 void atan2BatchSleefAvx2(const double* y, const double* x, double* out, int n) noexcept {
   int i = 0;
   for (; i + 4 <= n; i += 4)
-    _mm256_storeu_pd(out + i, Sleef_atan2d4_u10avx2(_mm256_loadu_pd(y + i), _mm256_loadu_pd(x + i)));
+    _mm256_storeu_pd(out + i, Sleef_atan2d4_u35avx2(_mm256_loadu_pd(y + i), _mm256_loadu_pd(x + i)));
   const int left = n - i;
   if (left == 0) return;
   const __m256i mask = _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_set_epi64x(3, 2, 1, 0));
   const __m256d yy = _mm256_maskload_pd(y + i, mask);  // masked lanes read as 0
   const __m256d xx = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_maskload_pd(x + i, mask), _mm256_castsi256_pd(mask));
-  _mm256_maskstore_pd(out + i, mask, Sleef_atan2d4_u10avx2(yy, xx));
+  _mm256_maskstore_pd(out + i, mask, Sleef_atan2d4_u35avx2(yy, xx));
 }
 
 void atan2BatchSleefAvx2(const float* y, const float* x, float* out, int n) noexcept {

@@ -359,10 +359,10 @@ template <class S>
 S wrapFast(S a) noexcept {
   const S two_pi = S(2) * kPi<S>;
   if (a > S(3) * kPi<S> || a < S(-3) * kPi<S>) return wrapToPi(a);
-  // Branch-free: random angles make these two tests unpredictable. Subtracting 2 pi * 0 leaves
-  // a unchanged, so the result is the same as with branches.
-  a -= two_pi * static_cast<S>(a > kPi<S>);
-  a += two_pi * static_cast<S>(a <= -kPi<S>);
+  // Selects, not branches: random angles make these tests unpredictable. x86 compiles them to
+  // a blend, the Cortex-M7 to an IT block.
+  a = a > kPi<S> ? a - two_pi : a;
+  a = a <= -kPi<S> ? a + two_pi : a;
   return a;
 }
 
