@@ -25,6 +25,14 @@ if(IK6R_HTTPLIB_INCLUDE_DIR AND IK6R_HTTPLIB_LIBRARY)
   set_tests_properties(backend.server_rest PROPERTIES LABELS backend TIMEOUT 180)
 endif()
 
+# A short libFuzzer run (ASan + UBSan) of what clients send as text: the REST routes over a fake
+# driver, the WebSocket message parsers and the arm-description loader (backend/fuzz). Built in
+# its own clang configure; skipped (77) without clang or libFuzzer.
+add_test(NAME backend.fuzz_api
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/run_fuzz.sh ${PROJECT_SOURCE_DIR}/backend/fuzz
+          ${CMAKE_CURRENT_BINARY_DIR}/fuzz-build 20 ik6r-fuzz-api)
+set_tests_properties(backend.fuzz_api PROPERTIES LABELS "backend;fuzz" TIMEOUT 400 SKIP_RETURN_CODE 77)
+
 # Python integration tests need Debian's python3 (requests, websockets); the pyenv python on
 # developer machines does not see those modules.
 find_program(IK6R_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -25,6 +25,6 @@ if(TARGET ik6r-fuzz-packet-parser)
   set(ik6r_prebuilt_fuzzer $<TARGET_FILE:ik6r-fuzz-packet-parser>)
 endif()
 add_test(NAME serial.fuzz_packet_parser
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR}/serial/fuzz
-          ${CMAKE_CURRENT_BINARY_DIR}/fuzz-build 15 ${ik6r_prebuilt_fuzzer})
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/run_fuzz.sh ${PROJECT_SOURCE_DIR}/serial/fuzz
+          ${CMAKE_CURRENT_BINARY_DIR}/fuzz-build 15 ik6r-fuzz-packet-parser ${ik6r_prebuilt_fuzzer})
 set_tests_properties(serial.fuzz_packet_parser PROPERTIES LABELS "serial;fuzz" TIMEOUT 300 SKIP_RETURN_CODE 77)
