@@ -26,6 +26,53 @@ export function jointsMessage({ id, names, position, live }) {
   return { op: 'joints', id, joint_state: jointState(names, position), live: Boolean(live) };
 }
 
+// A bounded increment (docs/protocol.md `jog`): exactly one of the joint form (rad per joint)
+// and the Cartesian form (m, rotation vector in rad, base or tool axes). The page never sends
+// more than the server accepts: a bigger step is a RangeError here, not an error frame there.
+export const JOG_BOUNDS = { linear: 0.01, angular: 0.05, joint: 0.05 };
+
+function vec3(v, field) {
+  if (v === null || typeof v !== 'object' || !['x', 'y', 'z'].every((k) => Number.isFinite(v[k]))) {
+    throw new RangeError(`${field}: expected {x, y, z} finite numbers`);
+  }
+  return { x: v.x, y: v.y, z: v.z };
+}
+
+export function jogMessage({ id, seq, live, linear, angular, frame = 'base' }) {
+  if (!linear && !angular) throw new RangeError('cartesian: give linear, angular or both');
+  if (frame !== 'base' && frame !== 'tool') throw new RangeError(`frame: '${frame}' is not base or tool`);
+  const cartesian = {};
+  if (linear) {
+    cartesian.linear = vec3(linear, 'cartesian.linear');
+    const n = Math.hypot(linear.x, linear.y, linear.z);
+    if (n > JOG_BOUNDS.linear) throw new RangeError(`cartesian.linear: ${n} m is over the jog bound of ${JOG_BOUNDS.linear} m`);
+  }
+  if (angular) {
+    cartesian.angular = vec3(angular, 'cartesian.angular');
+    const n = Math.hypot(angular.x, angular.y, angular.z);
+    if (n > JOG_BOUNDS.angular) throw new RangeError(`cartesian.angular: ${n} rad is over the jog bound of ${JOG_BOUNDS.angular} rad`);
+  }
+  const msg = { op: 'jog', id, live: Boolean(live), cartesian, frame };
+  if (seq !== undefined) {
+    if (!Number.isInteger(seq)) throw new RangeError(`seq: ${seq} is not an integer`);
+    msg.seq = seq;
+  }
+  return msg;
+}
+
+export function jointJogMessage({ id, seq, live, names, delta }) {
+  const joint_delta = jointState(names, delta);
+  joint_delta.position.forEach((d, i) => {
+    if (Math.abs(d) > JOG_BOUNDS.joint) throw new RangeError(`joint_delta.position[${i}]: ${d} rad is over the jog bound of ${JOG_BOUNDS.joint} rad`);
+  });
+  const msg = { op: 'jog', id, live: Boolean(live), joint_delta };
+  if (seq !== undefined) {
+    if (!Number.isInteger(seq)) throw new RangeError(`seq: ${seq} is not an integer`);
+    msg.seq = seq;
+  }
+  return msg;
+}
+
 const SIMPLE_OPS = new Set(['estop', 'estop_reset', 'arm', 'disarm', 'request_control', 'release_control']);
 export function simpleMessage(op, id) {
   if (!SIMPLE_OPS.has(op)) throw new RangeError(`unknown op '${op}'`);
@@ -49,9 +96,9 @@ export function branchLabel(branch) {
   return `${branch.shoulder}/${branch.elbow}/${branch.wrist}`;
 }
 
-// 'ack' (estop, estop_reset, arm, disarm) and 'joints' (the reply to a joints op) are sent
-// by the server beyond the list in docs/protocol.md.
-const SERVER_OPS = new Set(['hello', 'ik', 'state', 'warning', 'control', 'pong', 'error', 'ack', 'joints']);
+// docs/protocol.md, server -> client: 'ack' answers estop, estop_reset, arm and disarm;
+// 'joints' and 'jog' answer the ops of those names.
+const SERVER_OPS = new Set(['hello', 'ik', 'state', 'warning', 'control', 'pong', 'error', 'ack', 'joints', 'jog']);
 
 // A server text frame as an object with a known op, or a RangeError saying what is wrong
 // (the page shows it and carries on: a bad frame never takes the page down).

@@ -51,3 +51,23 @@ test('chosen index and invalid-slot reasons', () => {
   assert.equal(slotReason({ valid: false, reasons: ['JOINT_LIMIT:j2', 'UNREACHABLE'] }), 'joint 2 limit, unreachable');
   assert.equal(slotReason({ valid: false, reasons: [], status: 'joint_limit' }), 'joint limit');
 });
+
+test('jog messages: the Cartesian and the joint form, within the server bounds', async () => {
+  const { jogMessage, jointJogMessage, JOG_BOUNDS } = await import('../js/protocol.js');
+  assert.deepEqual(jogMessage({ id: 'g1', seq: 3, live: true, linear: { x: 0.005, y: 0, z: 0 }, frame: 'tool' }),
+    { op: 'jog', id: 'g1', seq: 3, live: true, cartesian: { linear: { x: 0.005, y: 0, z: 0 } }, frame: 'tool' });
+  assert.deepEqual(jogMessage({ id: 'g2', live: false, angular: { x: 0, y: 0, z: -0.02 } }),
+    { op: 'jog', id: 'g2', live: false, cartesian: { angular: { x: 0, y: 0, z: -0.02 } }, frame: 'base' });
+  assert.deepEqual(jointJogMessage({ id: 'g3', seq: 4, live: true, names: ['a', 'b', 'c', 'd', 'e', 'f'], delta: [0, 0.05, 0, 0, 0, 0] }),
+    { op: 'jog', id: 'g3', seq: 4, live: true, joint_delta: { name: ['a', 'b', 'c', 'd', 'e', 'f'], position: [0, 0.05, 0, 0, 0, 0] } });
+  assert.equal(JOG_BOUNDS.linear, 0.01);
+  assert.throws(() => jogMessage({ id: 1, live: true }), /cartesian/);
+  assert.throws(() => jogMessage({ id: 1, live: true, linear: { x: 0.011, y: 0, z: 0 } }), /cartesian.linear/);
+  assert.throws(() => jogMessage({ id: 1, live: true, angular: { x: 0.04, y: 0.04, z: 0 } }), /cartesian.angular/);
+  assert.throws(() => jogMessage({ id: 1, live: true, linear: { x: NaN, y: 0, z: 0 } }), /cartesian.linear/);
+  assert.throws(() => jogMessage({ id: 1, live: true, linear: { x: 0, y: 0, z: 0.001 }, frame: 'world' }), /frame/);
+  assert.throws(() => jogMessage({ id: 1, seq: 1.5, live: true, linear: { x: 0, y: 0, z: 0.001 } }), /seq/);
+  assert.throws(() => jointJogMessage({ id: 1, live: true, delta: [0, 0, -0.06, 0, 0, 0] }), /joint_delta.position\[2\]/);
+  assert.throws(() => jointJogMessage({ id: 1, live: true, delta: [0, 0, 0] }), /position/);
+  assert.equal(parseServerMessage('{"op":"jog","id":"g1","accepted":true}').op, 'jog');
+});
