@@ -448,8 +448,57 @@ void fillPair(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>
   finishSlot(opt, el, flip);
 }
 
-// All 8 slots at once, joint by joint: the 8 angles of one joint wrap and convert in a loop the
-// compiler can vectorise; only angles outside a narrow joint range take pickJoint's search.
+// ref + (dir * (phi - off) - ref) wrapped to (-pi, pi], for 8 lanes; false when a lane is more
+// than a turn and a half away (then the caller takes the general wrap). Where the target has
+// SIMD, float and double run as GCC vectors of one register (selects: branches here are
+// unpredictable); elsewhere, and for other types, a scalar loop.
+template <class V, class S>
+bool wrapVector(const S* phi, S dir, S off, S ref, S* q) noexcept {
+  constexpr int kWidth = sizeof(V) / sizeof(S);  // one SSE register
+  const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
+  bool near = true;
+  for (int c = 0; c < 8; c += kWidth) {
+    V a;
+    for (int k = 0; k < kWidth; ++k) a[k] = phi[c + k];
+    a = dir * (a - off) - ref;
+    const auto far = (a > S(3) * pi) | (a < S(-3) * pi);
+    a = a > pi ? a - two_pi : a;
+    a = a <= -pi ? a + two_pi : a;
+    a = ref + a;
+    for (int k = 0; k < kWidth; ++k) {
+      near = near && far[k] == 0;
+      q[c + k] = a[k];
+    }
+  }
+  return near;
+}
+template <class S>
+bool wrapLanes(const S* phi, S dir, S off, S ref, S* q) noexcept {
+  const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
+  for (int k = 0; k < 8; ++k) {
+    S a = dir * (phi[k] - off) - ref;
+    if (a > S(3) * pi || a < S(-3) * pi) return false;
+    a = a > pi ? a - two_pi : a;
+    a = a <= -pi ? a + two_pi : a;
+    q[k] = ref + a;
+  }
+  return true;
+}
+#if defined(__SSE2__) || defined(__ARM_NEON)  // without SIMD the vector is lowered, and costs more
+typedef float FloatLanes8 __attribute__((vector_size(16)));
+typedef double DoubleLanes8 __attribute__((vector_size(16)));
+template <>
+bool wrapLanes(const float* phi, float dir, float off, float ref, float* q) noexcept {
+  return wrapVector<FloatLanes8>(phi, dir, off, ref, q);
+}
+template <>
+bool wrapLanes(const double* phi, double dir, double off, double ref, double* q) noexcept {
+  return wrapVector<DoubleLanes8>(phi, dir, off, ref, q);
+}
+#endif
+
+// All 8 slots at once, joint by joint: the 8 angles of one joint wrap and convert together
+// (wrapLanes); only angles outside a narrow joint range take pickJoint's search.
 template <class S>
 void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt, const Goal<S>& g,
              const Shoulder<S>& sh, const Elbow<S> (&el)[2], const Wrist<S> (&wr)[4], Solutions<S>& out) noexcept {
@@ -475,16 +524,10 @@ void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>&
     const S dir = arm.direction[jj], off = arm.offset[jj], cur = current[jj];
     const bool continuous = arm.continuous[jj];
     const S ref = continuous ? cur : S(0);  // continuous joints unwrap around the current angle (eq. 51)
-    int wild = 0;  // bitwise, not short-circuit, so the loop vectorises
-    for (int k = 0; k < 8; ++k) {
-      S a = dir * (phi[k] - off) - ref;
-      wild |= static_cast<int>(a > S(3) * pi) | static_cast<int>(a < S(-3) * pi);
-      a -= two_pi * static_cast<S>(a > pi);
-      a += two_pi * static_cast<S>(a <= -pi);
-      out.slot[static_cast<std::size_t>(k)].q[jj] = ref + a;
-    }
-    if (wild)  // more than a turn and a half away: the general wrap
-      for (int k = 0; k < 8; ++k) out.slot[static_cast<std::size_t>(k)].q[jj] = ref + wrapToPi(dir * (phi[k] - off) - ref);
+    S wrapped[8];
+    if (!wrapLanes(phi, dir, off, ref, wrapped))  // more than a turn and a half away: the general wrap
+      for (int k = 0; k < 8; ++k) wrapped[k] = ref + wrapToPi(dir * (phi[k] - off) - ref);
+    for (int k = 0; k < 8; ++k) out.slot[static_cast<std::size_t>(k)].q[jj] = wrapped[k];
     if (opt.check_limits && !continuous) {
       const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
       const bool narrow = hi - lo < two_pi;
