@@ -40,10 +40,10 @@ struct Atan2Batch {
   static constexpr int kCapacity = 12;
   S y[kCapacity], x[kCapacity];  // after run(), y holds the angles
   int n = 0;
-  int push(S yy, S xx) noexcept {
+  std::int8_t push(S yy, S xx) noexcept {
     y[n] = yy;
     x[n] = xx;
-    return n++;
+    return static_cast<std::int8_t>(n++);
   }
   void run() noexcept { detail::atan2Batch(y, x, y, n); }
   S operator[](int i) const noexcept { return y[i]; }
@@ -132,7 +132,8 @@ struct Elbow {
   bool singular;   // at a bound: up == down
   bool past_fold;  // between the triangle bound and the fold limit of eq. 62
   S distance;      // to the nearer reach bound, < 0 outside
-  int i_beta2 = -1, i_alpha2 = -1, i_beta3 = -1, i_phi23[2] = {-1, -1};
+  // Lanes of the atan2 batch (at most 12): bytes, to keep the stack small on a microcontroller.
+  std::int8_t i_beta2 = -1, i_alpha2 = -1, i_beta3 = -1, i_phi23[2] = {-1, -1};
   S phi2[2], phi3[2];  // [up, down]
   S c23[2], s23[2];    // cos, sin of phi2 - phi3
   bool reachable() const noexcept { return reach == Reach::exact; }
@@ -173,26 +174,34 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1, const Op
   // instead of inside an arccos argument.
   const S k2n = std::max(S(0), (l35 - a2 + l25) * (l35 + a2 - l25));
   const S k2d = std::max(S(0), (a2 + l25 - l35) * (a2 + l25 + l35));
-  e.i_alpha2 = batch.push(std::sqrt(k2n), std::sqrt(k2d));
+  // The square roots and divisions below are what this subgroup waits for (one unit runs
+  // them all), so there are as few as the geometry allows: atan2(sqrt k2n, sqrt k2d) is taken
+  // as atan2(sqrt(k2n k2d), k2d) (k2d is 0 only on the fold bound of an arm with a2 < l35,
+  // where the half angle is pi/2), and each pair of quotients shares one reciprocal.
+  const S root = std::sqrt(k2n * k2d);
+  e.i_alpha2 = k2d > S(0) ? batch.push(root, k2d) : batch.push(S(1), S(0));
   // Joint 3 from the forearm that joint 2 actually leaves, p35 = p25 - p23 (frame 1), rather
   // than from an independent alpha3 (eq. 32-33, the same angle in exact arithmetic): near a
   // stretched or folded arm alpha2 and alpha3 are both ill-conditioned, and taking them apart
   // would let the elbow miss the wrist point. cos/sin of phi2 - phi3 fall out for eq. 36.
   const S sum2 = k2d + k2n;
-  const S ca2 = sum2 > S(0) ? (k2d - k2n) / sum2 : S(1);
-  const S sa2 = sum2 > S(0) ? S(2) * std::sqrt(k2n * k2d) / sum2 : S(0);
+  const S inv2 = sum2 > S(0) ? S(1) / sum2 : S(0);
+  const S ca2 = sum2 > S(0) ? (k2d - k2n) * inv2 : S(1);
+  const S sa2 = S(2) * root * inv2;
   const S l13 = std::sqrt(x1 * x1 + z1 * z1);
-  const S cb2 = l13 > S(0) ? x1 / l13 : S(1);
-  const S sb2 = l13 > S(0) ? z1 / l13 : S(0);
+  const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
+  const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);
+  const S sb2 = z1 * inv13;
   for (int k = 0; k < 2; ++k) {
     const S sa = k == 0 ? sa2 : -sa2;      // elbow down mirrors alpha2
     const S c2 = -(ca2 * cb2 - sa * sb2);  // cos(pi -+ alpha2 - beta2)
     const S s2 = sa * cb2 + ca2 * sb2;     // sin(pi -+ alpha2 - beta2)
     const S fx = x1 + a2 * c2, fz = z1 - a2 * s2;
     const S c = arm.d4 * fx + arm.a3 * fz, s = arm.a3 * fx - arm.d4 * fz;
-    const S nrm = std::sqrt(c * c + s * s);
-    e.c23[k] = nrm > S(0) ? c / nrm : S(1);
-    e.s23[k] = nrm > S(0) ? s / nrm : S(0);
+    const S nrm2 = c * c + s * s;
+    const S inv = nrm2 > S(0) ? S(1) / std::sqrt(nrm2) : S(0);
+    e.c23[k] = nrm2 > S(0) ? c * inv : S(1);
+    e.s23[k] = s * inv;
     e.i_phi23[k] = batch.push(e.s23[k], e.c23[k]);
   }
 }
@@ -236,7 +245,7 @@ struct Wrist {
   S sin5;  // |sin phi5|
   bool singular;
   S phi4 = S(0), phi5 = S(0), phi6 = S(0);  // noflip
-  int i_phi4 = -1, i_phi5 = -1, i_phi6 = -1;
+  std::int8_t i_phi4 = -1, i_phi5 = -1, i_phi6 = -1;  // batch lanes
 };
 
 constexpr bool isImplicit(Variant v) noexcept {
@@ -274,7 +283,7 @@ void wristMatrix(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3, S c23, S 
 
 // phi6 that completes a given phi4, phi5 exactly: Rot(x,phi6) = Rot(y,phi5) Rot(x,-phi4) 3R6.
 template <class S>
-int pushPhi6For(const Wrist<S>& w, S c4, S s4, S c5, S sn5, Atan2Batch<S>& batch) noexcept {
+std::int8_t pushPhi6For(const Wrist<S>& w, S c4, S s4, S c5, S sn5, Atan2Batch<S>& batch) noexcept {
   return batch.push(-sn5 * w.n6x + c5 * (c4 * w.n6z - s4 * w.n6y), c4 * w.n6y + s4 * w.n6z);
 }
 
