@@ -6,7 +6,8 @@
 import { ArmView } from './scene.js';
 import { armFromRobot, linkPoints, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, branchOf, branchLabel, chosenIndex, slotReason } from './protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, jogMessage, jointJogMessage, branchOf, branchLabel, chosenIndex, slotReason } from './protocol.js';
+import { jogFromKey, isTypingTarget, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
 import { TargetCoalescer } from './coalesce.js';
 import { warningRows, singularityBars, rampColour, limitProximity, DEFAULT_NEAR } from './warnings.js';
@@ -20,6 +21,12 @@ const AXES = [
   { key: 'roll', kind: 'angle' }, { key: 'pitch', kind: 'angle' }, { key: 'yaw', kind: 'angle' },
 ];
 const PLOT_WINDOW_S = 10;
+// A state older than this is stale (the top bar turns red; live jogging stops, DESIGN.md B4).
+const STALE_STATE_MS = 500;
+// A held joint - / + button repeats after this delay at this period (under the server's
+// stale timeout, so a held button is one stream).
+const JOG_REPEAT_DELAY_MS = 300;
+const JOG_REPEAT_MS = 60;
 // Start-up milestones on the Performance timeline (tests/e2e/profile_load.mjs prints them).
 const mark = (name) => { try { performance.mark(`ik6r:${name}`); } catch { /* no timeline */ } };
 mark('modules-evaluated');
@@ -44,6 +51,10 @@ const page = {
   pendingLatencyInput: null,
   events: [],
   jointEditUntil: 0,
+  // Jogging. live: a live jog stream is on (the target keepalive is off until the operator
+  // sets a target another way); rebased: the target was put where the stale hold stopped it.
+  jog: { steps: { ...DEFAULT_STEPS }, frame: 'base', seq: 0, live: false, lastAt: -Infinity, rebased: true,
+    saturated: false, refusal: null, sent: 0, replies: 0, blocked: 0, previews: 0 },
 };
 
 let view = null;
@@ -90,6 +101,7 @@ function setLive(on, why) {
   const allowed = on && liveBlocker() === null;
   const changed = page.live !== allowed;
   page.live = allowed;
+  if (!allowed) page.jog.live = false;
   $('live').checked = allowed;
   $('live-state').textContent = allowed ? 'LIVE: targets stream to the arm' : `preview: solve and show only${why ? ` (${why})` : ''}`;
   $('live-state').className = allowed ? 'live-on' : 'muted';
@@ -197,13 +209,191 @@ const coalescer = new TargetCoalescer({
       return conn.send(jointsMessage({ id: newId('j'), names: page.names, position: cmd.q, live: page.live })) && 'noreply';
     }
     const seed = cmd.seed ? { name: page.names, position: cmd.seed } : currentSeed();
-    return conn.send(targetMessage({ id: newId('t'), seq, pose: cmd.pose, seed, live: page.live, branch: page.lockedBranch ?? undefined }));
+    // preview: the IK view of a live jog's pose (the jog itself went to the arm).
+    const live = page.live && !cmd.preview;
+    return conn.send(targetMessage({ id: newId('t'), seq, pose: cmd.pose, seed, live, branch: page.lockedBranch ?? undefined }));
   },
 });
 
+// The operator set the target (slider, field, gizmo, branch, live on): it is streamed again,
+// and a live jog stream, if any, is over.
 function submitTarget() {
   if (!page.targetPose) return;
+  page.jog.live = false;
   coalescer.submit({ kind: 'target', pose: page.targetPose }, performance.now());
+}
+
+// ---------------------------------------------------------------- jogging
+// Preview: a jog moves the page's target (sliders, gizmo and IK view follow). Live: each key
+// press (and each browser key repeat) or button step is one server `jog` op, a bounded
+// increment anchored server-side (docs/protocol.md); nothing else is streamed meanwhile, so
+// when the key is released the server's stale hold stops the arm, and the page then puts its
+// target where the arm stopped. web/README.md says why this and not a streamed target.
+function jogBlocker() {
+  if (!connected()) return 'not connected';
+  if (!page.you) return 'take control to jog';
+  const s = page.state;
+  if (!s) return 'no state from the server yet';
+  if (s.estop) return 'e-stop is latched';
+  if (page.live && (page.lastStateAt === null || performance.now() - page.lastStateAt > STALE_STATE_MS)) return 'the state is stale';
+  return null;
+}
+
+function sendLiveJog(msg) {
+  if (!conn || !conn.send(msg)) { logEvent('jog: not connected'); return false; }
+  const j = page.jog;
+  j.live = true;
+  j.lastAt = performance.now();
+  j.rebased = false;
+  j.sent += 1;
+  // No target keepalive and nothing in flight: the jogs are the stream.
+  coalescer.reset();
+  return true;
+}
+
+function cartesianJog(inc) {
+  if (jogBlocker() !== null) { page.jog.blocked += 1; refreshJogState(); return false; }
+  if (page.live) {
+    return sendLiveJog(jogMessage({ id: newId('g'), seq: ++page.jog.seq, live: true, ...inc, frame: page.jog.frame }));
+  }
+  page.targetTouched = true;
+  setTargetPose(applyJog(page.targetPose, inc, page.jog.frame));
+  submitTarget();
+  page.jog.previews += 1;
+  return true;
+}
+
+function jointJog(i, sign) {
+  if (jogBlocker() !== null) { page.jog.blocked += 1; refreshJogState(); return false; }
+  const step = sign * page.jog.steps.angular;
+  if (page.live) {
+    return sendLiveJog(jointJogMessage({ id: newId('g'), seq: ++page.jog.seq, live: true, names: page.names, delta: jointDelta(i, step) }));
+  }
+  // Preview: the joint slider moves by the step (a range input clamps it to the limits).
+  const el = $(`joint-${i}`);
+  el.value = String(Number(el.value) + step);
+  jointSliderMoved();
+  page.jog.previews += 1;
+  return true;
+}
+
+function onJog(msg) {
+  const j = page.jog;
+  j.replies += 1;
+  if (msg.accepted) {
+    j.saturated = Boolean(msg.saturated);
+    j.refusal = null;
+    let pose = null;
+    try { pose = parsePose(msg.pose); } catch { pose = null; }
+    if (pose && j.live) {
+      page.targetTouched = true;
+      setTargetPose(pose);
+      const seed = positionsInArmOrder(msg.joint_state);
+      coalescer.submit({ kind: 'target', pose: page.targetPose, preview: true, seed }, performance.now());
+    }
+  } else {
+    const why = msg.refusal ? `${msg.refusal.code}: ${msg.refusal.message}` : msg.error_code && msg.error_code.message ? msg.error_code.message : 'not accepted';
+    if (why !== j.refusal) logEvent(`jog refused (${why})`);
+    j.refusal = why;
+  }
+  refreshJogState();
+}
+
+// After a live jog stream the stale hold stops the arm short of the last increment: the
+// target goes where it stopped (FK of the commanded joints), shown with a preview IK view.
+function rebaseAfterJog(state) {
+  const j = page.jog;
+  if (!j.live || j.rebased || state.live || performance.now() - j.lastAt < page.staleTimeoutS * 1000) return;
+  const cmd = positionsInArmOrder(state.commanded);
+  if (!cmd) return;
+  j.rebased = true;
+  setTargetPose(flangePose(page.arm, cmd));
+  coalescer.submit({ kind: 'target', pose: page.targetPose, preview: true, seed: cmd }, performance.now());
+}
+
+function stepLabel(kind, si) {
+  const unit = page.units[kind];
+  const u = kind === 'length' ? LENGTH_UNITS[unit] : ANGLE_UNITS[unit];
+  const v = Number((si * u.scale).toPrecision(3));
+  return `${v}${kind === 'angle' && unit === 'deg' ? '°' : ` ${u.label}`}`;
+}
+
+function buildJogControls() {
+  for (const [id, kind, steps, key] of [['jog-linear-steps', 'length', LINEAR_STEPS_M, 'linear'], ['jog-angular-steps', 'angle', ANGULAR_STEPS_RAD, 'angular']]) {
+    $(id).replaceChildren(...steps.map((si, k) => {
+      const b = document.createElement('button');
+      b.id = `jog-${key}-${k}`;
+      b.dataset.step = String(si);
+      b.textContent = stepLabel(kind, si);
+      b.classList.toggle('on', si === page.jog.steps[key]);
+      b.addEventListener('click', () => {
+        page.jog.steps[key] = si;
+        for (const o of $(id).children) o.classList.toggle('on', o === b);
+      });
+      return b;
+    }));
+  }
+  for (const frame of ['base', 'tool']) {
+    $(`jog-frame-${frame}`).addEventListener('click', () => {
+      page.jog.frame = frame;
+      $('jog-frame-base').classList.toggle('on', frame === 'base');
+      $('jog-frame-tool').classList.toggle('on', frame === 'tool');
+    });
+  }
+  window.addEventListener('keydown', (e) => {
+    if (e.code === 'Escape' || e.code === 'Space') return;  // the e-stop's (bound in capture)
+    if (isTypingTarget(e.target)) return;
+    const inc = jogFromKey(e, page.jog.steps);
+    if (!inc) return;
+    e.preventDefault();  // no scrolling, and a focused slider does not step as well
+    cartesianJog(inc);
+  });
+}
+
+function relabelJogSteps() {
+  for (const [id, kind] of [['jog-linear-steps', 'length'], ['jog-angular-steps', 'angle']]) {
+    for (const b of $(id).children) b.textContent = stepLabel(kind, Number(b.dataset.step));
+  }
+}
+
+// Hold to repeat; releasing, or any way the pointer or the focus goes away, ends it. The
+// pointer is captured: the panel can reflow under a held button (a new event line above it)
+// and that must not read as a release.
+function bindJogButton(btn, i, sign) {
+  let timer = null;
+  const stop = () => { if (timer !== null) { clearTimeout(timer); clearInterval(timer); timer = null; } };
+  btn.addEventListener('pointerdown', (e) => {
+    if (e.button !== 0) return;
+    stop();
+    try { btn.setPointerCapture(e.pointerId); } catch { /* not capturable: leave still stops */ }
+    if (!jointJog(i, sign)) return;
+    timer = setTimeout(() => {
+      timer = setInterval(() => { if (btn.disabled || !jointJog(i, sign)) stop(); }, JOG_REPEAT_MS);
+    }, JOG_REPEAT_DELAY_MS);
+  });
+  for (const ev of ['pointerup', 'pointerleave', 'pointercancel', 'lostpointercapture', 'blur']) btn.addEventListener(ev, stop);
+  window.addEventListener('blur', stop);
+  btn.addEventListener('click', (e) => { if (e.detail === 0) jointJog(i, sign); });  // Enter on a focused button
+}
+
+let renderedJogState = '';
+function refreshJogState() {
+  const blocker = jogBlocker();
+  const j = page.jog;
+  const text = blocker ? `jog off: ${blocker}`
+    : page.live ? `LIVE jog: each press is one bounded step of the arm${j.saturated ? ' · the arm is behind (saturated)' : ''}`
+      : 'preview jog: moves the target';
+  const cls = blocker ? 'small blocked' : page.live ? 'small live-on' : 'small muted';
+  const key = `${text}|${cls}`;
+  if (key !== renderedJogState) {
+    renderedJogState = key;
+    $('jog-state').textContent = text;
+    $('jog-state').className = cls;
+    for (const b of document.querySelectorAll('button.jog')) {
+      b.disabled = blocker !== null;
+      b.title = blocker || b.dataset.what;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- joints panel
@@ -215,11 +405,15 @@ function buildJointRows() {
     const row = document.createElement('div');
     row.className = 'joint-row';
     row.innerHTML = `<label for="joint-${i}" style="color:${JOINT_COLOURS[i]}">${name}</label>
+      <button class="jog" id="jog-${i}-minus" data-what="jog ${name} by minus the angle step (hold to repeat)">−</button>
       <div class="limit-track"><input type="range" id="joint-${i}" min="${lo}" max="${hi}" step="0.001">
         <i class="mark commanded" id="mark-c-${i}"></i><i class="mark measured" id="mark-m-${i}"></i></div>
+      <button class="jog" id="jog-${i}-plus" data-what="jog ${name} by the angle step (hold to repeat)">+</button>
       <div class="values"><span id="jt-${i}" title="target (chosen solution)">—</span><span id="jc-${i}" title="commanded">—</span>
         <span id="jm-${i}" title="measured">—</span><span class="muted" id="jl-${i}"></span></div>`;
     row.querySelector('input').addEventListener('input', () => jointSliderMoved());
+    bindJogButton(row.querySelector(`#jog-${i}-minus`), i, -1);
+    bindJogButton(row.querySelector(`#jog-${i}-plus`), i, 1);
     return row;
   });
   $('joint-rows').replaceChildren(...rows);
@@ -242,6 +436,7 @@ function jointSliderMoved() {
   setTargetPose(flangePose(page.arm, q));
   page.targetTouched = true;
   view.setSolid(linkPoints(page.arm, q));
+  page.jog.live = false;
   if (page.live) coalescer.submit({ kind: 'joints', q }, performance.now());
   else coalescer.submit({ kind: 'target', pose: page.targetPose, seed: q }, performance.now());
 }
@@ -443,6 +638,7 @@ function onState(msg) {
     if (pose) { setTargetPose(pose); submitTarget(); }
   }
   if (page.live && liveBlocker() !== null) setLive(false, liveBlocker());
+  rebaseAfterJog(msg);
   const mode = $('mode');
   mode.textContent = msg.mode || '—';
   mode.dataset.mode = msg.mode || '';
@@ -481,6 +677,7 @@ function updateButtons() {
   $('live').title = blocker || '';
   $('safety-note').textContent = !up ? 'Disconnected: live mode is off; reconnecting…'
     : !page.you ? 'Observer: you see everything; take control to command the arm.' : '';
+  refreshJogState();
 }
 
 function onControl(msg) {
@@ -510,6 +707,7 @@ function onMessage(msg) {
     case 'ack':
       if (msg.of) logEvent(`${String(msg.of).replace('_', ' ')} done`);
       break;
+    case 'jog': onJog(msg); break;
     case 'joints':
       if (page.live && msg.accepted === false) {
         const why = msg.refusal ? `${msg.refusal.code}: ${msg.refusal.message}` : 'not accepted';
@@ -586,11 +784,13 @@ function frame() {
 let lastPlot = 0;
 function tick() {
   const now = performance.now();
-  coalescer.tick(now, page.live ? page.staleTimeoutS * 1000 / 4 : null);
+  // No target keepalive during a live jog stream: the jogs are the stream (see jogging).
+  coalescer.tick(now, page.live && !page.jog.live ? page.staleTimeoutS * 1000 / 4 : null);
   if (now - lastPlot > 100) {
     lastPlot = now;
     setText($('state-age'), page.lastStateAt === null ? '—' : formatMs((now - page.lastStateAt) / 1000));
-    $('state-age').className = page.lastStateAt !== null && now - page.lastStateAt > 500 ? 'stale' : '';
+    $('state-age').className = page.lastStateAt !== null && now - page.lastStateAt > STALE_STATE_MS ? 'stale' : '';
+    refreshJogState();
     setText($('rtt'), page.rttMs === null ? '—' : formatMs(page.rttMs / 1000));
     if (page.arm) drawJointPlot($('plot'), history, now / 1000, PLOT_WINDOW_S, page.units.angle);
   }
@@ -654,6 +854,7 @@ function bindControls() {
       refreshTargetFields();
       refreshJointLimits();
       refreshJointValues();
+      relabelJogSteps();
       renderSolutionTable();
       renderWarnings();
     });
@@ -687,6 +888,7 @@ async function main() {
   buildJointRows();
   buildSolutionRows();
   bindControls();
+  buildJogControls();
   updateButtons();
   setLive(false);
   const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
