@@ -180,8 +180,8 @@ struct Shared {
 };
 
 // ---------------------------------------------------------------------------------------------
-// WebSocket session: one read loop, one write loop, a bounded outgoing queue in which `state`
-// and `ik` frames are latest-wins slots.
+// WebSocket session: one read loop, one write loop, a bounded outgoing queue in which `state`,
+// `ik` and `joints`/`jog` frames are latest-wins slots.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(tcp::socket&& socket, Shared& shared)
@@ -241,7 +241,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                   {"version", PROJECT_VERSION_STRING},
                   {"session", id_},
                   {"robot", shared_.hello_robot},
-                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "estop", "control", "arm", "ping"}},
+                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "ping"}},
                   {"state_rate_hz", shared_.config.state_rate_hz},
                   {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
     queueEvent(std::make_shared<const std::string>(hello.dump()));
@@ -278,6 +278,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     events_.clear();
     pending_control_.reset();
     pending_ik_.reset();
+    pending_motion_.reset();
     pending_state_.reset();
   }
 
@@ -322,6 +323,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       if (op == "target") return acceptTarget(std::move(msg), received);
       if (op == "joints") return joints(msg, id, received);
       if (op == "jog") return jog(msg, id, received);
+      if (op == "jog_stop") {
+        jog_anchor_.reset();
+        const Verdict v = shared_.supervisor.stopStream(id_);
+        return v.ok() ? ack(id, "jog_stop") : refusal(id, "jog_stop", v);
+      }
       if (op == "estop") {
         shared_.supervisor.estop(id_, "WebSocket estop");
         return ack(id, "estop", {{"estop", true}});
@@ -461,16 +467,17 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       reply["accepted"] = v.ok();
       if (!v.ok()) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
     }
-    // Latest wins, like `ik`: a client streaming at 1 kHz that reads slowly gets the newest.
+    // Latest wins (a slot shared with `jog`, apart from `ik`): a client streaming at 1 kHz
+    // that reads slowly gets the newest.
     requireFinite(reply);
-    pending_ik_ = std::make_shared<const std::string>(reply.dump());
+    pending_motion_ = std::make_shared<const std::string>(reply.dump());
     maybeWrite();
   }
 
   // A bounded increment (docs/protocol.md `jog`): never a velocity, and the same path to the
   // arm as `joints` (control, arming, e-stop, stale hold, jump guard and speed limits all
   // apply). Not coalesced: each increment is solved as it arrives (one FK and at most one IK),
-  // and the reply is latest-wins like `ik` and `joints`.
+  // and the reply is latest-wins in the slot it shares with `joints`.
   void jog(const Json& msg, const Json& id, Clock::time_point received) {
     std::optional<std::int64_t> seq;
     if (const auto s = msg.find("seq"); s != msg.end() && !s->is_null()) {
@@ -509,7 +516,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       else jog_anchor_.reset();
     }
     requireFinite(reply);
-    pending_ik_ = std::make_shared<const std::string>(reply.dump());
+    pending_motion_ = std::make_shared<const std::string>(reply.dump());
     maybeWrite();
   }
 
@@ -540,6 +547,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       next = std::move(pending_control_);
     } else if (pending_ik_) {
       next = std::move(pending_ik_);
+    } else if (pending_motion_) {
+      next = std::move(pending_motion_);
     } else if (pending_state_) {
       next = std::move(pending_state_);
     } else {
@@ -576,6 +585,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::deque<std::shared_ptr<const std::string>> events_;
   std::shared_ptr<const std::string> pending_control_;
   std::shared_ptr<const std::string> pending_ik_;
+  // `joints` and `jog` replies: latest wins too, but in a slot of their own, so a jog reply
+  // never replaces an `ik` reply the client is waiting for (or the other way round).
+  std::shared_ptr<const std::string> pending_motion_;
   std::shared_ptr<const std::string> pending_state_;
   std::optional<Json> pending_target_;
   Clock::time_point pending_received_{};

@@ -239,6 +239,17 @@ Verdict Supervisor::moveTarget(const std::string& client, const Joints<double>& 
   return {};
 }
 
+Verdict Supervisor::stopStream(const std::string& client) {
+  std::lock_guard lock(mutex_);
+  if (Verdict v = checkCommandLocked(client); !v.ok()) return v;
+  if (kind_ == TargetKind::stream) {
+    kind_ = TargetKind::none;
+    target_ = commanded_;
+    velocity_ = {};
+  }
+  return {};
+}
+
 Joints<double> Supervisor::boundedStepLocked(double dt) {
   const Vec3<double> p0 = forward(arm_.arm, commanded_).p;
   const double tcp_limit = config_.tcp_speed_max * dt;

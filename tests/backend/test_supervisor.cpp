@@ -160,6 +160,25 @@ TEST_F(SupervisorTest, MovesOnTheStraightJointSpaceLineToTheTarget) {
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(driver.goals.back()[i], target[i], 1e-9);
 }
 
+TEST_F(SupervisorTest, StopStreamHoldsAtOnceWithoutAStaleWarning) {
+  armFor("a");
+  ASSERT_TRUE(sup->streamTarget("a", offset(0.3), -1, t).ok());
+  run(5);
+  ASSERT_GT(driver.goalCount(), 0u);
+  EXPECT_EQ(sup->stopStream("b").refusal, Refusal::not_controller);
+  ASSERT_TRUE(sup->stopStream("a").ok());
+  const Joints<double> held = sup->commanded();
+  const std::size_t goals = driver.goalCount();
+  run(30);  // past the stale timeout
+  EXPECT_EQ(driver.goalCount(), goals);
+  EXPECT_EQ(sup->commanded(), held);
+  EXPECT_EQ(sup->snapshot().mode, Mode::armed);
+  for (const auto& e : sup->takeEvents()) EXPECT_NE(e.code, "STALE_COMMAND");
+  ASSERT_TRUE(sup->streamTarget("a", offset(0.1), -1, t).ok());  // a new stream may start
+  run(5);
+  EXPECT_GT(driver.goalCount(), goals);
+}
+
 TEST_F(SupervisorTest, StaleStreamHoldsWithinTimeoutPlusOneCycle) {
   armFor("a");
   Clock::time_point last{};

@@ -76,6 +76,29 @@ class Jog(MockServerTestCase):
         for i in range(1, 6):
             self.assertLess(abs(g[-1][i] - start[i]), 1e-3, "joint %d moved" % (i + 1))
 
+    def test_jog_stop_holds_at_once_without_a_stale_warning(self):
+        async def go():
+            async with self.connect() as ws:
+                hello = await self.take_control_and_arm(ws)
+                self.assertIn("jog_stop", hello["capabilities"])
+                names = hello["robot"]["joint_names"]
+                for seq in range(1, 16):
+                    r = await self.jog(ws, seq, {"joint_delta": {"name": names, "position": [0.05, 0, 0, 0, 0, 0]}})
+                    self.assertTrue(r["accepted"], r)
+                    await asyncio.sleep(0.02)
+                await ws.send(json.dumps({"op": "jog_stop", "id": "stop"}))
+                ack = await recv_op(ws, "ack", id="stop")
+                self.assertEqual(ack["of"], "jog_stop")
+                await asyncio.sleep(0.1)  # the driver's last goals of the stream reach the line
+                moved_at_stop = len(changes(self.server.goal_frames()))
+                await asyncio.sleep(0.4)  # well past the stale timeout
+                return moved_at_stop, self.state()
+        moved_at_stop, st = asyncio.run(asyncio.wait_for(go(), 60))
+        self.assertGreater(moved_at_stop, 5, "the jogs should have moved the arm")
+        self.assertEqual(len(changes(self.server.goal_frames())), moved_at_stop, "a goal changed after jog_stop")
+        self.assertEqual(st["mode"], "armed", st)
+        self.assertNotIn("STALE_COMMAND", st["reasons"])
+
     def test_cartesian_jog_in_the_tool_frame(self):
         step = [0.005, 0, 0]  # along the tool's x axis (the approach axis of the paper's frame 6)
 

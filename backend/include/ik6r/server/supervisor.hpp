@@ -96,6 +96,9 @@ class Supervisor {
   Verdict streamTarget(const std::string& client, const Joints<double>& q, int branch, Clock::time_point received);
   // A one-shot target (REST /move): followed until reached, not subject to the stale hold.
   Verdict moveTarget(const std::string& client, const Joints<double>& q);
+  // The controller ends its stream on purpose (a jog key released): hold at the commanded
+  // joints now, without waiting for the stale timeout and without a STALE_COMMAND warning.
+  Verdict stopStream(const std::string& client);
   // Checks that a target would be accepted now, without changing anything (for 409/423 first).
   Verdict mayCommand(const std::string& client) const;
 
