@@ -2,7 +2,8 @@
 // buttons do nothing. In preview a jog key moves the target by the step (base or tool axes)
 // and a new IK reply is drawn; a joint + button moves that joint's target. As controller,
 // armed and live, holding a jog key moves the measured arm along that axis and releasing it
-// stops the arm (the server's stale hold); a held joint + button turns that joint.
+// stops the arm at once (the page sends jog_stop: no stale hold, no STALE_COMMAND); a held
+// joint + button turns that joint.
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, armAndGoLive, heldByLink, STEP_MS } from './lib/harness.mjs';
@@ -131,13 +132,17 @@ run('jog keys and joint buttons, preview and live', async () => {
   assert.equal(sLive.jog.refusal, null);
   assert.ok(sLive.target.y > start.y + 0.01, 'the page target followed the jogs');
 
-  // Released: the stale hold stops the arm, and the page puts its target where it stopped.
+  // Released: the page's jog_stop holds the arm (armed, not a stale hold), and the page puts
+  // its target where it stopped.
   const stopped = await until('the arm to stop after the key is released', async () => {
     const a = (await getJson(`${server.url}/api/v1/state`)).tcp_pose.position;
     await sleep(300);
     const st = await getJson(`${server.url}/api/v1/state`);
     return norm(sub(st.tcp_pose.position, a)) < 2e-4 ? st : null;
   }, STEP_MS, 50);
+  assert.ok((await snap(page)).jog.stops >= 1, 'the key release sent jog_stop');
+  assert.equal(stopped.mode, 'armed', `after jog_stop the arm holds armed, not stale (${stopped.mode} ${stopped.reasons})`);
+  assert.ok(!stopped.reasons.includes('STALE_COMMAND'), `no stale hold: ${stopped.reasons}`);
   await page.waitForFunction(() => window.ik6r.page.jog.rebased, null, { timeout: STEP_MS });
   const rebased = await page.evaluate(() => window.ik6r.page.targetPose.position);
   assert.ok(norm(sub(rebased, stopped.tcp_pose.position)) < 0.005, 'the target is where the arm stopped');

@@ -52,9 +52,10 @@ const page = {
   events: [],
   jointEditUntil: 0,
   // Jogging. live: a live jog stream is on (the target keepalive is off until the operator
-  // sets a target another way); rebased: the target was put where the stale hold stopped it.
+  // sets a target another way); rebased: the target was put where the arm stopped (jog_stop
+  // or the stale hold).
   jog: { steps: { ...DEFAULT_STEPS }, frame: 'base', seq: 0, live: false, lastAt: -Infinity, rebased: true,
-    saturated: false, refusal: null, sent: 0, replies: 0, blocked: 0, previews: 0 },
+    saturated: false, refusal: null, sent: 0, replies: 0, blocked: 0, previews: 0, stops: 0 },
 };
 
 let view = null;
@@ -251,6 +252,13 @@ function sendLiveJog(msg) {
   return true;
 }
 
+// A released jog key or button ends a live jog at once (the server's jog_stop) instead of
+// leaving the arm to the stale hold, which would also log a STALE_COMMAND warning each time.
+function stopLiveJog() {
+  if (!page.jog.live || !conn || !page.you) return;
+  if (conn.send(simpleMessage('jog_stop', newId('s')))) page.jog.stops += 1;
+}
+
 function cartesianJog(inc) {
   if (jogBlocker() !== null) { page.jog.blocked += 1; refreshJogState(); return false; }
   if (page.live) {
@@ -348,6 +356,9 @@ function buildJogControls() {
     e.preventDefault();  // no scrolling, and a focused slider does not step as well
     cartesianJog(inc);
   });
+  window.addEventListener('keyup', (e) => {
+    if (jogFromKey({ code: e.code, key: e.key }, page.jog.steps)) stopLiveJog();
+  });
 }
 
 function relabelJogSteps() {
@@ -360,13 +371,17 @@ function relabelJogSteps() {
 // pointer is captured: the panel can reflow under a held button (a new event line above it)
 // and that must not read as a release.
 function bindJogButton(btn, i, sign) {
-  let timer = null;
-  const stop = () => { if (timer !== null) { clearTimeout(timer); clearInterval(timer); timer = null; } };
+  let timer = null, held = false;
+  const stop = () => {
+    if (timer !== null) { clearTimeout(timer); clearInterval(timer); timer = null; }
+    if (held) { held = false; stopLiveJog(); }
+  };
   btn.addEventListener('pointerdown', (e) => {
     if (e.button !== 0) return;
     stop();
     try { btn.setPointerCapture(e.pointerId); } catch { /* not capturable: leave still stops */ }
     if (!jointJog(i, sign)) return;
+    held = true;
     timer = setTimeout(() => {
       timer = setInterval(() => { if (btn.disabled || !jointJog(i, sign)) stop(); }, JOG_REPEAT_MS);
     }, JOG_REPEAT_DELAY_MS);

@@ -73,7 +73,7 @@ export function jointJogMessage({ id, seq, live, names, delta }) {
   return msg;
 }
 
-const SIMPLE_OPS = new Set(['estop', 'estop_reset', 'arm', 'disarm', 'request_control', 'release_control']);
+const SIMPLE_OPS = new Set(['estop', 'estop_reset', 'arm', 'disarm', 'request_control', 'release_control', 'jog_stop']);
 export function simpleMessage(op, id) {
   if (!SIMPLE_OPS.has(op)) throw new RangeError(`unknown op '${op}'`);
   return { op, id };

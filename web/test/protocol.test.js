@@ -24,6 +24,7 @@ test('joints, simple and ping messages', () => {
   assert.deepEqual(jointsMessage({ id: 4, position: [0, 0, 0, 0, 0, 0], live: true }),
     { op: 'joints', id: 4, joint_state: { position: [0, 0, 0, 0, 0, 0] }, live: true });
   assert.deepEqual(simpleMessage('estop', 9), { op: 'estop', id: 9 });
+  assert.deepEqual(simpleMessage('jog_stop', 'k'), { op: 'jog_stop', id: 'k' });
   assert.throws(() => simpleMessage('self_destruct', 1), /unknown op/);
   assert.deepEqual(pingMessage(3, 12.5), { op: 'ping', id: 3, t0: 12.5 });
 });
