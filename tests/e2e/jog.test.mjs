@@ -6,7 +6,7 @@
 // joint + button turns that joint.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, armAndGoLive, heldByLink, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, armAndGoLive, leaveLiveAndDisarm, heldByLink, STEP_MS } from './lib/harness.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const sub = (a, b) => ({ x: a.x - b.x, y: a.y - b.y, z: a.z - b.z });
@@ -183,12 +183,6 @@ run('jog keys and joint buttons, preview and live', async () => {
   assert.ok(others < 1e-3, `only joint 1 moved (others by ${others} rad)`);
   await page.screenshot({ path: path.join(screenshotDir(), 'jog_live.png') });
 
-  // Back to preview and disarmed.
-  await page.evaluate(() => {
-    const live = document.getElementById('live'), disarm = document.getElementById('disarm');
-    if (live.checked) live.click();
-    if (!disarm.disabled) disarm.click();
-  });
-  await page.waitForFunction(() => window.ik6r.page.state.armed === false && !window.ik6r.page.live, null, { timeout: STEP_MS });
+  await leaveLiveAndDisarm(page);
   assert.deepEqual(errors, []);
 });

@@ -2,7 +2,7 @@
 // moves toward the chosen solution. A second page is an observer and cannot command.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until, armAndGoLive, heldByLink, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until, armAndGoLive, leaveLiveAndDisarm, heldByLink, STEP_MS } from './lib/harness.mjs';
 
 const dist = (a, b) => Math.max(...a.map((v, i) => Math.abs(v - b[i])));
 
@@ -71,12 +71,6 @@ run('live mode moves the measured arm toward the target', async () => {
     return Math.max(...m.map((v, i) => Math.abs(v - g[i]))) < 0.02;
   }, goal), STEP_MS);
   await page.screenshot({ path: path.join(screenshotDir(), 'live_arm.png') });
-  // Back to preview and disarmed (the server may have held the arm on its own already).
-  await page.evaluate(() => {
-    const live = document.getElementById('live'), disarm = document.getElementById('disarm');
-    if (live.checked) live.click();
-    if (!disarm.disabled) disarm.click();
-  });
-  await page.waitForFunction(() => window.ik6r.page.state.armed === false && !window.ik6r.page.live, null, { timeout: STEP_MS });
+  await leaveLiveAndDisarm(page);
   assert.deepEqual(errors, []);
 });

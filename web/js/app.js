@@ -87,15 +87,18 @@ function logEvent(text) {
 
 function connected() { return page.linkStatus === 'connected'; }
 
+// What stops this page from commanding at all, as it sees it (null: nothing).
+function commandBlocker(noControl) {
+  if (!connected()) return 'not connected';
+  if (!page.you) return noControl;
+  if (!page.state) return 'no state from the server yet';
+  if (page.state.estop) return 'e-stop is latched';
+  return null;
+}
+
 // Everything the server needs before it streams to the motors, as the page sees it.
 function liveBlocker() {
-  if (!connected()) return 'not connected';
-  if (!page.you) return 'take control first';
-  const s = page.state;
-  if (!s) return 'no state from the server yet';
-  if (s.estop) return 'e-stop is latched';
-  if (!s.armed) return 'arm first';
-  return null;
+  return commandBlocker('take control first') ?? (page.state.armed ? null : 'arm first');
 }
 
 function setLive(on, why) {
@@ -227,17 +230,12 @@ function submitTarget() {
 // ---------------------------------------------------------------- jogging
 // Preview: a jog moves the page's target (sliders, gizmo and IK view follow). Live: each key
 // press (and each browser key repeat) or button step is one server `jog` op, a bounded
-// increment anchored server-side (docs/protocol.md); nothing else is streamed meanwhile, so
-// when the key is released the server's stale hold stops the arm, and the page then puts its
-// target where the arm stopped. web/README.md says why this and not a streamed target.
+// increment anchored server-side (docs/protocol.md); nothing else is streamed meanwhile, and
+// a released key sends jog_stop (the stale hold backs it up); the page then puts its target
+// where the arm stopped. web/README.md says why this and not a streamed target.
 function jogBlocker() {
-  if (!connected()) return 'not connected';
-  if (!page.you) return 'take control to jog';
-  const s = page.state;
-  if (!s) return 'no state from the server yet';
-  if (s.estop) return 'e-stop is latched';
-  if (page.live && (page.lastStateAt === null || performance.now() - page.lastStateAt > STALE_STATE_MS)) return 'the state is stale';
-  return null;
+  const stale = page.live && (page.lastStateAt === null || performance.now() - page.lastStateAt > STALE_STATE_MS);
+  return commandBlocker('take control to jog') ?? (stale ? 'the state is stale' : null);
 }
 
 function sendLiveJog(msg) {

@@ -230,6 +230,17 @@ export function heldByLink(state) {
   return Boolean(state && !state.armed && !state.estop && Array.isArray(state.reasons) && state.reasons.some((r) => SELF_DISARM.includes(r)));
 }
 
+// Back to preview and disarmed through the page's controls (the server may have held the arm
+// on its own already), and waits until the page shows it.
+export async function leaveLiveAndDisarm(page) {
+  await page.evaluate(() => {
+    const live = document.getElementById('live'), disarm = document.getElementById('disarm');
+    if (live.checked) live.click();
+    if (!disarm.disabled) disarm.click();
+  });
+  await page.waitForFunction(() => window.ik6r.page.state.armed === false && !window.ik6r.page.live, null, { timeout: STEP_MS });
+}
+
 // Takes control (if needed), arms and turns live on through the page's own controls. A
 // loop on what the page shows, clicking only a control that is enabled in that same moment:
 // the server may hold and re-arm between two looks, so no step assumes the previous one.
