@@ -42,32 +42,14 @@ TxStatus Bus::send(const Packet& packet, std::size_t& sent_bytes) {
   return TxStatus::ok;
 }
 
-Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time_point deadline) {
-  Reply reply;
-  bool saw_corrupt = false;
+IoResult Bus::nextStatus(Packet& packet, bool& saw_corrupt, Transport::Clock::time_point deadline) {
   std::uint8_t chunk[512];
-  Packet packet;
   for (;;) {
     const ParseResult r = parser_.next(packet);
     if (r == ParseResult::packet) {
-      if (!packet.isStatus()) {
-        ++counters_.echoes;
-        continue;
-      }
-      if (packet.id != id) {
-        ++counters_.foreign;
-        continue;
-      }
-      if (expected_length >= 0 && packet.params.size() != static_cast<std::size_t>(expected_length)) {
-        // A late reply to an earlier request, or a short status (SDK PR #665): never data.
-        ++counters_.wrong_length;
-        saw_corrupt = true;
-        continue;
-      }
-      reply.status = TxStatus::ok;
-      reply.error = packet.error;
-      reply.data = std::move(packet.params);
-      return reply;
+      if (packet.isStatus()) return IoResult::ok;
+      ++counters_.echoes;
+      continue;
     }
     if (r == ParseResult::bad_crc || r == ParseResult::malformed) {
       if (r == ParseResult::bad_crc) ++counters_.bad_crc;
@@ -76,16 +58,40 @@ Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time
     }
     std::size_t got = 0;
     const IoResult io = transport_.readSome(chunk, sizeof chunk, got, deadline);
+    if (io == IoResult::timeout) ++counters_.timeouts;
+    if (io != IoResult::ok) return io;
+    parser_.feed(chunk, got);
+  }
+}
+
+Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time_point deadline) {
+  Reply reply;
+  bool saw_corrupt = false;
+  Packet packet;
+  for (;;) {
+    const IoResult io = nextStatus(packet, saw_corrupt, deadline);
     if (io == IoResult::link_down) {
       reply.status = TxStatus::link_down;
       return reply;
     }
     if (io == IoResult::timeout) {
-      ++counters_.timeouts;
       reply.status = saw_corrupt ? TxStatus::corrupt : TxStatus::timeout;
       return reply;
     }
-    parser_.feed(chunk, got);
+    if (packet.id != id) {
+      ++counters_.foreign;
+      continue;
+    }
+    if (expected_length >= 0 && packet.params.size() != static_cast<std::size_t>(expected_length)) {
+      // A late reply to an earlier request, or a short status (SDK PR #665): never data.
+      ++counters_.wrong_length;
+      saw_corrupt = true;
+      continue;
+    }
+    reply.status = TxStatus::ok;
+    reply.error = packet.error;
+    reply.data = std::move(packet.params);
+    return reply;
   }
 }
 
@@ -132,54 +138,37 @@ TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const std::v
   const auto deadline = deadlineFor(sent + ids.size() * (kStatusOverhead + length));
   std::size_t pending = ids.size();
   bool saw_corrupt = false;
-  std::uint8_t chunk[512];
   Packet packet;
   while (pending > 0) {
-    const ParseResult r = parser_.next(packet);
-    if (r == ParseResult::packet) {
-      if (!packet.isStatus()) {
-        ++counters_.echoes;
-        continue;
-      }
-      std::size_t slot = ids.size();
-      for (std::size_t k = 0; k < ids.size(); ++k)
-        if (ids[k] == packet.id && replies[k].status == TxStatus::timeout) slot = k;
-      if (slot == ids.size()) {
-        ++counters_.foreign;
-        continue;
-      }
-      if (packet.params.size() != length) {
-        ++counters_.wrong_length;
-        saw_corrupt = true;
-        continue;
-      }
-      --pending;
-      Reply& reply = replies[slot];
-      reply.error = packet.error;
-      reply.status = TxStatus::ok;
-      reply.data = std::move(packet.params);
-      continue;
-    }
-    if (r == ParseResult::bad_crc || r == ParseResult::malformed) {
-      if (r == ParseResult::bad_crc) ++counters_.bad_crc;
-      saw_corrupt = true;
-      continue;
-    }
-    std::size_t got = 0;
-    const IoResult io = transport_.readSome(chunk, sizeof chunk, got, deadline);
+    const IoResult io = nextStatus(packet, saw_corrupt, deadline);
     if (io == IoResult::link_down) {
       for (Reply& reply : replies)
         if (reply.status == TxStatus::timeout) reply.status = TxStatus::link_down;
       return TxStatus::link_down;
     }
     if (io == IoResult::timeout) {
-      ++counters_.timeouts;
       if (saw_corrupt)
         for (Reply& reply : replies)
           if (reply.status == TxStatus::timeout) reply.status = TxStatus::corrupt;
       return TxStatus::ok;
     }
-    parser_.feed(chunk, got);
+    std::size_t slot = ids.size();
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      if (ids[k] == packet.id && replies[k].status == TxStatus::timeout) slot = k;
+    if (slot == ids.size()) {
+      ++counters_.foreign;
+      continue;
+    }
+    if (packet.params.size() != length) {
+      ++counters_.wrong_length;
+      saw_corrupt = true;
+      continue;
+    }
+    --pending;
+    Reply& reply = replies[slot];
+    reply.error = packet.error;
+    reply.status = TxStatus::ok;
+    reply.data = std::move(packet.params);
   }
   return TxStatus::ok;
 }

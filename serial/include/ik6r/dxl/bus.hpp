@@ -66,6 +66,9 @@ class Bus {
   Transport::Clock::time_point deadlineFor(std::size_t wire_bytes) const;
   // Reads until a status from `id` arrives; expected_length < 0 accepts any length.
   Reply receive(std::uint8_t id, long expected_length, Transport::Clock::time_point deadline);
+  // The next status packet before `deadline`: echoes of our own instruction are skipped,
+  // corrupt frames counted (and saw_corrupt set), a timeout counted. ok, timeout or link_down.
+  IoResult nextStatus(Packet& packet, bool& saw_corrupt, Transport::Clock::time_point deadline);
   Reply transact(const Packet& packet, long expected_length);
 
   Transport& transport_;
