@@ -95,13 +95,19 @@ def read(path):
         return f.read()
 
 
+def report(path, problems, ok_message):
+    """Problems on stderr (exit status 1), or the one line that says what was checked."""
+    for p in problems:
+        print(f"{path}: {p}", file=sys.stderr)
+    if not problems:
+        print(ok_message)
+    return 1 if problems else 0
+
+
 def cmd_dockerfile():
     problems = check_dockerfile(read(os.path.join(ROOT, "docker", "Dockerfile")), read(os.path.join(ROOT, "README.md")))
-    for p in problems:
-        print("docker/Dockerfile: " + p, file=sys.stderr)
-    if not problems:
-        print("docker/Dockerfile runs README's setup command and builds the runtime image as documented")
-    return 1 if problems else 0
+    return report("docker/Dockerfile", problems,
+                  "docker/Dockerfile runs README's setup command and builds the runtime image as documented")
 
 
 def cmd_self_test():
@@ -199,11 +205,8 @@ def cmd_compose():
         if os.path.realpath(context) != os.path.realpath(ROOT) or build.get("dockerfile") != "docker/Dockerfile":
             problems.append(f"{name} should build docker/Dockerfile from the repository root: {build}")
 
-    for p in problems:
-        print("docker/docker-compose.yml: " + p, file=sys.stderr)
-    if not problems:
-        print("docker-compose config accepts docker/docker-compose.yml and it is wired as documented")
-    return 1 if problems else 0
+    return report("docker/docker-compose.yml", problems,
+                  "docker-compose config accepts docker/docker-compose.yml and it is wired as documented")
 
 
 def main():
