@@ -6,31 +6,17 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
 
 #include "atan2_batch.hpp"
+#include "inverse_common.hpp"
+#include "inverse_lanes.hpp"
 
 namespace ik6r {
 namespace {
 
-template <class S>
-struct Tolerances;
-template <>
-struct Tolerances<double> {
-  static constexpr double rotation = 1e-6;  // the server checks 1e-9; this only rejects garbage
-  static constexpr double limit = 1e-9;     // a joint this far past a limit still counts as inside
-};
-template <>
-struct Tolerances<float> {
-  static constexpr float rotation = 1e-3f;
-  static constexpr float limit = 1e-5f;
-};
-#ifdef IK6R_SOLVER_EXTENDED
-template <>
-struct Tolerances<long double> {
-  static constexpr long double rotation = 1e-6L;  // it checks double poses
-  static constexpr long double limit = 1e-12L;
-};
-#endif
+using namespace detail;
+
 
 // Arguments of the atan2s of one stage, evaluated together. 12 lanes hold the largest stage
 // (the 4 wrists' phi4, phi5, phi6); one batch is reused stage after stage to keep the stack
@@ -49,38 +35,6 @@ struct Atan2Batch {
   S operator[](int i) const noexcept { return y[i]; }
   void clear() noexcept { n = 0; }
 };
-
-// The goal after the tool is removed: columns m, n, o of 0R6 (eq. 9) and the wrist point (eq. 13).
-template <class S>
-struct Goal {
-  Vec3<S> m, n, o, p05;
-  Mat3<S> R;
-  S shoulder_distance;
-};
-
-template <class S>
-bool finite(S v) noexcept {
-  return std::isfinite(v);
-}
-
-template <class S>
-bool prepareGoal(const BasicArm<S>& arm, const Pose<S>& pose, Goal<S>& g) noexcept {
-  // Beyond this the squares of eq. 22 overflow; no arm of this class is a kilometre long.
-  // Written so that NaN and infinity fail too; isRotation rejects them in the matrix.
-  const S far = S(1e6);
-  if (!(std::fabs(pose.p.x) <= far && std::fabs(pose.p.y) <= far && std::fabs(pose.p.z) <= far)) return false;
-  if (!isRotation(pose.R, Tolerances<S>::rotation)) return false;
-  const bool plain_tool = arm.tool.p.x == S(0) && arm.tool.p.y == S(0) && arm.tool.p.z == S(0) &&
-                          arm.tool.R.m[0][0] == S(1) && arm.tool.R.m[1][1] == S(1) && arm.tool.R.m[2][2] == S(1);
-  const Pose<S> t06 = plain_tool ? pose : pose * inverse(arm.tool);
-  g.R = t06.R;
-  g.m = t06.R.col(0);
-  g.n = t06.R.col(1);
-  g.o = t06.R.col(2);
-  g.p05 = t06.p - arm.d6 * g.m;
-  g.shoulder_distance = std::sqrt(g.p05.x * g.p05.x + g.p05.y * g.p05.y);
-  return true;
-}
 
 // ---- subgroup 1 (eq. 14): phi1 towards the wrist point; the back branch is turned by pi ----
 
@@ -164,9 +118,21 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1, const Op
   }
   e.singular = e.reachable() && e.distance <= opt.reach_tolerance &&
                (l25 >= l_max - opt.reach_tolerance || l25 <= l_tri + opt.reach_tolerance);
+  const S l13 = std::sqrt(x1 * x1 + z1 * z1);
+  const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
+  const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);  // cos, sin of beta2
+  const S sb2 = z1 * inv13;
   if (!e.reachable()) {
-    if (e.reach != Reach::folded_eq64) e.i_beta3 = batch.push(arm.a3, arm.d4);  // eq. 31
-    if (e.reach == Reach::folded_eq64) e.i_beta3 = batch.push(arm.a3, arm.d4 - a2);
+    // eq. 63-64: phi2 - phi3 is beta3 - beta2 (stretched; folded by eq. 64 with its own beta3)
+    // or pi - beta2 + beta3 (folded onto the triangle), so its cos and sin follow from those
+    // of beta2 and beta3 without waiting for any atan2.
+    const bool eq64 = e.reach == Reach::folded_eq64;
+    const S l3 = eq64 ? l_fold : l35;
+    const S cb3 = l3 > S(0) ? (eq64 ? arm.d4 - a2 : arm.d4) / l3 : S(1), sb3 = l3 > S(0) ? arm.a3 / l3 : S(0);
+    const S sign = e.reach == Reach::folded_triangle ? S(-1) : S(1);
+    e.c23[0] = e.c23[1] = sign * (cb3 * cb2 + sb3 * sb2);
+    e.s23[0] = e.s23[1] = sign * (sb3 * cb2 - cb3 * sb2);
+    e.i_beta3 = eq64 ? batch.push(arm.a3, arm.d4 - a2) : batch.push(arm.a3, arm.d4);  // eq. 31
     return;
   }
   // eq. 29 in half-angle form (tan(a/2) from the triangle's side differences): the same
@@ -188,10 +154,6 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1, const Op
   const S inv2 = sum2 > S(0) ? S(1) / sum2 : S(0);
   const S ca2 = sum2 > S(0) ? (k2d - k2n) * inv2 : S(1);
   const S sa2 = S(2) * root * inv2;
-  const S l13 = std::sqrt(x1 * x1 + z1 * z1);
-  const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
-  const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);
-  const S sb2 = z1 * inv13;
   for (int k = 0; k < 2; ++k) {
     const S sa = k == 0 ? sa2 : -sa2;      // elbow down mirrors alpha2
     const S c2 = -(ca2 * cb2 - sa * sb2);  // cos(pi -+ alpha2 - beta2)
@@ -229,10 +191,6 @@ void elbowAngles(Elbow<S>& e, const Atan2Batch<S>& batch) noexcept {
       e.phi2[0] = e.phi2[1] = kPi<S> - beta2;
       e.phi3[0] = e.phi3[1] = -batch[e.i_beta3];
       break;
-  }
-  for (int k = 0; k < 2; ++k) {
-    e.c23[k] = std::cos(e.phi2[k] - e.phi3[k]);
-    e.s23[k] = std::sin(e.phi2[k] - e.phi3[k]);
   }
 }
 
@@ -363,74 +321,6 @@ void solveWrists(Wrist<S>* w, int n, S phi4_current, const Options<S>& opt, Atan
 
 // ---- slots ------------------------------------------------------------------------------
 
-// (-pi, pi] like wrapToPi, without a division for the usual case of at most a turn or two.
-template <class S>
-S wrapFast(S a) noexcept {
-  const S two_pi = S(2) * kPi<S>;
-  if (a > S(3) * kPi<S> || a < S(-3) * kPi<S>) return wrapToPi(a);
-  // Selects, not branches: random angles make these tests unpredictable. x86 compiles them to
-  // a blend, the Cortex-M7 to an IT block.
-  a = a > kPi<S> ? a - two_pi : a;
-  a = a <= -kPi<S> ? a + two_pi : a;
-  return a;
-}
-
-// Model angle -> robot joint value in the turn that suits `current` and the limits.
-template <class S>
-bool pickJoint(const BasicArm<S>& arm, int i, S phi, S current, const Options<S>& opt, S& q_out) noexcept {
-  const std::size_t k = static_cast<std::size_t>(i);
-  const S raw = arm.toJoint(i, phi);
-  if (arm.continuous[k]) {
-    q_out = current + wrapFast(raw - current);  // eq. 51 with the current angle as reference
-    return true;
-  }
-  const S q = wrapFast(raw);
-  q_out = q;
-  if (!opt.check_limits) return true;
-  const S lo = arm.lower[k] - Tolerances<S>::limit;
-  const S hi = arm.upper[k] + Tolerances<S>::limit;
-  const S two_pi = S(2) * kPi<S>;
-  // A range shorter than a turn holds at most one turn of the angle: nothing to choose.
-  if (q >= lo && q <= hi && hi - lo < two_pi) return true;
-  const S candidates[3] = {q, q - two_pi, q + two_pi};
-  S best_d = std::numeric_limits<S>::infinity();
-  for (S c : candidates) {
-    if (c < lo || c > hi) continue;
-    const S d = std::fabs(c - current);
-    if (d < best_d) {
-      best_d = d;
-      q_out = c;
-    }
-  }
-  return best_d != std::numeric_limits<S>::infinity();
-}
-
-// Flags shared by the two wrist slots of a shoulder/elbow pair.
-template <class S>
-std::uint16_t pairFlags(const Options<S>& opt, const Goal<S>& g, const Shoulder<S>& sh, const Elbow<S>& el,
-                        const Wrist<S>& wr) noexcept {
-  std::uint16_t f = 0;
-  if (g.shoulder_distance < opt.near_shoulder) f |= kNearShoulderSingularity;
-  if (el.distance < opt.near_elbow) f |= kNearElbowSingularity;
-  if (wr.sin5 < opt.near_wrist) f |= kNearWristSingularity;
-  if (sh.singular) f |= kShoulderSingular;
-  if (el.singular) f |= kElbowSingular;
-  if (wr.singular) f |= kWristSingular;
-  if (!el.reachable()) f |= kApproximate;
-  if (el.past_fold) f |= kOutsideFoldLimit;
-  return f;
-}
-
-template <class S>
-void finishSlot(const Options<S>& opt, const Elbow<S>& el, Slot<S>& slot) noexcept {
-  if (!el.reachable())
-    slot.status = opt.approximate ? Status::approximate : Status::unreachable;
-  else if (slot.limit_mask != 0)
-    slot.status = Status::joint_limit;
-  else
-    slot.status = Status::ok;
-}
-
 // Both wrist slots (noflip, flip) of one shoulder/elbow pair; they share joints 1-3.
 template <class S>
 void fillPair(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt, const Goal<S>& g,
@@ -451,10 +341,10 @@ void fillPair(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>
   }
   noflip.limit_mask = static_cast<std::uint8_t>(shared | mask);
   flip.limit_mask = static_cast<std::uint8_t>(shared | mask_flip);
-  noflip.flags = flip.flags = pairFlags(opt, g, sh, el, wr);
+  noflip.flags = flip.flags = pairFlags(opt, g.shoulder_distance, el.distance, wr.sin5, sh.singular, el.singular, wr.singular, el.reachable(), el.past_fold);
   noflip.distance = flip.distance = SingularityDistance<S>{g.shoulder_distance, el.distance, wr.sin5};
-  finishSlot(opt, el, noflip);
-  finishSlot(opt, el, flip);
+  noflip.status = slotStatus(opt, el.reachable(), noflip.limit_mask);
+  flip.status = slotStatus(opt, el.reachable(), flip.limit_mask);
 }
 
 // ref + (dir * (phi - off) - ref) wrapped to (-pi, pi], for 8 lanes; false when a lane is more
@@ -549,14 +439,15 @@ void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>&
   }
   for (int s = 0; s < 2; ++s)
     for (int e = 0; e < 2; ++e) {
-      const std::uint16_t flags = pairFlags(opt, g, sh, el[s], wr[2 * s + e]);
+      const std::uint16_t flags = pairFlags(opt, g.shoulder_distance, el[s].distance, wr[2 * s + e].sin5, sh.singular, el[s].singular,
+                                                wr[2 * s + e].singular, el[s].reachable(), el[s].past_fold);
       for (int w = 0; w < 2; ++w) {
         const int k = slotIndex(s, e, w);
         Slot<S>& slot = out.slot[static_cast<std::size_t>(k)];
         slot.limit_mask = static_cast<std::uint8_t>(mask[k]);
         slot.flags = flags;
         slot.distance = SingularityDistance<S>{g.shoulder_distance, el[s].distance, wr[2 * s + e].sin5};
-        finishSlot(opt, el[s], slot);
+        slot.status = slotStatus(opt, el[s].reachable(), slot.limit_mask);
       }
     }
 }
@@ -566,16 +457,6 @@ bool finiteJoints(const Joints<S>& q) noexcept {
   for (S v : q)
     if (!finite(v)) return false;
   return true;
-}
-
-// Ranking of outcomes when no exact solution exists.
-int rank(Status s) noexcept {
-  switch (s) {
-    case Status::ok: return 0;
-    case Status::approximate: return 1;
-    case Status::joint_limit: return 2;
-    default: return 3;
-  }
 }
 
 // The best slot seen so far: exact before approximate before joint-limited, then the least
@@ -611,6 +492,65 @@ S subgroupDistance(const Joints<S>& q, const Joints<S>& current, int first, int 
 }
 
 
+// The lane path exists for float and double where the build has SIMD (never for the extended
+// type); without it a stub keeps the calls below well-formed.
+#ifdef IK6R_SOLVER_LANES
+template <class S>
+constexpr bool kLanes = std::is_same_v<S, double> || std::is_same_v<S, float>;
+#else
+template <class S>
+constexpr bool kLanes = false;
+template <class S>
+bool inverseLanes(const BasicArm<S>&, const Goal<S>&, const Joints<S>&, const Options<S>&, Solutions<S>&) noexcept {
+  return false;
+}
+#endif
+
+// nearest()'s choice made from all 8 slots: the same shoulder, elbow and wrist order and the
+// same stop at the first exact solution, so it returns what the pruned search returns.
+template <class S>
+Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& current, const Options<S>& opt) noexcept {
+  Nearest<S> out{};
+  BestSoFar<S> pick{out, current};
+  auto at = [&](int s, int e, int w) -> const Slot<S>& { return all.slot[static_cast<std::size_t>(slotIndex(s, e, w))]; };
+  const Slot<S>& front = at(0, 0, 0);
+  const Slot<S>& back = at(1, 0, 0);
+  const bool f_in = (front.limit_mask & 1u) == 0, b_in = (back.limit_mask & 1u) == 0;
+  const bool back_first =
+      (b_in && !f_in) || (b_in == f_in && std::fabs(back.q[0] - current[0]) < std::fabs(front.q[0] - current[0]));
+  const int shoulder_order[2] = {back_first ? 1 : 0, back_first ? 0 : 1};
+  for (int s : shoulder_order) {
+    const bool reachable = (at(s, 0, 0).flags & kApproximate) == 0;
+    int elbow_order[2] = {0, 1};
+    if (reachable) {
+      S d[2];
+      bool in[2];
+      for (int e = 0; e < 2; ++e) {
+        const Slot<S>& a = at(s, e, 0);
+        d[e] = std::fabs(a.q[1] - current[1]) + std::fabs(a.q[2] - current[2]);
+        in[e] = (a.limit_mask & 6u) == 0;
+      }
+      if ((in[1] && !in[0]) || (in[1] == in[0] && d[1] < d[0])) {
+        elbow_order[0] = 1;
+        elbow_order[1] = 0;
+      }
+    }
+    for (int k = 0; k < (reachable ? 2 : 1); ++k) {
+      const int e = elbow_order[k];
+      const Slot<S>& noflip = at(s, e, 0);
+      const Slot<S>& flip = at(s, e, 1);
+      const bool flip_first = rank(flip.status) < rank(noflip.status) ||
+                              (rank(flip.status) == rank(noflip.status) &&
+                               subgroupDistance(flip.q, current, 3, 5) < subgroupDistance(noflip.q, current, 3, 5));
+      const int w0 = flip_first ? 1 : 0;
+      if (pick.consider(at(s, e, w0), slotIndex(s, e, w0))) return out;
+      if (pick.consider(at(s, e, 1 - w0), slotIndex(s, e, 1 - w0))) return out;
+    }
+  }
+  if (out.index < 0) out.status = opt.approximate ? Status::approximate : Status::unreachable;
+  return out;
+}
+
 }  // namespace
 
 template <class S>
@@ -628,6 +568,8 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
     for (auto& s : out.slot) s.status = Status::invalid_pose;
     return out;
   }
+  if constexpr (kLanes<S>)
+    if (opt.simd && inverseLanes(arm, g, current, opt, out)) return out;
   // Subgroups 1 and 2: one batch of atan2 for phi1, both shoulders' beta2, alpha2, phi2-phi3.
   Shoulder<S> sh;
   Elbow<S> el[2];
@@ -675,6 +617,10 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
   if (!prepareGoal(arm, pose, g)) {
     out.status = out.solution.status = Status::invalid_pose;
     return out;
+  }
+  if constexpr (kLanes<S>) {
+    Solutions<S> all;
+    if (opt.simd && inverseLanes(arm, g, current, opt, all)) return nearestInSubgroupOrder(all, current, opt);
   }
   // Section 6.2: decide subgroup by subgroup, nearer candidate first, computing only the chosen
   // branch; a later subgroup without a valid continuation sends the search to the next one.

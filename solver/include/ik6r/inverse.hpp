@@ -65,6 +65,10 @@ struct Options {
   bool approximate = true;      // outside the workspace: fill slots with eq. 63-64
   bool fold_limit = true;       // apply eq. 62 (the folded arm collides)
   bool robust_wrist = true;     // near sin phi5 = 0 take phi6 from the sum of eq. 58
+  // Host builds with SIMD: explicit-2 solves the four shoulder/elbow pairs side by side (the
+  // same arithmetic, the same bits); false forces the subgroup-by-subgroup path that a
+  // microcontroller runs, so the two can be compared.
+  bool simd = true;
 };
 
 template <class S>

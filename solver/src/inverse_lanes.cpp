@@ -1,0 +1,280 @@
+// All 8 slots of explicit variant 2 in 4 SIMD lanes, one lane per shoulder/elbow pair
+// (lane 2*shoulder + elbow). Every expression below is the portable path's (inverse.cpp:
+// elbowAlgebra, wristMatrix, wristAlgebra, fillAll) written on lanes, in the same order, so
+// the results match it bit for bit; change one only together with the other.
+#include "inverse_lanes.hpp"
+
+#ifdef IK6R_SOLVER_LANES
+#include <emmintrin.h>
+
+#include <cstring>
+
+#include "atan2_batch.hpp"
+
+// The lane types never cross a translation unit: the vector-ABI note does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace ik6r::detail {
+namespace {
+
+template <class S>
+struct LaneTypes;
+template <>
+struct LaneTypes<double> {
+  typedef double V __attribute__((vector_size(32)));
+};
+template <>
+struct LaneTypes<float> {
+  typedef float V __attribute__((vector_size(16)));
+};
+
+// Element by element, so the compiler emits one packed square root for the widest SIMD the
+// calling function is compiled for (two SSE2 halves, or one AVX register).
+template <class V>
+__attribute__((always_inline)) inline V sqrtLanes(V v) noexcept {
+  return V{__builtin_sqrt(v[0]), __builtin_sqrt(v[1]), __builtin_sqrt(v[2]), __builtin_sqrt(v[3])};
+}
+inline LaneTypes<float>::V sqrtLanes(LaneTypes<float>::V v) noexcept {
+  return LaneTypes<float>::V{__builtin_sqrtf(v[0]), __builtin_sqrtf(v[1]), __builtin_sqrtf(v[2]), __builtin_sqrtf(v[3])};
+}
+
+template <class V, class S>
+V splat(S v) noexcept {
+  return V{v, v, v, v};
+}
+
+// Lane k of a comparison as bit k (the sign bits, as movemask reads them).
+inline int laneBits(decltype(LaneTypes<double>::V{} < LaneTypes<double>::V{}) m) noexcept {
+  __m128d h[2];
+  std::memcpy(h, &m, sizeof m);
+  return _mm_movemask_pd(h[0]) | _mm_movemask_pd(h[1]) << 2;
+}
+inline int laneBits(decltype(LaneTypes<float>::V{} < LaneTypes<float>::V{}) m) noexcept {
+  __m128 h;
+  std::memcpy(&h, &m, sizeof m);
+  return _mm_movemask_ps(h);
+}
+template <class M>
+bool any(M m) noexcept {
+  return laneBits(m) != 0;
+}
+
+template <class S>
+__attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, const Goal<S>& g, const Joints<S>& current,
+                                                      const Options<S>& opt, Solutions<S>& out) noexcept {
+  using V = typename LaneTypes<S>::V;
+  using M = decltype(V{} < V{});
+  if (opt.variant != Variant::explicit_2 || g.shoulder_distance <= opt.shoulder_threshold) return false;
+  const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
+  const V zero = {}, one = {S(1), S(1), S(1), S(1)};
+  const V elbow_sign = {S(1), S(-1), S(1), S(-1)};  // elbow down mirrors alpha2
+
+  // Subgroup 1 (eq. 14): the back shoulder is the front one turned by pi.
+  const S c = g.p05.x / g.shoulder_distance, s = g.p05.y / g.shoulder_distance;
+  const V shoulder_sign = {S(1), S(1), S(-1), S(-1)};
+  const V c1 = c * shoulder_sign, s1 = s * shoulder_sign;
+
+  // Subgroup 2 (eq. 19-33, 60-64), as in elbowAlgebra.
+  const S a2 = arm.a2, tol = opt.reach_tolerance;
+  const V x1 = g.p05.x * c1 + g.p05.y * s1 - arm.a1;
+  const V y1 = g.p05.y * c1 - g.p05.x * s1;
+  const S z1s = g.p05.z - arm.d1;
+  const V z1 = splat<V>(z1s);
+  const V l25 = sqrtLanes(x1 * x1 + y1 * y1 + z1 * z1);
+  const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3);
+  const S l_max = a2 + l35;
+  const S l_tri = std::fabs(a2 - l35);
+  const S l_fold = std::sqrt((a2 - arm.d4) * (a2 - arm.d4) + arm.a3 * arm.a3);
+  const S l_min = opt.fold_limit ? std::max(l_tri, l_fold) : l_tri;
+  const V to_max = l_max - l25, to_min = l25 - l_min;
+  const V distance = to_min < to_max ? to_min : to_max;
+  const M stretched = l25 > l_max + tol;
+  const M folded = l25 < l_tri - tol;
+  const M exact = ~(stretched | folded);
+  const M singular = exact & (distance <= tol) & ((l25 >= l_max - tol) | (l25 <= l_tri + tol));
+  const M past_fold = opt.fold_limit ? (l25 < l_fold) & (l25 >= l_tri - tol) : M{};
+  const M eq64 = opt.fold_limit ? folded : M{};
+  const M triangle = opt.fold_limit ? M{} : folded;
+
+  const V l13 = sqrtLanes(x1 * x1 + z1 * z1);
+  const V inv13 = l13 > zero ? one / l13 : zero;
+  const V cb2 = l13 > zero ? x1 * inv13 : one;
+  const V sb2 = z1 * inv13;
+  V k2n = (l35 - a2 + l25) * (l35 + a2 - l25);
+  k2n = zero < k2n ? k2n : zero;
+  V k2d = (a2 + l25 - l35) * (a2 + l25 + l35);
+  k2d = zero < k2d ? k2d : zero;
+  const V root = sqrtLanes(k2n * k2d);
+  const V alpha_y = k2d > zero ? root : one, alpha_x = k2d > zero ? k2d : zero;
+  const V sum2 = k2d + k2n;
+  const V inv2 = sum2 > zero ? one / sum2 : zero;
+  const V ca2 = sum2 > zero ? (k2d - k2n) * inv2 : one;
+  const V sa2 = S(2) * root * inv2;
+  const V sa = elbow_sign * sa2;
+  const V c2 = -(ca2 * cb2 - sa * sb2);
+  const V s2 = sa * cb2 + ca2 * sb2;
+  const V fx = x1 + a2 * c2, fz = z1 - a2 * s2;
+  const V cc = arm.d4 * fx + arm.a3 * fz, ss = arm.a3 * fx - arm.d4 * fz;
+  const V nrm2 = cc * cc + ss * ss;
+  const V inv = nrm2 > zero ? one / sqrtLanes(nrm2) : zero;
+  const V c23_exact = nrm2 > zero ? cc * inv : one;
+  const V s23_exact = ss * inv;
+  // Outside the workspace (eq. 63-64) phi2 - phi3 is beta3 - beta2 or pi - beta2 + beta3.
+  const S cb3_plain = l35 > S(0) ? arm.d4 / l35 : S(1), sb3_plain = l35 > S(0) ? arm.a3 / l35 : S(0);
+  const S cb3_fold = l_fold > S(0) ? (arm.d4 - a2) / l_fold : S(1), sb3_fold = l_fold > S(0) ? arm.a3 / l_fold : S(0);
+  const V cb3 = eq64 ? splat<V>(cb3_fold) : splat<V>(cb3_plain), sb3 = eq64 ? splat<V>(sb3_fold) : splat<V>(sb3_plain);
+  const V sign = triangle ? -one : one;
+  const V c23 = exact ? c23_exact : sign * (cb3 * cb2 + sb3 * sb2);
+  const V s23 = exact ? s23_exact : sign * (sb3 * cb2 - cb3 * sb2);
+
+  // Subgroup 3 (eq. 36, 39), as in wristMatrix.
+  const V um = g.m.x * c1 + g.m.y * s1;
+  const V un = g.n.x * c1 + g.n.y * s1;
+  const V uo = g.o.x * c1 + g.o.y * s1;
+  const V m6x = um * c23 - g.m.z * s23;
+  const V m6y = g.m.y * c1 - g.m.x * s1;
+  const V m6z = um * s23 + g.m.z * c23;
+  const V n6x = un * c23 - g.n.z * s23;
+  const V n6y = g.n.y * c1 - g.n.x * s1;
+  const V n6z = un * s23 + g.n.z * c23;
+  const V o6x = uo * c23 - g.o.z * s23;
+  const V sin5 = sqrtLanes(m6y * m6y + m6z * m6z);
+  if (any(sin5 <= opt.wrist_threshold)) return false;  // phi4 held: the portable path's case
+  V y6 = -n6x, x6 = -o6x;                               // eq. 47
+  const M robust = opt.robust_wrist ? sin5 < S(1e-3) : M{};
+  if (any(robust)) {  // as pushPhi6For: phi6 from phi4 near the singularity
+    const V c4 = m6z / sin5, s4 = -m6y / sin5;
+    y6 = robust ? -sin5 * n6x + m6x * (c4 * n6z - s4 * n6y) : y6;
+    x6 = robust ? c4 * n6y + s4 * n6z : x6;
+  }
+
+  // Every atan2 of the pose, one batch: phi2 - phi3, phi4 (eq. 45), phi5 (eq. 46), phi6 by
+  // lane; then beta2 and alpha2/2 by shoulder, phi1, beta3 (eq. 31) for both fold cases.
+  alignas(32) S y[24], x[24];
+  const M pick_shoulders = {0, 2, 4, 6};  // lanes 0 and 2 of two vectors: one value per shoulder
+  const V ys[6] = {s23_exact, -m6y, sin5, y6, __builtin_shuffle(z1, alpha_y, pick_shoulders),
+                   V{g.p05.y, arm.a3, arm.a3, S(0)}};
+  const V xs[6] = {c23_exact, m6z, m6x, x6, __builtin_shuffle(x1, alpha_x, pick_shoulders),
+                   V{g.p05.x, arm.d4, arm.d4 - a2, S(1)}};
+  std::memcpy(y, ys, sizeof ys);
+  std::memcpy(x, xs, sizeof xs);
+  atan2Batch(y, x, y, 24);
+  V angle[6];
+  std::memcpy(angle, y, sizeof angle);
+  const V phi23 = angle[0], phi4 = angle[1], phi5 = angle[2], phi6 = angle[3];
+  const V beta2 = __builtin_shuffle(angle[4], M{0, 0, 1, 1});
+  const V alpha2 = S(2) * __builtin_shuffle(angle[4], M{2, 2, 3, 3});
+  const S phi1 = angle[5][0], beta3 = angle[5][1], beta3_fold = angle[5][2];
+
+  // As elbowAngles.
+  const V phi2_exact = pi - elbow_sign * alpha2 - beta2;  // eq. 30
+  const V phi2 = exact ? phi2_exact : eq64 ? beta3_fold - beta2 : pi - beta2;
+  const V phi3 = exact ? phi2_exact - phi23 : eq64 ? zero : triangle ? -splat<V>(beta3) : splat<V>(pi - beta3);
+  const V phi1v = {phi1, phi1, phi1 + pi, phi1 + pi};
+
+  // As fillAll, with the 8 slots as 4 noflip and 4 flip lanes.
+  unsigned mask[8] = {};
+  auto joint = [&](int j, V noflip, V flip) noexcept __attribute__((always_inline)) {
+    const std::size_t jj = static_cast<std::size_t>(j);
+    const S dir = arm.direction[jj], off = arm.offset[jj], cur = current[jj];
+    const bool continuous = arm.continuous[jj];
+    const S ref = continuous ? cur : S(0);
+    V qn = dir * (noflip - off) - ref, qf = dir * (flip - off) - ref;
+    alignas(32) S n[4], f[4];
+    if (any((qn > S(3) * pi) | (qn < S(-3) * pi) | (qf > S(3) * pi) | (qf < S(-3) * pi))) {
+      std::memcpy(n, &noflip, sizeof n);
+      std::memcpy(f, &flip, sizeof f);
+      for (int k = 0; k < 4; ++k) {
+        n[k] = ref + wrapToPi(dir * (n[k] - off) - ref);
+        f[k] = ref + wrapToPi(dir * (f[k] - off) - ref);
+      }
+      std::memcpy(&qn, n, sizeof n);
+      std::memcpy(&qf, f, sizeof f);
+    } else {
+      qn = qn > pi ? qn - two_pi : qn;
+      qn = qn <= -pi ? qn + two_pi : qn;
+      qn = ref + qn;
+      qf = qf > pi ? qf - two_pi : qf;
+      qf = qf <= -pi ? qf + two_pi : qf;
+      qf = ref + qf;
+    }
+    std::memcpy(n, &qn, sizeof n);
+    std::memcpy(f, &qf, sizeof f);
+    if (opt.check_limits && !continuous) {
+      const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
+      const int inside_n = hi - lo < two_pi ? laneBits((qn >= lo) & (qn <= hi)) : 0;
+      const int inside_f = hi - lo < two_pi ? laneBits((qf >= lo) & (qf <= hi)) : 0;
+      if ((inside_n & inside_f) != 15) {
+        alignas(32) S pn[4], pf[4];
+        std::memcpy(pn, &noflip, sizeof pn);
+        std::memcpy(pf, &flip, sizeof pf);
+        for (int k = 0; k < 4; ++k) {
+          if (!(inside_n >> k & 1) && !pickJoint(arm, j, pn[k], cur, opt, n[k])) mask[2 * k] |= 1u << j;
+          if (!(inside_f >> k & 1) && !pickJoint(arm, j, pf[k], cur, opt, f[k])) mask[2 * k + 1] |= 1u << j;
+        }
+      }
+    }
+    for (int k = 0; k < 4; ++k) {
+      out.slot[static_cast<std::size_t>(2 * k)].q[jj] = n[k];
+      out.slot[static_cast<std::size_t>(2 * k + 1)].q[jj] = f[k];
+    }
+  };
+  joint(0, phi1v, phi1v);
+  joint(1, phi2, phi2);
+  joint(2, phi3, phi3);
+  joint(3, phi4, phi4 + pi);
+  joint(4, phi5, -phi5);
+  joint(5, phi6, phi6 + pi);
+
+  alignas(32) S dist[4], sin5s[4];
+  std::memcpy(dist, &distance, sizeof dist);
+  std::memcpy(sin5s, &sin5, sizeof sin5s);
+  const int exact_bits = laneBits(exact), singular_bits = laneBits(singular), past_fold_bits = laneBits(past_fold);
+  out.status = Status::unreachable;
+  for (int p = 0; p < 4; ++p) {
+    const bool reachable = exact_bits >> p & 1;
+    const std::uint16_t flags = pairFlags(opt, g.shoulder_distance, dist[p], sin5s[p], false, (singular_bits >> p & 1) != 0,
+                                          false, reachable, (past_fold_bits >> p & 1) != 0);
+    for (int w = 0; w < 2; ++w) {
+      Slot<S>& slot = out.slot[static_cast<std::size_t>(2 * p + w)];
+      slot.limit_mask = static_cast<std::uint8_t>(mask[2 * p + w]);
+      slot.flags = flags;
+      slot.distance = SingularityDistance<S>{g.shoulder_distance, dist[p], sin5s[p]};
+      slot.status = slotStatus(opt, reachable, slot.limit_mask);
+      if (rank(slot.status) < rank(out.status)) out.status = slot.status;
+    }
+  }
+  out.workspace_margin = std::max(dist[0], dist[2]);
+  return true;
+}
+
+// The body compiled for AVX2, where a double lane vector is one register; chosen once at
+// run time. (Compiled for baseline SSE2 it needs two registers a vector and spills: slower
+// than the portable path, which such a machine keeps.) AVX2 alone enables no fused
+// multiply-add, so the portable path's rounding stays. Functions the body calls out of line
+// keep the baseline encoding, so nothing AVX2 leaks into code a baseline machine runs.
+template <class S>
+__attribute__((target("avx2"))) bool solveLanesAvx2(const BasicArm<S>& arm, const Goal<S>& g, const Joints<S>& current,
+                                                    const Options<S>& opt, Solutions<S>& out) noexcept {
+  return solveLanes(arm, g, current, opt, out);
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2");
+
+}  // namespace
+
+template <>
+bool inverseLanes(const BasicArm<double>& arm, const Goal<double>& g, const Joints<double>& current,
+                  const Options<double>& opt, Solutions<double>& out) noexcept {
+  return kHaveAvx2 && solveLanesAvx2(arm, g, current, opt, out);
+}
+template <>
+bool inverseLanes(const BasicArm<float>& arm, const Goal<float>& g, const Joints<float>& current,
+                  const Options<float>& opt, Solutions<float>& out) noexcept {
+  // Four floats fill one SSE register: the baseline build is fast enough already.
+  return kHaveAvx2 ? solveLanesAvx2(arm, g, current, opt, out) : solveLanes(arm, g, current, opt, out);
+}
+
+}  // namespace ik6r::detail
+
+#endif  // IK6R_SOLVER_LANES
