@@ -94,12 +94,16 @@ struct Elbow {
 };
 
 template <class S>
-void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1, const Options<S>& opt, Elbow<S>& e,
-                  Atan2Batch<S>& batch) noexcept {
+void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& sh, int branch, const Options<S>& opt,
+                  Elbow<S>& e, Atan2Batch<S>& batch) noexcept {
   const S a2 = arm.a2;
-  const S x1 = g.p05.x * c1 + g.p05.y * s1 - arm.a1;  // eq. 26
-  const S y1 = g.p05.y * c1 - g.p05.x * s1;           // 0 unless phi1 was held
-  const S z1 = g.p05.z - arm.d1;                      // eq. 27
+  const S c1 = sh.c1[branch], s1 = sh.s1[branch];
+  // eq. 26. Unless phi1 is held, the arm plane contains the wrist point: its radial distance
+  // is the shoulder distance itself (x1 waits for no division by it) and y1 is 0.
+  const S radial = branch == 0 ? g.shoulder_distance : -g.shoulder_distance;
+  const S x1 = sh.singular ? g.p05.x * c1 + g.p05.y * s1 - arm.a1 : radial - arm.a1;
+  const S y1 = sh.singular ? g.p05.y * c1 - g.p05.x * s1 : S(0);
+  const S z1 = g.p05.z - arm.d1;                         // eq. 27
   const S l25 = std::sqrt(x1 * x1 + y1 * y1 + z1 * z1);  // eq. 22
   const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3);  // eq. 24
   const S l_max = a2 + l35;                                                         // eq. 60
@@ -118,7 +122,7 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, S c1, S s1, const Op
   }
   e.singular = e.reachable() && e.distance <= opt.reach_tolerance &&
                (l25 >= l_max - opt.reach_tolerance || l25 <= l_tri + opt.reach_tolerance);
-  const S l13 = std::sqrt(x1 * x1 + z1 * z1);
+  const S l13 = sh.singular ? std::sqrt(x1 * x1 + z1 * z1) : l25;
   const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
   const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);  // cos, sin of beta2
   const S sb2 = z1 * inv13;
@@ -575,7 +579,7 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
   Elbow<S> el[2];
   Atan2Batch<S> b1;
   const int i_phi1 = shoulderAlgebra(arm, g, current, opt, sh, b1);
-  for (int s = 0; s < 2; ++s) elbowAlgebra(arm, g, sh.c1[s], sh.s1[s], opt, el[s], b1);
+  for (int s = 0; s < 2; ++s) elbowAlgebra(arm, g, sh, s, opt, el[s], b1);
   b1.run();
   shoulderAngles(sh, i_phi1, b1);
   out.workspace_margin = std::max(el[0].distance, el[1].distance);
@@ -647,7 +651,7 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
   for (int s : shoulder_order) {
     Elbow<S> e_s;
     batch.clear();
-    elbowAlgebra(arm, g, sh.c1[s], sh.s1[s], opt, e_s, batch);
+    elbowAlgebra(arm, g, sh, s, opt, e_s, batch);
     batch.run();
     elbowAngles(e_s, batch);
     // Elbow order by eq. 49 over joints 2-3 (within limits first); an unreachable shoulder

@@ -76,11 +76,10 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
 
   // Subgroup 2 (eq. 19-33, 60-64), as in elbowAlgebra.
   const S a2 = arm.a2, tol = opt.reach_tolerance;
-  const V x1 = g.p05.x * c1 + g.p05.y * s1 - arm.a1;
-  const V y1 = g.p05.y * c1 - g.p05.x * s1;
+  const V x1 = g.shoulder_distance * shoulder_sign - arm.a1;  // y1 = 0: phi1 is not held here
   const S z1s = g.p05.z - arm.d1;
   const V z1 = splat<V>(z1s);
-  const V l25 = sqrtLanes(x1 * x1 + y1 * y1 + z1 * z1);
+  const V l25 = sqrtLanes(x1 * x1 + z1 * z1);
   const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3);
   const S l_max = a2 + l35;
   const S l_tri = std::fabs(a2 - l35);
@@ -96,7 +95,7 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const M eq64 = opt.fold_limit ? folded : M{};
   const M triangle = opt.fold_limit ? M{} : folded;
 
-  const V l13 = sqrtLanes(x1 * x1 + z1 * z1);
+  const V l13 = l25;
   const V inv13 = l13 > zero ? one / l13 : zero;
   const V cb2 = l13 > zero ? x1 * inv13 : one;
   const V sb2 = z1 * inv13;
@@ -120,12 +119,15 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const V c23_exact = nrm2 > zero ? cc * inv : one;
   const V s23_exact = ss * inv;
   // Outside the workspace (eq. 63-64) phi2 - phi3 is beta3 - beta2 or pi - beta2 + beta3.
-  const S cb3_plain = l35 > S(0) ? arm.d4 / l35 : S(1), sb3_plain = l35 > S(0) ? arm.a3 / l35 : S(0);
-  const S cb3_fold = l_fold > S(0) ? (arm.d4 - a2) / l_fold : S(1), sb3_fold = l_fold > S(0) ? arm.a3 / l_fold : S(0);
-  const V cb3 = eq64 ? splat<V>(cb3_fold) : splat<V>(cb3_plain), sb3 = eq64 ? splat<V>(sb3_fold) : splat<V>(sb3_plain);
-  const V sign = triangle ? -one : one;
-  const V c23 = exact ? c23_exact : sign * (cb3 * cb2 + sb3 * sb2);
-  const V s23 = exact ? s23_exact : sign * (sb3 * cb2 - cb3 * sb2);
+  V c23 = c23_exact, s23 = s23_exact;
+  if (laneBits(exact) != 15) {
+    const S cb3_plain = l35 > S(0) ? arm.d4 / l35 : S(1), sb3_plain = l35 > S(0) ? arm.a3 / l35 : S(0);
+    const S cb3_fold = l_fold > S(0) ? (arm.d4 - a2) / l_fold : S(1), sb3_fold = l_fold > S(0) ? arm.a3 / l_fold : S(0);
+    const V cb3 = eq64 ? splat<V>(cb3_fold) : splat<V>(cb3_plain), sb3 = eq64 ? splat<V>(sb3_fold) : splat<V>(sb3_plain);
+    const V sign = triangle ? -one : one;
+    c23 = exact ? c23 : sign * (cb3 * cb2 + sb3 * sb2);
+    s23 = exact ? s23 : sign * (sb3 * cb2 - cb3 * sb2);
+  }
 
   // Subgroup 3 (eq. 36, 39), as in wristMatrix.
   const V um = g.m.x * c1 + g.m.y * s1;
@@ -148,23 +150,23 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
     x6 = robust ? c4 * n6y + s4 * n6z : x6;
   }
 
-  // Every atan2 of the pose, one batch: phi2 - phi3, phi4 (eq. 45), phi5 (eq. 46), phi6 by
-  // lane; then beta2 and alpha2/2 by shoulder, phi1, beta3 (eq. 31) for both fold cases.
+  // Every atan2 of the pose, one batch: beta2 and alpha2/2 by shoulder, phi1, beta3 (eq. 31)
+  // for both fold cases; then by lane phi2 - phi3, phi4 (eq. 45), phi6, phi5 (eq. 46).
+  // Ordered by when the arguments are ready: the batch's calls run in this order, so the
+  // early ones overlap the square roots the later ones wait for.
   alignas(32) S y[24], x[24];
   const M pick_shoulders = {0, 2, 4, 6};  // lanes 0 and 2 of two vectors: one value per shoulder
-  const V ys[6] = {s23_exact, -m6y, sin5, y6, __builtin_shuffle(z1, alpha_y, pick_shoulders),
-                   V{g.p05.y, arm.a3, arm.a3, S(0)}};
-  const V xs[6] = {c23_exact, m6z, m6x, x6, __builtin_shuffle(x1, alpha_x, pick_shoulders),
-                   V{g.p05.x, arm.d4, arm.d4 - a2, S(1)}};
+  const V ys[6] = {__builtin_shuffle(z1, alpha_y, pick_shoulders), V{g.p05.y, arm.a3, arm.a3, S(0)}, s23_exact, -m6y, y6, sin5};
+  const V xs[6] = {__builtin_shuffle(x1, alpha_x, pick_shoulders), V{g.p05.x, arm.d4, arm.d4 - a2, S(1)}, c23_exact, m6z, x6, m6x};
   std::memcpy(y, ys, sizeof ys);
   std::memcpy(x, xs, sizeof xs);
   atan2Batch(y, x, y, 24);
   V angle[6];
   std::memcpy(angle, y, sizeof angle);
-  const V phi23 = angle[0], phi4 = angle[1], phi5 = angle[2], phi6 = angle[3];
-  const V beta2 = __builtin_shuffle(angle[4], M{0, 0, 1, 1});
-  const V alpha2 = S(2) * __builtin_shuffle(angle[4], M{2, 2, 3, 3});
-  const S phi1 = angle[5][0], beta3 = angle[5][1], beta3_fold = angle[5][2];
+  const V beta2 = __builtin_shuffle(angle[0], M{0, 0, 1, 1});
+  const V alpha2 = S(2) * __builtin_shuffle(angle[0], M{2, 2, 3, 3});
+  const S phi1 = angle[1][0], beta3 = angle[1][1], beta3_fold = angle[1][2];
+  const V phi23 = angle[2], phi4 = angle[3], phi6 = angle[4], phi5 = angle[5];
 
   // As elbowAngles.
   const V phi2_exact = pi - elbow_sign * alpha2 - beta2;  // eq. 30
