@@ -54,10 +54,13 @@ const DataSet<S>& dataSet() {
   return d;
 }
 
-template <class S>
+// simd = false: the portable subgroup-by-subgroup path (the one a microcontroller runs), for
+// the ratio of the host's 4-lane path to it in the same run.
+template <class S, bool simd = true>
 void BM_InverseAll(benchmark::State& state) {
   const DataSet<S>& d = dataSet<S>();
   Options<S> opt;
+  opt.simd = simd;
   opt.check_limits = false;  // the paper's protocol ignores limits
   std::size_t i = 0;
   for (auto _ : state) {
@@ -70,10 +73,11 @@ void BM_InverseAll(benchmark::State& state) {
 
 // check_limits = true: the server's default options (limits checked, turns chosen near the
 // current joints); false: the paper's protocol.
-template <class S, bool check_limits = false>
+template <class S, bool check_limits = false, bool simd = true>
 void BM_Nearest(benchmark::State& state) {
   const DataSet<S>& d = dataSet<S>();
   Options<S> opt;
+  opt.simd = simd;
   opt.check_limits = check_limits;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -100,6 +104,8 @@ BENCHMARK(BM_Nearest<double>)->Name("nearest/double");
 BENCHMARK(BM_InverseAll<float>)->Name("inverse_all/float");
 BENCHMARK(BM_Nearest<float>)->Name("nearest/float");
 BENCHMARK(BM_Nearest<double, true>)->Name("nearest_limits/double");
+BENCHMARK(BM_InverseAll<double, false>)->Name("inverse_all_portable/double");
+BENCHMARK(BM_Nearest<double, false, false>)->Name("nearest_portable/double");
 BENCHMARK(BM_Forward<double>)->Name("forward/double");
 
 #ifdef IK6R_HAVE_KDL
@@ -226,6 +232,11 @@ int main(int argc, char** argv) {
     for (const char* o : ours)
       if (reporter.ns.count(o)) std::printf("  %-18s / %-20s = %8.0fx\n", t, o, reporter.ns[t] / reporter.ns[o]);
   }
+  // The host's 4-lane path against the portable one (the same slots, bit for bit).
+  const char* pairs[][2] = {{"inverse_all_portable/double", "inverse_all/double"}, {"nearest_portable/double", "nearest/double"}};
+  for (const auto& p : pairs)
+    if (reporter.ns.count(p[0]) && reporter.ns.count(p[1]))
+      std::printf("  %-27s / %-20s = %8.2fx\n", p[0], p[1], reporter.ns[p[0]] / reporter.ns[p[1]]);
   const DataSet<double>& d = dataSet<double>();
   Options<double> opt;
   opt.check_limits = false;
