@@ -30,32 +30,34 @@ struct LaneTypes<float> {
 
 // Element by element, so the compiler emits one packed square root for the widest SIMD the
 // calling function is compiled for (two SSE2 halves, or one AVX register).
+// Everything that takes or returns a lane vector is always inlined: the AVX2 body must never
+// call a baseline function with one (the two pass 32-byte vectors differently).
 template <class V>
 __attribute__((always_inline)) inline V sqrtLanes(V v) noexcept {
   return V{__builtin_sqrt(v[0]), __builtin_sqrt(v[1]), __builtin_sqrt(v[2]), __builtin_sqrt(v[3])};
 }
-inline LaneTypes<float>::V sqrtLanes(LaneTypes<float>::V v) noexcept {
+__attribute__((always_inline)) inline LaneTypes<float>::V sqrtLanes(LaneTypes<float>::V v) noexcept {
   return LaneTypes<float>::V{__builtin_sqrtf(v[0]), __builtin_sqrtf(v[1]), __builtin_sqrtf(v[2]), __builtin_sqrtf(v[3])};
 }
 
 template <class V, class S>
-V splat(S v) noexcept {
+__attribute__((always_inline)) inline V splat(S v) noexcept {
   return V{v, v, v, v};
 }
 
 // Lane k of a comparison as bit k (the sign bits, as movemask reads them).
-inline int laneBits(decltype(LaneTypes<double>::V{} < LaneTypes<double>::V{}) m) noexcept {
+__attribute__((always_inline)) inline int laneBits(decltype(LaneTypes<double>::V{} < LaneTypes<double>::V{}) m) noexcept {
   __m128d h[2];
   std::memcpy(h, &m, sizeof m);
   return _mm_movemask_pd(h[0]) | _mm_movemask_pd(h[1]) << 2;
 }
-inline int laneBits(decltype(LaneTypes<float>::V{} < LaneTypes<float>::V{}) m) noexcept {
+__attribute__((always_inline)) inline int laneBits(decltype(LaneTypes<float>::V{} < LaneTypes<float>::V{}) m) noexcept {
   __m128 h;
   std::memcpy(&h, &m, sizeof m);
   return _mm_movemask_ps(h);
 }
 template <class M>
-bool any(M m) noexcept {
+__attribute__((always_inline)) inline bool any(M m) noexcept {
   return laneBits(m) != 0;
 }
 
