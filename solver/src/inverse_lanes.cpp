@@ -11,8 +11,13 @@
 
 #include "atan2_batch.hpp"
 
-// The lane types never cross a translation unit: the vector-ABI note does not apply.
+// The lane types never cross a translation unit, and every function that passes one is
+// inlined into the AVX2 body: the vector-ABI warning does not apply.
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wpsabi"
+#else
 #pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 
 namespace ik6r::detail {
 namespace {
@@ -61,13 +66,64 @@ __attribute__((always_inline)) inline bool any(M m) noexcept {
   return laneBits(m) != 0;
 }
 
+// Joint j of all 8 slots, as fillAll: the noflip and flip lanes wrap to a turn (near the
+// current value for a continuous joint) and, past a limit, take pickJoint's search.
+template <class S, class V>
+__attribute__((always_inline)) inline void fillJoint(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt,
+                                                     int j, V noflip, V flip, unsigned (&mask)[8], Solutions<S>& out) noexcept {
+  const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
+  const std::size_t jj = static_cast<std::size_t>(j);
+  const S dir = arm.direction[jj], off = arm.offset[jj], cur = current[jj];
+  const bool continuous = arm.continuous[jj];
+  const S ref = continuous ? cur : S(0);
+  V qn = dir * (noflip - off) - ref, qf = dir * (flip - off) - ref;
+  alignas(32) S n[4], f[4];
+  if (any((qn > S(3) * pi) | (qn < S(-3) * pi) | (qf > S(3) * pi) | (qf < S(-3) * pi))) {
+    std::memcpy(n, &noflip, sizeof n);
+    std::memcpy(f, &flip, sizeof f);
+    for (int k = 0; k < 4; ++k) {
+      n[k] = ref + wrapToPi(dir * (n[k] - off) - ref);
+      f[k] = ref + wrapToPi(dir * (f[k] - off) - ref);
+    }
+    std::memcpy(&qn, n, sizeof n);
+    std::memcpy(&qf, f, sizeof f);
+  } else {
+    qn = qn > pi ? qn - two_pi : qn;
+    qn = qn <= -pi ? qn + two_pi : qn;
+    qn = ref + qn;
+    qf = qf > pi ? qf - two_pi : qf;
+    qf = qf <= -pi ? qf + two_pi : qf;
+    qf = ref + qf;
+  }
+  std::memcpy(n, &qn, sizeof n);
+  std::memcpy(f, &qf, sizeof f);
+  if (opt.check_limits && !continuous) {
+    const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
+    const int inside_n = hi - lo < two_pi ? laneBits((qn >= lo) & (qn <= hi)) : 0;
+    const int inside_f = hi - lo < two_pi ? laneBits((qf >= lo) & (qf <= hi)) : 0;
+    if ((inside_n & inside_f) != 15) {
+      alignas(32) S pn[4], pf[4];
+      std::memcpy(pn, &noflip, sizeof pn);
+      std::memcpy(pf, &flip, sizeof pf);
+      for (int k = 0; k < 4; ++k) {
+        if (!(inside_n >> k & 1) && !pickJoint(arm, j, pn[k], cur, opt, n[k])) mask[2 * k] |= 1u << j;
+        if (!(inside_f >> k & 1) && !pickJoint(arm, j, pf[k], cur, opt, f[k])) mask[2 * k + 1] |= 1u << j;
+      }
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    out.slot[static_cast<std::size_t>(2 * k)].q[jj] = n[k];
+    out.slot[static_cast<std::size_t>(2 * k + 1)].q[jj] = f[k];
+  }
+}
+
 template <class S>
 __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, const Goal<S>& g, const Joints<S>& current,
                                                       const Options<S>& opt, Solutions<S>& out) noexcept {
   using V = typename LaneTypes<S>::V;
   using M = decltype(V{} < V{});
   if (opt.variant != Variant::explicit_2 || g.shoulder_distance <= opt.shoulder_threshold) return false;
-  const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
+  const S pi = kPi<S>;
   const V zero = {}, one = {S(1), S(1), S(1), S(1)};
   const V elbow_sign = {S(1), S(-1), S(1), S(-1)};  // elbow down mirrors alpha2
 
@@ -157,16 +213,15 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   // Ordered by when the arguments are ready: the batch's calls run in this order, so the
   // early ones overlap the square roots the later ones wait for.
   alignas(32) S y[24], x[24];
-  const M pick_shoulders = {0, 2, 4, 6};  // lanes 0 and 2 of two vectors: one value per shoulder
-  const V ys[6] = {__builtin_shuffle(z1, alpha_y, pick_shoulders), V{g.p05.y, arm.a3, arm.a3, S(0)}, s23_exact, -m6y, y6, sin5};
-  const V xs[6] = {__builtin_shuffle(x1, alpha_x, pick_shoulders), V{g.p05.x, arm.d4, arm.d4 - a2, S(1)}, c23_exact, m6z, x6, m6x};
+  const V ys[6] = {__builtin_shufflevector(z1, alpha_y, 0, 2, 4, 6), V{g.p05.y, arm.a3, arm.a3, S(0)}, s23_exact, -m6y, y6, sin5};
+  const V xs[6] = {__builtin_shufflevector(x1, alpha_x, 0, 2, 4, 6), V{g.p05.x, arm.d4, arm.d4 - a2, S(1)}, c23_exact, m6z, x6, m6x};
   std::memcpy(y, ys, sizeof ys);
   std::memcpy(x, xs, sizeof xs);
   atan2Batch(y, x, y, 24);
   V angle[6];
   std::memcpy(angle, y, sizeof angle);
-  const V beta2 = __builtin_shuffle(angle[0], M{0, 0, 1, 1});
-  const V alpha2 = S(2) * __builtin_shuffle(angle[0], M{2, 2, 3, 3});
+  const V beta2 = __builtin_shufflevector(angle[0], angle[0], 0, 0, 1, 1);
+  const V alpha2 = S(2) * __builtin_shufflevector(angle[0], angle[0], 2, 2, 3, 3);
   const S phi1 = angle[1][0], beta3 = angle[1][1], beta3_fold = angle[1][2];
   const V phi23 = angle[2], phi4 = angle[3], phi6 = angle[4], phi5 = angle[5];
 
@@ -178,57 +233,12 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
 
   // As fillAll, with the 8 slots as 4 noflip and 4 flip lanes.
   unsigned mask[8] = {};
-  auto joint = [&](int j, V noflip, V flip) noexcept __attribute__((always_inline)) {
-    const std::size_t jj = static_cast<std::size_t>(j);
-    const S dir = arm.direction[jj], off = arm.offset[jj], cur = current[jj];
-    const bool continuous = arm.continuous[jj];
-    const S ref = continuous ? cur : S(0);
-    V qn = dir * (noflip - off) - ref, qf = dir * (flip - off) - ref;
-    alignas(32) S n[4], f[4];
-    if (any((qn > S(3) * pi) | (qn < S(-3) * pi) | (qf > S(3) * pi) | (qf < S(-3) * pi))) {
-      std::memcpy(n, &noflip, sizeof n);
-      std::memcpy(f, &flip, sizeof f);
-      for (int k = 0; k < 4; ++k) {
-        n[k] = ref + wrapToPi(dir * (n[k] - off) - ref);
-        f[k] = ref + wrapToPi(dir * (f[k] - off) - ref);
-      }
-      std::memcpy(&qn, n, sizeof n);
-      std::memcpy(&qf, f, sizeof f);
-    } else {
-      qn = qn > pi ? qn - two_pi : qn;
-      qn = qn <= -pi ? qn + two_pi : qn;
-      qn = ref + qn;
-      qf = qf > pi ? qf - two_pi : qf;
-      qf = qf <= -pi ? qf + two_pi : qf;
-      qf = ref + qf;
-    }
-    std::memcpy(n, &qn, sizeof n);
-    std::memcpy(f, &qf, sizeof f);
-    if (opt.check_limits && !continuous) {
-      const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
-      const int inside_n = hi - lo < two_pi ? laneBits((qn >= lo) & (qn <= hi)) : 0;
-      const int inside_f = hi - lo < two_pi ? laneBits((qf >= lo) & (qf <= hi)) : 0;
-      if ((inside_n & inside_f) != 15) {
-        alignas(32) S pn[4], pf[4];
-        std::memcpy(pn, &noflip, sizeof pn);
-        std::memcpy(pf, &flip, sizeof pf);
-        for (int k = 0; k < 4; ++k) {
-          if (!(inside_n >> k & 1) && !pickJoint(arm, j, pn[k], cur, opt, n[k])) mask[2 * k] |= 1u << j;
-          if (!(inside_f >> k & 1) && !pickJoint(arm, j, pf[k], cur, opt, f[k])) mask[2 * k + 1] |= 1u << j;
-        }
-      }
-    }
-    for (int k = 0; k < 4; ++k) {
-      out.slot[static_cast<std::size_t>(2 * k)].q[jj] = n[k];
-      out.slot[static_cast<std::size_t>(2 * k + 1)].q[jj] = f[k];
-    }
-  };
-  joint(0, phi1v, phi1v);
-  joint(1, phi2, phi2);
-  joint(2, phi3, phi3);
-  joint(3, phi4, phi4 + pi);
-  joint(4, phi5, -phi5);
-  joint(5, phi6, phi6 + pi);
+  fillJoint(arm, current, opt, 0, phi1v, phi1v, mask, out);
+  fillJoint(arm, current, opt, 1, phi2, phi2, mask, out);
+  fillJoint(arm, current, opt, 2, phi3, phi3, mask, out);
+  fillJoint(arm, current, opt, 3, phi4, phi4 + pi, mask, out);
+  fillJoint(arm, current, opt, 4, phi5, -phi5, mask, out);
+  fillJoint(arm, current, opt, 5, phi6, phi6 + pi, mask, out);
 
   alignas(32) S dist[4], sin5s[4];
   std::memcpy(dist, &distance, sizeof dist);
