@@ -39,6 +39,13 @@ inline const char* presetLabel(int i) {
   static const char* names[] = {"paper", "kuka-kr6-r700", "abb-irb2400"};
   return names[i];
 }
+// The preset's label as a test name (gtest allows no '-').
+inline std::string presetTestName(int i) {
+  std::string s = presetLabel(i);
+  for (char& c : s)
+    if (c == '-') c = '_';
+  return s;
+}
 inline Arm preset(int i) {
   switch (i) {
     case 1: return kukaKr6R700<double>();

@@ -65,12 +65,7 @@ TEST_P(RoundTrip, RandomJointsWithinLimitsComeBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Presets, RoundTrip, ::testing::Values(0, 1, 2),
-                         [](const ::testing::TestParamInfo<int>& i) {
-                           std::string s = test::presetLabel(i.param);
-                           for (char& c : s)
-                             if (c == '-') c = '_';
-                           return s;
-                         });
+                         [](const ::testing::TestParamInfo<int>& i) { return test::presetTestName(i.param); });
 
 TEST(Inverse, SlotsFollowTheDocumentedBranchOrder) {
   const Arm arm = paperArm<double>();

@@ -70,12 +70,7 @@ TEST_P(LanesMatchPortable, Float) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Presets, LanesMatchPortable, ::testing::Values(0, 1, 2),
-                         [](const ::testing::TestParamInfo<int>& i) {
-                           std::string s = test::presetLabel(i.param);
-                           for (char& ch : s)
-                             if (ch == '-') ch = '_';
-                           return s;
-                         });
+                         [](const ::testing::TestParamInfo<int>& i) { return test::presetTestName(i.param); });
 
 // Near each singularity the lanes either answer exactly as the portable path does or leave
 // the pose to it; either way the caller sees the same slots.
