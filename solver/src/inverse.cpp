@@ -2,6 +2,8 @@
 // section 5.1. Each subgroup first does its algebra, collecting the arguments of every atan2
 // it needs; the atan2s then run as one batch (SIMD on the host, a loop on a microcontroller).
 // inverse() evaluates all subgroups; nearest() only the branches its choice needs (6.2).
+// On a host with AVX2, explicit-2 goes to the 4-lane path of inverse_lanes.cpp instead, which
+// gives the same bits.
 #include "ik6r/inverse.hpp"
 
 #include <algorithm>
@@ -16,7 +18,6 @@ namespace ik6r {
 namespace {
 
 using namespace detail;
-
 
 // Arguments of the atan2s of one stage, evaluated together. 12 lanes hold the largest stage
 // (the 4 wrists' phi4, phi5, phi6); one batch is reused stage after stage to keep the stack

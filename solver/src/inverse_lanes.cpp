@@ -33,10 +33,11 @@ struct LaneTypes<float> {
   typedef float V __attribute__((vector_size(16)));
 };
 
+// Everything below that takes or returns a lane vector is always inlined: the AVX2 body must
+// never call a baseline function with one (the two pass 32-byte vectors differently).
+
 // Element by element, so the compiler emits one packed square root for the widest SIMD the
-// calling function is compiled for (two SSE2 halves, or one AVX register).
-// Everything that takes or returns a lane vector is always inlined: the AVX2 body must never
-// call a baseline function with one (the two pass 32-byte vectors differently).
+// calling function is compiled for.
 template <class V>
 __attribute__((always_inline)) inline V sqrtLanes(V v) noexcept {
   return V{__builtin_sqrt(v[0]), __builtin_sqrt(v[1]), __builtin_sqrt(v[2]), __builtin_sqrt(v[3])};
@@ -153,10 +154,9 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const M eq64 = opt.fold_limit ? folded : M{};
   const M triangle = opt.fold_limit ? M{} : folded;
 
-  const V l13 = l25;
-  const V inv13 = l13 > zero ? one / l13 : zero;
-  const V cb2 = l13 > zero ? x1 * inv13 : one;
-  const V sb2 = z1 * inv13;
+  const V inv25 = l25 > zero ? one / l25 : zero;  // |p13| = |p25| with y1 = 0
+  const V cb2 = l25 > zero ? x1 * inv25 : one;
+  const V sb2 = z1 * inv25;
   V k2n = (l35 - a2 + l25) * (l35 + a2 - l25);
   k2n = zero < k2n ? k2n : zero;
   V k2d = (a2 + l25 - l35) * (a2 + l25 + l35);
