@@ -96,13 +96,13 @@ __attribute__((always_inline)) inline void fillJoint(const BasicArm<S>& arm, con
     qf = qf <= -pi ? qf + two_pi : qf;
     qf = ref + qf;
   }
-  std::memcpy(n, &qn, sizeof n);
-  std::memcpy(f, &qf, sizeof f);
   if (opt.check_limits && !continuous) {
     const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
     const int inside_n = hi - lo < two_pi ? laneBits((qn >= lo) & (qn <= hi)) : 0;
     const int inside_f = hi - lo < two_pi ? laneBits((qf >= lo) & (qf <= hi)) : 0;
     if ((inside_n & inside_f) != 15) {
+      std::memcpy(n, &qn, sizeof n);
+      std::memcpy(f, &qf, sizeof f);
       alignas(32) S pn[4], pf[4];
       std::memcpy(pn, &noflip, sizeof pn);
       std::memcpy(pf, &flip, sizeof pf);
@@ -110,11 +110,13 @@ __attribute__((always_inline)) inline void fillJoint(const BasicArm<S>& arm, con
         if (!(inside_n >> k & 1) && !pickJoint(arm, j, pn[k], cur, opt, n[k])) mask[2 * k] |= 1u << j;
         if (!(inside_f >> k & 1) && !pickJoint(arm, j, pf[k], cur, opt, f[k])) mask[2 * k + 1] |= 1u << j;
       }
+      std::memcpy(&qn, n, sizeof n);
+      std::memcpy(&qf, f, sizeof f);
     }
   }
   for (int k = 0; k < 4; ++k) {
-    out.slot[static_cast<std::size_t>(2 * k)].q[jj] = n[k];
-    out.slot[static_cast<std::size_t>(2 * k + 1)].q[jj] = f[k];
+    out.slot[static_cast<std::size_t>(2 * k)].q[jj] = qn[k];
+    out.slot[static_cast<std::size_t>(2 * k + 1)].q[jj] = qf[k];
   }
 }
 
@@ -208,6 +210,25 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
     x6 = robust ? c4 * n6y + s4 * n6z : x6;
   }
 
+  // The flags and distances need no angle: written before the batch, they run while the
+  // square roots above are still on their way.
+  {
+    alignas(32) S dist[4], sin5s[4];
+    std::memcpy(dist, &distance, sizeof dist);
+    std::memcpy(sin5s, &sin5, sizeof sin5s);
+    const int exact_bits = laneBits(exact), singular_bits = laneBits(singular), past_fold_bits = laneBits(past_fold);
+    for (int p = 0; p < 4; ++p) {
+      const std::uint16_t flags = pairFlags(opt, g.shoulder_distance, dist[p], sin5s[p], false, (singular_bits >> p & 1) != 0,
+                                            false, (exact_bits >> p & 1) != 0, (past_fold_bits >> p & 1) != 0);
+      for (int w = 0; w < 2; ++w) {
+        Slot<S>& slot = out.slot[static_cast<std::size_t>(2 * p + w)];
+        slot.flags = flags;
+        slot.distance = SingularityDistance<S>{g.shoulder_distance, dist[p], sin5s[p]};
+      }
+    }
+    out.workspace_margin = std::max(dist[0], dist[2]);
+  }
+
   // Every atan2 of the pose, one batch: beta2 and alpha2/2 by shoulder, phi1, beta3 (eq. 31)
   // for both fold cases; then by lane phi2 - phi3, phi4 (eq. 45), phi6, phi5 (eq. 46).
   // Ordered by when the arguments are ready: the batch's calls run in this order, so the
@@ -240,25 +261,14 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   fillJoint(arm, current, opt, 4, phi5, -phi5, mask, out);
   fillJoint(arm, current, opt, 5, phi6, phi6 + pi, mask, out);
 
-  alignas(32) S dist[4], sin5s[4];
-  std::memcpy(dist, &distance, sizeof dist);
-  std::memcpy(sin5s, &sin5, sizeof sin5s);
-  const int exact_bits = laneBits(exact), singular_bits = laneBits(singular), past_fold_bits = laneBits(past_fold);
+  const int exact_bits = laneBits(exact);
   out.status = Status::unreachable;
-  for (int p = 0; p < 4; ++p) {
-    const bool reachable = exact_bits >> p & 1;
-    const std::uint16_t flags = pairFlags(opt, g.shoulder_distance, dist[p], sin5s[p], false, (singular_bits >> p & 1) != 0,
-                                          false, reachable, (past_fold_bits >> p & 1) != 0);
-    for (int w = 0; w < 2; ++w) {
-      Slot<S>& slot = out.slot[static_cast<std::size_t>(2 * p + w)];
-      slot.limit_mask = static_cast<std::uint8_t>(mask[2 * p + w]);
-      slot.flags = flags;
-      slot.distance = SingularityDistance<S>{g.shoulder_distance, dist[p], sin5s[p]};
-      slot.status = slotStatus(opt, reachable, slot.limit_mask);
-      if (rank(slot.status) < rank(out.status)) out.status = slot.status;
-    }
+  for (int k = 0; k < 8; ++k) {
+    Slot<S>& slot = out.slot[static_cast<std::size_t>(k)];
+    slot.limit_mask = static_cast<std::uint8_t>(mask[k]);
+    slot.status = slotStatus(opt, (exact_bits >> (k >> 1) & 1) != 0, slot.limit_mask);
+    if (rank(slot.status) < rank(out.status)) out.status = slot.status;
   }
-  out.workspace_margin = std::max(dist[0], dist[2]);
   return true;
 }
 
