@@ -6,7 +6,7 @@
 // joint + button turns that joint.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, armAndGoLive, leaveLiveAndDisarm, heldByLink, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, screenshotDir, getJson, until, armAndGoLive, rearmWhenHeld, leaveLiveAndDisarm, STEP_MS } from './lib/harness.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const sub = (a, b) => ({ x: a.x - b.x, y: a.y - b.y, z: a.z - b.z });
@@ -97,16 +97,7 @@ run('jog keys and joint buttons, preview and live', async () => {
 
   // 3. Live. Start from the arm's own pose, so that the first jog is no jump.
   await page.click('#target-to-measured');
-  let rearms = (await armAndGoLive(page)) - 1;
-  const rearmIfHeld = async () => {
-    const st = await getJson(`${server.url}/api/v1/state`);
-    if (!heldByLink(st) || rearms >= 3) return false;
-    rearms += 1;
-    console.log(`the server held the arm (${st.reasons}); re-arming (${rearms})`);
-    await page.waitForFunction(() => !window.ik6r.page.state.armed && !window.ik6r.page.live, null, { timeout: STEP_MS });
-    await armAndGoLive(page);
-    return true;
-  };
+  const rearmIfHeld = rearmWhenHeld(page, server.url, await armAndGoLive(page));
   // Holding a key: the first keydown and then repeats (as a browser's key repeat sends them).
   const hold = async (key, ms) => {
     const end = Date.now() + ms;

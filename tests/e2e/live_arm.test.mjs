@@ -2,7 +2,7 @@
 // moves toward the chosen solution. A second page is an observer and cannot command.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until, armAndGoLive, leaveLiveAndDisarm, heldByLink, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screenshotDir, getJson, until, armAndGoLive, rearmWhenHeld, leaveLiveAndDisarm, STEP_MS } from './lib/harness.mjs';
 
 const dist = (a, b) => Math.max(...a.map((v, i) => Math.abs(v - b[i])));
 
@@ -28,7 +28,7 @@ run('live mode moves the measured arm toward the target', async () => {
   assert.match(obs.status, /observer/);
   await observer.page.close();
 
-  let rearms = (await armAndGoLive(page)) - 1;
+  const rearmIfHeld = rearmWhenHeld(page, server.url, await armAndGoLive(page));
   const start = (await getJson(`${server.url}/api/v1/state`)).measured.position;
   const { x, z } = await page.evaluate(() => window.ik6r.page.target);
   await setSlider(page, 'x', x - 0.03);
@@ -38,18 +38,6 @@ run('live mode moves the measured arm toward the target', async () => {
     const c = window.ik6r.coalescer;
     return c.pending === null ? c.seq : null;
   }), STEP_MS);
-  // The server holds and disarms on a lost link (loaded machines): re-arm, as an operator
-  // would, a bounded number of times; going live again re-sends the target.
-  const rearmIfHeld = async () => {
-    const s = await getJson(`${server.url}/api/v1/state`);
-    if (!heldByLink(s) || rearms >= 3) return false;
-    rearms += 1;
-    console.log(`the server held the arm (${s.reasons}); re-arming (${rearms})`);
-    // Re-arm only once the page itself has seen the hold (its state stream lags REST).
-    await page.waitForFunction(() => !window.ik6r.page.state.armed && !window.ik6r.page.live, null, { timeout: STEP_MS });
-    await armAndGoLive(page);
-    return true;
-  };
   const goal = await until('an accepted live IK reply to the moved target', async () => {
     if (await rearmIfHeld()) return null;
     return page.evaluate((seq) => {

@@ -230,6 +230,24 @@ export function heldByLink(state) {
   return Boolean(state && !state.armed && !state.estop && Array.isArray(state.reasons) && state.reasons.some((r) => SELF_DISARM.includes(r)));
 }
 
+// The server holds and disarms on a lost link (loaded machines). Returns a step that, when
+// the server has done so, re-arms and goes live again as an operator would, at most three
+// times over the test (counting the arm clicks `armAndGoLive` needed at the start); true when
+// it re-armed. It re-arms only once the page itself has seen the hold (its state stream lags
+// REST).
+export function rearmWhenHeld(page, serverUrl, armClicksAtStart) {
+  let rearms = armClicksAtStart - 1;
+  return async () => {
+    const st = await getJson(`${serverUrl}/api/v1/state`);
+    if (!heldByLink(st) || rearms >= 3) return false;
+    rearms += 1;
+    console.log(`the server held the arm (${st.reasons}); re-arming (${rearms})`);
+    await page.waitForFunction(() => !window.ik6r.page.state.armed && !window.ik6r.page.live, null, { timeout: STEP_MS });
+    await armAndGoLive(page);
+    return true;
+  };
+}
+
 // Back to preview and disarmed through the page's controls (the server may have held the arm
 // on its own already), and waits until the page shows it.
 export async function leaveLiveAndDisarm(page) {
