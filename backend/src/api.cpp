@@ -259,10 +259,17 @@ bool usable(const IkAnswer& answer) noexcept {
 
 namespace {
 
-Vec3<double> jogVector(const Json& cart, const char* key, const std::string& field) {
+// cartesian.linear or .angular: an {x, y, z} no longer than `limit` ("step of 0.02 m is over...").
+Vec3<double> jogVector(const Json& cart, const char* key, const std::string& field, double limit, const char* what,
+                       const char* unit) {
   const Json& v = cart[key];
   requireObject(v, field);
-  return {numberMember(v, "x", field), numberMember(v, "y", field), numberMember(v, "z", field)};
+  const Vec3<double> r{numberMember(v, "x", field), numberMember(v, "y", field), numberMember(v, "z", field)};
+  const double n = std::sqrt(dot(r, r));
+  if (n > limit)
+    throw ApiError(field, std::string(what) + " of " + fmt(n) + " " + unit + " is over the jog limit of " + fmt(limit) + " " +
+                              unit + " per message");
+  return r;
 }
 
 // Rodrigues: the rotation by |w| about w / |w| (a series for tiny angles, exact to rounding).
@@ -305,20 +312,8 @@ JogRequest parseJog(const Json& msg, const ArmDescription& arm) {
   const bool has_linear = cart->contains("linear") && !(*cart)["linear"].is_null();
   const bool has_angular = cart->contains("angular") && !(*cart)["angular"].is_null();
   if (!has_linear && !has_angular) throw ApiError("cartesian.linear", "missing (give linear, angular or both)");
-  if (has_linear) {
-    jog.linear = jogVector(*cart, "linear", "cartesian.linear");
-    const double n = std::sqrt(dot(jog.linear, jog.linear));
-    if (n > kJogMaxLinear)
-      throw ApiError("cartesian.linear",
-                     "step of " + fmt(n) + " m is over the jog limit of " + fmt(kJogMaxLinear) + " m per message");
-  }
-  if (has_angular) {
-    jog.angular = jogVector(*cart, "angular", "cartesian.angular");
-    const double n = std::sqrt(dot(jog.angular, jog.angular));
-    if (n > kJogMaxAngular)
-      throw ApiError("cartesian.angular",
-                     "turn of " + fmt(n) + " rad is over the jog limit of " + fmt(kJogMaxAngular) + " rad per message");
-  }
+  if (has_linear) jog.linear = jogVector(*cart, "linear", "cartesian.linear", kJogMaxLinear, "step", "m");
+  if (has_angular) jog.angular = jogVector(*cart, "angular", "cartesian.angular", kJogMaxAngular, "turn", "rad");
   if (has_frame) {
     if (!frame->is_string()) throw ApiError("frame", "must be \"base\" or \"tool\"");
     const auto& f = frame->get_ref<const std::string&>();
