@@ -460,7 +460,7 @@ void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>&
 template <class S>
 bool finiteJoints(const Joints<S>& q) noexcept {
   for (S v : q)
-    if (!finite(v)) return false;
+    if (!std::isfinite(v)) return false;
   return true;
 }
 

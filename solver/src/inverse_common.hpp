@@ -38,11 +38,6 @@ struct Goal {
 };
 
 template <class S>
-bool finite(S v) noexcept {
-  return std::isfinite(v);
-}
-
-template <class S>
 bool prepareGoal(const BasicArm<S>& arm, const Pose<S>& pose, Goal<S>& g) noexcept {
   // Beyond this the squares of eq. 22 overflow; no arm of this class is a kilometre long.
   // Written so that NaN and infinity fail too; isRotation rejects them in the matrix.
