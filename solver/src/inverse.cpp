@@ -465,27 +465,36 @@ bool finiteJoints(const Joints<S>& q) noexcept {
 }
 
 // The best slot seen so far: exact before approximate before joint-limited, then the least
-// joint motion (eq. 49).
+// joint motion (eq. 49). It becomes the Nearest only at the end, so none is zeroed first.
 template <class S>
 struct BestSoFar {
-  Nearest<S>& out;
   const Joints<S>& current;
+  Slot<S> solution{Unfilled{}};  // meaningful once index >= 0
+  int index = -1;
   int rank_ = 4;
   S distance = std::numeric_limits<S>::infinity();
 
   // True when the slot is an exact solution.
-  bool consider(const Slot<S>& slot, int index) noexcept {
+  bool consider(const Slot<S>& slot, int slot_index) noexcept {
     const int r = rank(slot.status);
     if (r >= 3) return false;
     const S d = jointDistance(slot.q, current);
     if (r < rank_ || (r == rank_ && d < distance)) {
       rank_ = r;
       distance = d;
-      out.solution = slot;
-      out.index = index;
-      out.status = slot.status;
+      solution = slot;
+      index = slot_index;
     }
     return r == 0;
+  }
+  // The chosen slot; with none, `none` is the status.
+  Nearest<S> result(Status none) const noexcept {
+    if (index < 0) {
+      Nearest<S> n{};
+      n.status = none;
+      return n;
+    }
+    return Nearest<S>{solution, index, solution.status};
   }
 };
 
@@ -515,8 +524,7 @@ bool inverseLanes(const BasicArm<S>&, const Goal<S>&, const Joints<S>&, const Op
 // same stop at the first exact solution, so it returns what the pruned search returns.
 template <class S>
 Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& current, const Options<S>& opt) noexcept {
-  Nearest<S> out{};
-  BestSoFar<S> pick{out, current};
+  BestSoFar<S> pick{current};
   auto at = [&](int s, int e, int w) -> const Slot<S>& { return all.slot[static_cast<std::size_t>(slotIndex(s, e, w))]; };
   const Slot<S>& front = at(0, 0, 0);
   const Slot<S>& back = at(1, 0, 0);
@@ -548,12 +556,11 @@ Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& curr
                               (rank(flip.status) == rank(noflip.status) &&
                                subgroupDistance(flip.q, current, 3, 5) < subgroupDistance(noflip.q, current, 3, 5));
       const int w0 = flip_first ? 1 : 0;
-      if (pick.consider(at(s, e, w0), slotIndex(s, e, w0))) return out;
-      if (pick.consider(at(s, e, 1 - w0), slotIndex(s, e, 1 - w0))) return out;
+      if (pick.consider(at(s, e, w0), slotIndex(s, e, w0))) return pick.result(Status::ok);
+      if (pick.consider(at(s, e, 1 - w0), slotIndex(s, e, 1 - w0))) return pick.result(Status::ok);
     }
   }
-  if (out.index < 0) out.status = opt.approximate ? Status::approximate : Status::unreachable;
-  return out;
+  return pick.result(opt.approximate ? Status::approximate : Status::unreachable);
 }
 
 }  // namespace
@@ -561,16 +568,27 @@ Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& curr
 template <class S>
 Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
                      const Options<S>& opt) noexcept {
-  Solutions<S> out{};
+  // Both paths below write every field; the early returns write them here, in place (a zeroed
+  // temporary would be 656 bytes of a microcontroller's stack).
+  Solutions<S> out{Unfilled{}};
+  const auto reject = [&out](Status why) {
+    for (auto& s : out.slot) {
+      s.q = Joints<S>{};
+      s.status = why;
+      s.flags = 0;
+      s.limit_mask = 0;
+      s.distance = SingularityDistance<S>{};
+    }
+    out.status = why;
+    out.workspace_margin = S(0);
+  };
   if (!finiteJoints(current)) {
-    out.status = Status::invalid_seed;
-    for (auto& s : out.slot) s.status = Status::invalid_seed;
+    reject(Status::invalid_seed);
     return out;
   }
   Goal<S> g;
   if (!prepareGoal(arm, pose, g)) {
-    out.status = Status::invalid_pose;
-    for (auto& s : out.slot) s.status = Status::invalid_pose;
+    reject(Status::invalid_pose);
     return out;
   }
   if constexpr (kLanes<S>)
@@ -603,28 +621,24 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
 
 template <class S>
 Nearest<S> nearestOf(const Solutions<S>& solutions, const Joints<S>& current) noexcept {
-  Nearest<S> best{};
-  best.status = solutions.status;
-  BestSoFar<S> pick{best, current};
+  BestSoFar<S> pick{current};
   for (int i = 0; i < 8; ++i) pick.consider(solutions.slot[static_cast<std::size_t>(i)], i);
-  return best;
+  return pick.result(solutions.status);
 }
 
 template <class S>
 Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
                    const Options<S>& opt) noexcept {
-  Nearest<S> out{};
-  if (!finiteJoints(current)) {
-    out.status = out.solution.status = Status::invalid_seed;
-    return out;
-  }
+  const auto rejected = [](Status why) {
+    Nearest<S> n{};
+    n.status = n.solution.status = why;
+    return n;
+  };
+  if (!finiteJoints(current)) return rejected(Status::invalid_seed);
   Goal<S> g;
-  if (!prepareGoal(arm, pose, g)) {
-    out.status = out.solution.status = Status::invalid_pose;
-    return out;
-  }
+  if (!prepareGoal(arm, pose, g)) return rejected(Status::invalid_pose);
   if constexpr (kLanes<S>) {
-    Solutions<S> all;
+    Solutions<S> all{Unfilled{}};
     if (opt.simd && inverseLanes(arm, g, current, opt, all)) return nearestInSubgroupOrder(all, current, opt);
   }
   // Section 6.2: decide subgroup by subgroup, nearer candidate first, computing only the chosen
@@ -647,7 +661,7 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     }
   }
   const S phi4_current = arm.toModel(3, current[3]);
-  BestSoFar<S> pick{out, current};
+  BestSoFar<S> pick{current};
 
   for (int s : shoulder_order) {
     Elbow<S> e_s;
@@ -679,18 +693,17 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
       Wrist<S> w;
       wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], e_s.phi2[e], e_s.phi3[e], e_s.c23[e], e_s.s23[e], opt, w);
       solveWrists(&w, 1, phi4_current, opt, batch);  // the elbow's results are taken
-      Slot<S> slot[2];
+      Slot<S> slot[2] = {Slot<S>(Unfilled{}), Slot<S>(Unfilled{})};  // fillPair writes every field
       fillPair(arm, current, opt, g, sh, s, e_s, e, w, slot[0], slot[1]);
       const bool flip_first = rank(slot[1].status) < rank(slot[0].status) ||
                               (rank(slot[1].status) == rank(slot[0].status) &&
                                subgroupDistance(slot[1].q, current, 3, 5) < subgroupDistance(slot[0].q, current, 3, 5));
       const int w0 = flip_first ? 1 : 0;
-      if (pick.consider(slot[w0], slotIndex(s, e, w0))) return out;
-      if (pick.consider(slot[1 - w0], slotIndex(s, e, 1 - w0))) return out;
+      if (pick.consider(slot[w0], slotIndex(s, e, w0))) return pick.result(Status::ok);
+      if (pick.consider(slot[1 - w0], slotIndex(s, e, 1 - w0))) return pick.result(Status::ok);
     }
   }
-  if (out.index < 0) out.status = opt.approximate ? Status::approximate : Status::unreachable;
-  return out;
+  return pick.result(opt.approximate ? Status::approximate : Status::unreachable);
 }
 
 template Solutions<float> inverse(const BasicArm<float>&, const Pose<float>&, const Joints<float>&, const Options<float>&) noexcept;

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <limits>
+#include <new>
 #include <vector>
 
 #include "ik6r/forward.hpp"
@@ -333,6 +335,80 @@ TEST(Float, RoundTripWithinFloatTolerances) {
     for (std::size_t i = 0; i < 6; ++i) sum += std::fabs(static_cast<double>(wrapToPi(best.solution.q[i] - q[i])));
   }
   EXPECT_LT(sum / (6.0 * n), 1e-5);
+}
+
+// ---- inverse() skips zeroing its result: every field must still be written ----------------
+
+// The result built over storage filled with one byte pattern and then another: a field the
+// solver leaves unwritten keeps the pattern, so the two differ there.
+template <class T, class Solve>
+void expectSameOverBothPatterns(Solve solve, const T*& a_out, const T*& b_out) {
+  alignas(T) static unsigned char a[sizeof(T)], b[sizeof(T)];
+  std::memset(a, 0xA5, sizeof a);
+  std::memset(b, 0x5A, sizeof b);
+  a_out = new (a) T(solve());  // C++17: the call's result is built in place
+  b_out = new (b) T(solve());
+}
+
+template <class S>
+void expectSlotFieldsEqual(const Slot<S>& a, const Slot<S>& b, const char* what) {
+  EXPECT_EQ(std::memcmp(&a.q, &b.q, sizeof a.q), 0) << what;
+  EXPECT_EQ(a.status, b.status) << what;
+  EXPECT_EQ(a.flags, b.flags) << what;
+  EXPECT_EQ(a.limit_mask, b.limit_mask) << what;
+  EXPECT_EQ(std::memcmp(&a.distance, &b.distance, sizeof a.distance), 0) << what;
+}
+
+template <class S>
+void expectEveryFieldWritten(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& seed, const Options<S>& opt) {
+  const Solutions<S>* a = nullptr;
+  const Solutions<S>* b = nullptr;
+  expectSameOverBothPatterns<Solutions<S>>([&] { return inverse(arm, pose, seed, opt); }, a, b);
+  for (int k = 0; k < 8; ++k) expectSlotFieldsEqual(a->slot[static_cast<std::size_t>(k)], b->slot[static_cast<std::size_t>(k)], "inverse");
+  EXPECT_EQ(a->status, b->status);
+  EXPECT_EQ(std::memcmp(&a->workspace_margin, &b->workspace_margin, sizeof(S)), 0);
+  const Nearest<S>* na = nullptr;
+  const Nearest<S>* nb = nullptr;
+  expectSameOverBothPatterns<Nearest<S>>([&] { return nearest(arm, pose, seed, opt); }, na, nb);
+  expectSlotFieldsEqual(na->solution, nb->solution, "nearest");
+  EXPECT_EQ(na->index, nb->index);
+  EXPECT_EQ(na->status, nb->status);
+}
+
+template <class S>
+void everyFieldWrittenOver(const BasicArm<S>& arm) {
+  paper::Rng rng(77);
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  for (Variant v : paper::kVariants)
+    for (int flags = 0; flags < 4; ++flags) {
+      Options<S> opt;
+      opt.variant = v;
+      opt.simd = (flags & 1) != 0;
+      opt.check_limits = (flags & 2) != 0;
+      for (int i = 0; i < 300; ++i) {
+        Joints<S> q{};
+        for (std::size_t k = 0; k < 6; ++k) q[k] = static_cast<S>(rng.uniform(-kPi<double>, kPi<double>));
+        if (i % 10 == 1) q[4] = S(0);                // wrist singular
+        if (i % 10 == 2) q[1] = q[2] = S(0);         // the elbow near its fold or stretch
+        Pose<S> pose = forward(arm, q);
+        if (i % 10 == 3) pose.p = S(1.3) * pose.p;   // outside: the approximation
+        if (i % 10 == 4) pose.p = S(0.2) * pose.p;   // folded
+        if (i % 10 == 5) pose.p.x = pose.p.y = S(0);  // on axis 1: phi1 held
+        if (i % 10 == 6) pose.p.z = nan;              // invalid pose
+        Joints<S> seed = q;
+        if (i % 10 == 7) seed[2] = nan;               // invalid seed
+        if (i % 10 == 8) seed[5] += S(4) * kPi<S>;    // joint 6 two turns away
+        expectEveryFieldWritten(arm, pose, seed, opt);
+      }
+    }
+}
+
+TEST(Inverse, WritesEveryFieldOfItsResult) {
+  for (int p = 0; p < 3; ++p) {
+    SCOPED_TRACE(test::presetLabel(p));
+    everyFieldWrittenOver(test::preset(p));
+    everyFieldWrittenOver(test::preset(p).cast<float>());
+  }
 }
 
 // ---- bad input: a status, never a crash --------------------------------------------------

@@ -71,22 +71,34 @@ struct Options {
   bool simd = true;
 };
 
+// inverse() writes every field of every slot, so it builds its result from this tag and
+// skips zeroing 8 slots first; any other construction initialises everything.
+struct Unfilled {
+  explicit constexpr Unfilled() noexcept = default;
+};
+
 template <class S>
 struct Slot {
-  Joints<S> q{};              // robot joint values
-  Status status = Status::unreachable;
-  std::uint16_t flags = 0;    // SlotFlag bits
-  std::uint8_t limit_mask = 0;  // bit i: joint i+1 outside its limits
-  SingularityDistance<S> distance{};
+  Joints<S> q;                // robot joint values
+  Status status;
+  std::uint16_t flags;        // SlotFlag bits
+  std::uint8_t limit_mask;    // bit i: joint i+1 outside its limits
+  SingularityDistance<S> distance;
 
+  constexpr Slot() noexcept : q{}, status(Status::unreachable), flags(0), limit_mask(0), distance{} {}
+  explicit Slot(Unfilled) noexcept {}
   constexpr bool valid() const noexcept { return status == Status::ok; }
 };
 
 template <class S>
 struct Solutions {
-  std::array<Slot<S>, 8> slot{};
-  Status status = Status::unreachable;  // ok if any slot is ok; else the best reason
-  S workspace_margin{};                 // m; < 0 outside (the larger of the two shoulders)
+  std::array<Slot<S>, 8> slot;
+  Status status;        // ok if any slot is ok; else the best reason
+  S workspace_margin;   // m; < 0 outside (the larger of the two shoulders)
+
+  constexpr Solutions() noexcept : slot{}, status(Status::unreachable), workspace_margin{} {}
+  explicit Solutions(Unfilled u) noexcept
+      : slot{{Slot<S>(u), Slot<S>(u), Slot<S>(u), Slot<S>(u), Slot<S>(u), Slot<S>(u), Slot<S>(u), Slot<S>(u)}} {}
 
   int validCount() const noexcept {
     int n = 0;
