@@ -143,8 +143,9 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
   // eq. 29 in half-angle form (tan(a/2) from the triangle's side differences): the same
   // angle, but the small difference near a stretched or folded arm is formed once, exactly,
   // instead of inside an arccos argument.
-  const S k2n = std::max(S(0), (l35 - a2 + l25) * (l35 + a2 - l25));
-  const S k2d = std::max(S(0), (a2 + l25 - l35) * (a2 + l25 + l35));
+  const S k2n_raw = (l35 - a2 + l25) * (l35 + a2 - l25), k2d_raw = (a2 + l25 - l35) * (a2 + l25 + l35);
+  const S k2n = std::max(S(0), k2n_raw);
+  const S k2d = std::max(S(0), k2d_raw);
   // The square roots and divisions below are what this subgroup waits for (one unit runs
   // them all), so there are as few as the geometry allows: atan2(sqrt k2n, sqrt k2d) is taken
   // as atan2(sqrt(k2n k2d), k2d) (k2d is 0 only on the fold bound of an arm with a2 < l35,
@@ -159,6 +160,12 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
   const S inv2 = sum2 > S(0) ? S(1) / sum2 : S(0);
   const S ca2 = sum2 > S(0) ? (k2d - k2n) * inv2 : S(1);
   const S sa2 = S(2) * root * inv2;
+  // |(c, s)| below is l35 |p35|, and |p35| = l35 while alpha2 closes the triangle: one constant
+  // normalises both elbows, and no square root and division wait on the forearm. A clamped
+  // k2n or k2d (the arm held on a reach bound within reach_tolerance) leaves |p35| off l35:
+  // there the actual norm is taken.
+  const bool clamped = !(k2n_raw > S(0) && k2d_raw > S(0));
+  const S inv_l35sq = S(1) / (arm.d4 * arm.d4 + arm.a3 * arm.a3);
   for (int k = 0; k < 2; ++k) {
     const S sa = k == 0 ? sa2 : -sa2;      // elbow down mirrors alpha2
     const S c2 = -(ca2 * cb2 - sa * sb2);  // cos(pi -+ alpha2 - beta2)
@@ -166,7 +173,7 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
     const S fx = x1 + a2 * c2, fz = z1 - a2 * s2;
     const S c = arm.d4 * fx + arm.a3 * fz, s = arm.a3 * fx - arm.d4 * fz;
     const S nrm2 = c * c + s * s;
-    const S inv = nrm2 > S(0) ? S(1) / std::sqrt(nrm2) : S(0);
+    const S inv = !clamped ? inv_l35sq : nrm2 > S(0) ? S(1) / std::sqrt(nrm2) : S(0);
     e.c23[k] = nrm2 > S(0) ? c * inv : S(1);
     e.s23[k] = s * inv;
     e.i_phi23[k] = batch.push(e.s23[k], e.c23[k]);
@@ -244,6 +251,12 @@ void wristMatrix(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3, S c23, S 
   w.sin5 = std::sqrt(w.m6y * w.m6y + w.m6z * w.m6z);  // eq. 39
 }
 
+// |sin phi5| < 1e-3, tested on its square (eq. 39's sum) so it need not wait for the root.
+template <class S>
+bool nearWrist(const Wrist<S>& w) noexcept {
+  return w.m6y * w.m6y + w.m6z * w.m6z < S(1e-6);
+}
+
 // phi6 that completes a given phi4, phi5 exactly: Rot(x,phi6) = Rot(y,phi5) Rot(x,-phi4) 3R6.
 template <class S>
 std::int8_t pushPhi6For(const Wrist<S>& w, S c4, S s4, S c5, S sn5, Atan2Batch<S>& batch) noexcept {
@@ -274,7 +287,7 @@ void wristAlgebra(S phi4_current, const Options<S>& opt, Wrist<S>& w, Atan2Batch
     w.i_phi5 = batch.push(w.sin5, w.m6x);  // eq. 46
   else
     w.phi5 = std::acos(std::clamp(w.m6x, S(-1), S(1)));  // eq. 48
-  if (opt.robust_wrist && w.sin5 < S(1e-3))
+  if (opt.robust_wrist && nearWrist(w))
     // Near the singularity phi4 and phi6 are each ill-conditioned but their sum is not: take
     // phi6 from phi4 so the pair reproduces the orientation to rounding.
     w.i_phi6 = pushPhi6For(w, w.m6z / w.sin5, -w.m6y / w.sin5, w.m6x, w.sin5, batch);
@@ -295,7 +308,7 @@ void wristAlgebra1(const Options<S>& opt, Wrist<S>& w, Atan2Batch<S>& batch) noe
   if (w.singular) return;
   const S sn5 = std::sin(w.phi5);
   w.i_phi4 = batch.push(-w.m6y / sn5, w.m6z / sn5);
-  if (opt.robust_wrist && w.sin5 < S(1e-3))
+  if (opt.robust_wrist && nearWrist(w))
     w.i_phi6 = pushPhi6For(w, w.m6z / w.sin5, -w.m6y / w.sin5, w.m6x, w.sin5, batch);
   else
     w.i_phi6 = batch.push(-w.n6x / sn5, -w.o6x / sn5);

@@ -159,10 +159,10 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const V inv25 = l25 > zero ? one / l25 : zero;  // |p13| = |p25| with y1 = 0
   const V cb2 = l25 > zero ? x1 * inv25 : one;
   const V sb2 = z1 * inv25;
-  V k2n = (l35 - a2 + l25) * (l35 + a2 - l25);
-  k2n = zero < k2n ? k2n : zero;
-  V k2d = (a2 + l25 - l35) * (a2 + l25 + l35);
-  k2d = zero < k2d ? k2d : zero;
+  const V k2n_raw = (l35 - a2 + l25) * (l35 + a2 - l25), k2d_raw = (a2 + l25 - l35) * (a2 + l25 + l35);
+  const V k2n = zero < k2n_raw ? k2n_raw : zero;
+  const V k2d = zero < k2d_raw ? k2d_raw : zero;
+  const M clamped = ~((k2n_raw > zero) & (k2d_raw > zero));
   const V root = sqrtLanes(k2n * k2d);
   const V alpha_y = k2d > zero ? root : one, alpha_x = k2d > zero ? k2d : zero;
   const V sum2 = k2d + k2n;
@@ -175,7 +175,11 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const V fx = x1 + a2 * c2, fz = z1 - a2 * s2;
   const V cc = arm.d4 * fx + arm.a3 * fz, ss = arm.a3 * fx - arm.d4 * fz;
   const V nrm2 = cc * cc + ss * ss;
-  const V inv = nrm2 > zero ? one / sqrtLanes(nrm2) : zero;
+  V inv = splat<V>(S(1) / (arm.d4 * arm.d4 + arm.a3 * arm.a3));  // as elbowAlgebra: |p35| = l35
+  if (any(clamped)) {
+    const V actual = nrm2 > zero ? one / sqrtLanes(nrm2) : zero;
+    inv = clamped ? actual : inv;
+  }
   const V c23_exact = nrm2 > zero ? cc * inv : one;
   const V s23_exact = ss * inv;
   // Outside the workspace (eq. 63-64) phi2 - phi3 is beta3 - beta2 or pi - beta2 + beta3.
@@ -200,10 +204,11 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const V n6y = g.n.y * c1 - g.n.x * s1;
   const V n6z = un * s23 + g.n.z * c23;
   const V o6x = uo * c23 - g.o.z * s23;
-  const V sin5 = sqrtLanes(m6y * m6y + m6z * m6z);
+  const V sin5_squared = m6y * m6y + m6z * m6z;
+  const V sin5 = sqrtLanes(sin5_squared);
   if (any(sin5 <= opt.wrist_threshold)) return false;  // phi4 held: the portable path's case
   V y6 = -n6x, x6 = -o6x;                               // eq. 47
-  const M robust = opt.robust_wrist ? sin5 < S(1e-3) : M{};
+  const M robust = opt.robust_wrist ? sin5_squared < S(1e-6) : M{};  // as nearWrist
   if (any(robust)) {  // as pushPhi6For: phi6 from phi4 near the singularity
     const V c4 = m6z / sin5, s4 = -m6y / sin5;
     y6 = robust ? -sin5 * n6x + m6x * (c4 * n6z - s4 * n6y) : y6;
