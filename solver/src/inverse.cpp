@@ -105,8 +105,10 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
   const S x1 = sh.singular ? g.p05.x * c1 + g.p05.y * s1 - arm.a1 : radial - arm.a1;
   const S y1 = sh.singular ? g.p05.y * c1 - g.p05.x * s1 : S(0);
   const S z1 = g.p05.z - arm.d1;                         // eq. 27
-  const S l25 = std::sqrt(x1 * x1 + y1 * y1 + z1 * z1);  // eq. 22
-  const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3);  // eq. 24
+  const S l25_sq = x1 * x1 + y1 * y1 + z1 * z1;
+  const S l25 = std::sqrt(l25_sq);                       // eq. 22
+  const S l35_sq = arm.d4 * arm.d4 + arm.a3 * arm.a3;
+  const S l35 = std::sqrt(l35_sq);                                                  // eq. 24
   const S l_max = a2 + l35;                                                         // eq. 60
   const S l_tri = std::fabs(a2 - l35);                                              // eq. 61
   const S l_fold = std::sqrt((a2 - arm.d4) * (a2 - arm.d4) + arm.a3 * arm.a3);      // eq. 62
@@ -124,13 +126,13 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
   e.singular = e.reachable() && e.distance <= opt.reach_tolerance &&
                (l25 >= l_max - opt.reach_tolerance || l25 <= l_tri + opt.reach_tolerance);
   const S l13 = sh.singular ? std::sqrt(x1 * x1 + z1 * z1) : l25;
-  const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
-  const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);  // cos, sin of beta2
-  const S sb2 = z1 * inv13;
   if (!e.reachable()) {
     // eq. 63-64: phi2 - phi3 is beta3 - beta2 (stretched; folded by eq. 64 with its own beta3)
     // or pi - beta2 + beta3 (folded onto the triangle), so its cos and sin follow from those
     // of beta2 and beta3 without waiting for any atan2.
+    const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
+    const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);  // cos, sin of beta2
+    const S sb2 = z1 * inv13;
     const bool eq64 = e.reach == Reach::folded_eq64;
     const S l3 = eq64 ? l_fold : l35;
     const S cb3 = l3 > S(0) ? (eq64 ? arm.d4 - a2 : arm.d4) / l3 : S(1), sb3 = l3 > S(0) ? arm.a3 / l3 : S(0);
@@ -142,34 +144,39 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
   }
   // eq. 29 in half-angle form (tan(a/2) from the triangle's side differences): the same
   // angle, but the small difference near a stretched or folded arm is formed once, exactly,
-  // instead of inside an arccos argument.
+  // instead of inside an arccos argument. atan2(sqrt k2n, sqrt k2d) is taken as
+  // atan2(sqrt(k2n k2d), k2d) (k2d is 0 only on the fold bound of an arm with a2 < l35, where
+  // the half angle is pi/2).
   const S k2n_raw = (l35 - a2 + l25) * (l35 + a2 - l25), k2d_raw = (a2 + l25 - l35) * (a2 + l25 + l35);
   const S k2n = std::max(S(0), k2n_raw);
   const S k2d = std::max(S(0), k2d_raw);
-  // The square roots and divisions below are what this subgroup waits for (one unit runs
-  // them all), so there are as few as the geometry allows: atan2(sqrt k2n, sqrt k2d) is taken
-  // as atan2(sqrt(k2n k2d), k2d) (k2d is 0 only on the fold bound of an arm with a2 < l35,
-  // where the half angle is pi/2), and each pair of quotients shares one reciprocal.
+  // The square roots and divisions are what this subgroup waits for (one unit runs them all),
+  // so the chain to the forearm holds as few as the geometry allows: with
+  // 2 a2 l25 (cos, sin alpha2) = (a2^2 + l25^2 - l35^2, sqrt(k2n k2d)) and
+  // l13 (cos, sin beta2) = (x1, z1), the upper arm's direction takes one division, by
+  // 2 a2 l25 l13 (2 a2 l25^2 unless phi1 is held), which need not wait for l25's root.
+  // (Heron's (l_max^2 - l25^2)(l25^2 - l_tri^2) for k2n k2d would not wait either, but it
+  // loses accuracy: the paper protocol's median max joint error went from 4.4e-16 to 6.7e-16.)
   const S root = std::sqrt(k2n * k2d);
   e.i_alpha2 = k2d > S(0) ? batch.push(root, k2d) : batch.push(S(1), S(0));
+  const S cos_part = (a2 * a2 - l35_sq) + l25_sq;
+  const S l25_l13 = sh.singular ? l25 * l13 : l25_sq;
+  const S q = l25_l13 > S(0) ? S(1) / (S(2) * a2 * l25_l13) : S(0);
   // Joint 3 from the forearm that joint 2 actually leaves, p35 = p25 - p23 (frame 1), rather
   // than from an independent alpha3 (eq. 32-33, the same angle in exact arithmetic): near a
   // stretched or folded arm alpha2 and alpha3 are both ill-conditioned, and taking them apart
   // would let the elbow miss the wrist point. cos/sin of phi2 - phi3 fall out for eq. 36.
-  const S sum2 = k2d + k2n;
-  const S inv2 = sum2 > S(0) ? S(1) / sum2 : S(0);
-  const S ca2 = sum2 > S(0) ? (k2d - k2n) * inv2 : S(1);
-  const S sa2 = S(2) * root * inv2;
   // |(c, s)| below is l35 |p35|, and |p35| = l35 while alpha2 closes the triangle: one constant
-  // normalises both elbows, and no square root and division wait on the forearm. A clamped
-  // k2n or k2d (the arm held on a reach bound within reach_tolerance) leaves |p35| off l35:
-  // there the actual norm is taken.
+  // normalises both elbows. On a reach bound (within reach_tolerance) a clamped k2n or k2d
+  // leaves |p35| off l35: there the actual norm is taken.
   const bool clamped = !(k2n_raw > S(0) && k2d_raw > S(0));
-  const S inv_l35sq = S(1) / (arm.d4 * arm.d4 + arm.a3 * arm.a3);
+  const S inv_l35sq = S(1) / l35_sq;
   for (int k = 0; k < 2; ++k) {
-    const S sa = k == 0 ? sa2 : -sa2;      // elbow down mirrors alpha2
-    const S c2 = -(ca2 * cb2 - sa * sb2);  // cos(pi -+ alpha2 - beta2)
-    const S s2 = sa * cb2 + ca2 * sb2;     // sin(pi -+ alpha2 - beta2)
+    const S sr = k == 0 ? root : -root;  // elbow down mirrors alpha2
+    // cos, sin(pi -+ alpha2 - beta2); at the shoulder itself (only on an arm with a2 = l35)
+    // the arm folds back along x1.
+    const S c2 = l25_l13 > S(0) ? -(cos_part * x1 - sr * z1) * q : S(-1);
+    const S s2 = (sr * x1 + cos_part * z1) * q;
     const S fx = x1 + a2 * c2, fz = z1 - a2 * s2;
     const S c = arm.d4 * fx + arm.a3 * fz, s = arm.a3 * fx - arm.d4 * fz;
     const S nrm2 = c * c + s * s;

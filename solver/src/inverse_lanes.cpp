@@ -140,8 +140,10 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const V x1 = g.shoulder_distance * shoulder_sign - arm.a1;  // y1 = 0: phi1 is not held here
   const S z1s = g.p05.z - arm.d1;
   const V z1 = splat<V>(z1s);
-  const V l25 = sqrtLanes(x1 * x1 + z1 * z1);
-  const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3);
+  const V l25_sq = x1 * x1 + z1 * z1;
+  const V l25 = sqrtLanes(l25_sq);
+  const S l35_sq = arm.d4 * arm.d4 + arm.a3 * arm.a3;
+  const S l35 = std::sqrt(l35_sq);
   const S l_max = a2 + l35;
   const S l_tri = std::fabs(a2 - l35);
   const S l_fold = std::sqrt((a2 - arm.d4) * (a2 - arm.d4) + arm.a3 * arm.a3);
@@ -156,26 +158,21 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const M eq64 = opt.fold_limit ? folded : M{};
   const M triangle = opt.fold_limit ? M{} : folded;
 
-  const V inv25 = l25 > zero ? one / l25 : zero;  // |p13| = |p25| with y1 = 0
-  const V cb2 = l25 > zero ? x1 * inv25 : one;
-  const V sb2 = z1 * inv25;
   const V k2n_raw = (l35 - a2 + l25) * (l35 + a2 - l25), k2d_raw = (a2 + l25 - l35) * (a2 + l25 + l35);
   const V k2n = zero < k2n_raw ? k2n_raw : zero;
   const V k2d = zero < k2d_raw ? k2d_raw : zero;
-  const M clamped = ~((k2n_raw > zero) & (k2d_raw > zero));
   const V root = sqrtLanes(k2n * k2d);
   const V alpha_y = k2d > zero ? root : one, alpha_x = k2d > zero ? k2d : zero;
-  const V sum2 = k2d + k2n;
-  const V inv2 = sum2 > zero ? one / sum2 : zero;
-  const V ca2 = sum2 > zero ? (k2d - k2n) * inv2 : one;
-  const V sa2 = S(2) * root * inv2;
-  const V sa = elbow_sign * sa2;
-  const V c2 = -(ca2 * cb2 - sa * sb2);
-  const V s2 = sa * cb2 + ca2 * sb2;
+  const V cos_part = (a2 * a2 - l35_sq) + l25_sq;
+  const V q = l25_sq > zero ? one / (S(2) * a2 * l25_sq) : zero;  // l13 = l25: phi1 is not held
+  const M clamped = ~((k2n_raw > zero) & (k2d_raw > zero));
+  const V sr = elbow_sign * root;  // elbow down mirrors alpha2
+  const V c2 = l25_sq > zero ? -(cos_part * x1 - sr * z1) * q : -one;
+  const V s2 = (sr * x1 + cos_part * z1) * q;
   const V fx = x1 + a2 * c2, fz = z1 - a2 * s2;
   const V cc = arm.d4 * fx + arm.a3 * fz, ss = arm.a3 * fx - arm.d4 * fz;
   const V nrm2 = cc * cc + ss * ss;
-  V inv = splat<V>(S(1) / (arm.d4 * arm.d4 + arm.a3 * arm.a3));  // as elbowAlgebra: |p35| = l35
+  V inv = splat<V>(S(1) / l35_sq);  // as elbowAlgebra: |p35| = l35
   if (any(clamped)) {
     const V actual = nrm2 > zero ? one / sqrtLanes(nrm2) : zero;
     inv = clamped ? actual : inv;
@@ -185,6 +182,9 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   // Outside the workspace (eq. 63-64) phi2 - phi3 is beta3 - beta2 or pi - beta2 + beta3.
   V c23 = c23_exact, s23 = s23_exact;
   if (laneBits(exact) != 15) {
+    const V inv25 = l25 > zero ? one / l25 : zero;  // |p13| = |p25| with y1 = 0
+    const V cb2 = l25 > zero ? x1 * inv25 : one;
+    const V sb2 = z1 * inv25;
     const S cb3_plain = l35 > S(0) ? arm.d4 / l35 : S(1), sb3_plain = l35 > S(0) ? arm.a3 / l35 : S(0);
     const S cb3_fold = l_fold > S(0) ? (arm.d4 - a2) / l_fold : S(1), sb3_fold = l_fold > S(0) ? arm.a3 / l_fold : S(0);
     const V cb3 = eq64 ? splat<V>(cb3_fold) : splat<V>(cb3_plain), sb3 = eq64 ? splat<V>(sb3_fold) : splat<V>(sb3_plain);
