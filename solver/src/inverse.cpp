@@ -544,40 +544,43 @@ bool inverseLanes(const BasicArm<S>&, const Goal<S>&, const Joints<S>&, const Op
 // same stop at the first exact solution, so it returns what the pruned search returns.
 template <class S>
 Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& current, const Options<S>& opt) noexcept {
-  BestSoFar<S> pick{current};
   auto at = [&](int s, int e, int w) -> const Slot<S>& { return all.slot[static_cast<std::size_t>(slotIndex(s, e, w))]; };
+  // Each subgroup puts the candidate within limits first, then the nearer one (eq. 49). The
+  // tests combine bitwise: on random poses each choice is a coin toss, and a select costs less
+  // than a mispredicted branch.
   const Slot<S>& front = at(0, 0, 0);
   const Slot<S>& back = at(1, 0, 0);
   const bool f_in = (front.limit_mask & 1u) == 0, b_in = (back.limit_mask & 1u) == 0;
-  const bool back_first =
-      (b_in && !f_in) || (b_in == f_in && std::fabs(back.q[0] - current[0]) < std::fabs(front.q[0] - current[0]));
-  const int shoulder_order[2] = {back_first ? 1 : 0, back_first ? 0 : 1};
-  for (int s : shoulder_order) {
-    const bool reachable = (at(s, 0, 0).flags & kApproximate) == 0;
-    int elbow_order[2] = {0, 1};
-    if (reachable) {
-      S d[2];
-      bool in[2];
-      for (int e = 0; e < 2; ++e) {
-        const Slot<S>& a = at(s, e, 0);
-        d[e] = std::fabs(a.q[1] - current[1]) + std::fabs(a.q[2] - current[2]);
-        in[e] = (a.limit_mask & 6u) == 0;
-      }
-      if ((in[1] && !in[0]) || (in[1] == in[0] && d[1] < d[0])) {
-        elbow_order[0] = 1;
-        elbow_order[1] = 0;
-      }
-    }
-    for (int k = 0; k < (reachable ? 2 : 1); ++k) {
-      const int e = elbow_order[k];
-      const Slot<S>& noflip = at(s, e, 0);
-      const Slot<S>& flip = at(s, e, 1);
-      const bool flip_first = rank(flip.status) < rank(noflip.status) ||
-                              (rank(flip.status) == rank(noflip.status) &&
-                               subgroupDistance(flip.q, current, 3, 5) < subgroupDistance(noflip.q, current, 3, 5));
-      const int w0 = flip_first ? 1 : 0;
-      if (pick.consider(at(s, e, w0), slotIndex(s, e, w0))) return pick.result(Status::ok);
-      if (pick.consider(at(s, e, 1 - w0), slotIndex(s, e, 1 - w0))) return pick.result(Status::ok);
+  const int back_first =
+      (b_in & !f_in) | ((b_in == f_in) & (std::fabs(back.q[0] - current[0]) < std::fabs(front.q[0] - current[0])));
+  auto reachable = [&](int s) { return (at(s, 0, 0).flags & kApproximate) == 0; };
+  auto down_first = [&](int s) -> int {  // an unreachable shoulder offers its approximation only
+    const Slot<S>& up = at(s, 0, 0);
+    const Slot<S>& down = at(s, 1, 0);
+    const bool up_in = (up.limit_mask & 6u) == 0, down_in = (down.limit_mask & 6u) == 0;
+    const S d_up = std::fabs(up.q[1] - current[1]) + std::fabs(up.q[2] - current[2]);
+    const S d_down = std::fabs(down.q[1] - current[1]) + std::fabs(down.q[2] - current[2]);
+    return reachable(s) & ((down_in & !up_in) | ((down_in == up_in) & (d_down < d_up)));
+  };
+  auto flip_first = [&](int s, int e) -> int {
+    const int r_noflip = rank(at(s, e, 0).status), r_flip = rank(at(s, e, 1).status);
+    return (r_flip < r_noflip) |
+           ((r_flip == r_noflip) & (subgroupDistance(at(s, e, 1).q, current, 3, 5) < subgroupDistance(at(s, e, 0).q, current, 3, 5)));
+  };
+  // The order's first candidate is the answer whenever it is exact, as it nearly always is.
+  const int s0 = back_first, e0 = down_first(s0), w0 = flip_first(s0, e0);
+  const Slot<S>& first = at(s0, e0, w0);
+  if (first.status == Status::ok) return Nearest<S>{first, slotIndex(s0, e0, w0), Status::ok};
+
+  BestSoFar<S> pick{current};
+  for (int i = 0; i < 2; ++i) {
+    const int s = i == 0 ? s0 : 1 - s0;
+    const int e_first = i == 0 ? e0 : down_first(s);
+    for (int k = 0; k < (reachable(s) ? 2 : 1); ++k) {
+      const int e = k == 0 ? e_first : 1 - e_first;
+      const int w = i == 0 && k == 0 ? w0 : flip_first(s, e);
+      if (pick.consider(at(s, e, w), slotIndex(s, e, w))) return pick.result(Status::ok);
+      if (pick.consider(at(s, e, 1 - w), slotIndex(s, e, 1 - w))) return pick.result(Status::ok);
     }
   }
   return pick.result(opt.approximate ? Status::approximate : Status::unreachable);
