@@ -8,6 +8,7 @@
 #include <emmintrin.h>
 
 #include <cstring>
+#include <limits>
 
 #include "atan2_batch.hpp"
 
@@ -67,51 +68,70 @@ __attribute__((always_inline)) inline bool any(M m) noexcept {
   return laneBits(m) != 0;
 }
 
+// pickJoint on four lanes of wrapped angles q: of q, q - 2 pi and q + 2 pi the one within the
+// limits nearest to the current value (the first of equals), or q itself where none is
+// (`fail`). The same choices in the same order, so the same bits.
+template <class S, class V, class M>
+__attribute__((always_inline)) inline V pickLanes(V q, S lo, S hi, S cur, M& fail) noexcept {
+  const S two_pi = S(2) * kPi<S>;
+  const V none = splat<V>(std::numeric_limits<S>::infinity());
+  V best = q, best_d = none;
+  const V candidates[3] = {q, q - two_pi, q + two_pi};
+  for (const V c : candidates) {
+    const V e = c - cur;
+    const V d = e < S(0) ? -e : e;
+    const M take = (c >= lo) & (c <= hi) & (d < best_d);
+    best = take ? c : best;
+    best_d = take ? d : best_d;
+  }
+  fail = best_d == none;
+  return best;
+}
+
 // Joint j of all 8 slots, as fillAll: the noflip and flip lanes wrap to a turn (near the
-// current value for a continuous joint) and, past a limit, take pickJoint's search.
+// current value for a continuous joint) and, past a limit, take pickJoint's choice.
 template <class S, class V>
 __attribute__((always_inline)) inline void fillJoint(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt,
                                                      int j, V noflip, V flip, unsigned (&mask)[8], Solutions<S>& out) noexcept {
+  using M = decltype(V{} < V{});
   const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
   const std::size_t jj = static_cast<std::size_t>(j);
   const S dir = arm.direction[jj], off = arm.offset[jj], cur = current[jj];
   const bool continuous = arm.continuous[jj];
   const S ref = continuous ? cur : S(0);
-  V qn = dir * (noflip - off) - ref, qf = dir * (flip - off) - ref;
-  alignas(32) S n[4], f[4];
-  if (any((qn > S(3) * pi) | (qn < S(-3) * pi) | (qf > S(3) * pi) | (qf < S(-3) * pi))) {
+  V an = dir * (noflip - off) - ref, af = dir * (flip - off) - ref;  // wrapped below, before ref is added
+  if (any((an > S(3) * pi) | (an < S(-3) * pi) | (af > S(3) * pi) | (af < S(-3) * pi))) {
+    alignas(32) S n[4], f[4];
     std::memcpy(n, &noflip, sizeof n);
     std::memcpy(f, &flip, sizeof f);
     for (int k = 0; k < 4; ++k) {
-      n[k] = ref + wrapToPi(dir * (n[k] - off) - ref);
-      f[k] = ref + wrapToPi(dir * (f[k] - off) - ref);
+      n[k] = wrapToPi(dir * (n[k] - off) - ref);
+      f[k] = wrapToPi(dir * (f[k] - off) - ref);
     }
-    std::memcpy(&qn, n, sizeof n);
-    std::memcpy(&qf, f, sizeof f);
+    std::memcpy(&an, n, sizeof n);
+    std::memcpy(&af, f, sizeof f);
   } else {
-    qn = qn > pi ? qn - two_pi : qn;
-    qn = qn <= -pi ? qn + two_pi : qn;
-    qn = ref + qn;
-    qf = qf > pi ? qf - two_pi : qf;
-    qf = qf <= -pi ? qf + two_pi : qf;
-    qf = ref + qf;
+    an = an > pi ? an - two_pi : an;
+    an = an <= -pi ? an + two_pi : an;
+    af = af > pi ? af - two_pi : af;
+    af = af <= -pi ? af + two_pi : af;
   }
+  V qn = ref + an, qf = ref + af;
   if (opt.check_limits && !continuous) {
     const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
-    const int inside_n = hi - lo < two_pi ? laneBits((qn >= lo) & (qn <= hi)) : 0;
-    const int inside_f = hi - lo < two_pi ? laneBits((qf >= lo) & (qf <= hi)) : 0;
-    if ((inside_n & inside_f) != 15) {
-      std::memcpy(n, &qn, sizeof n);
-      std::memcpy(f, &qf, sizeof f);
-      alignas(32) S pn[4], pf[4];
-      std::memcpy(pn, &noflip, sizeof pn);
-      std::memcpy(pf, &flip, sizeof pf);
+    // A range shorter than a turn that holds the angle leaves nothing to choose (fillAll).
+    const M inside_n = hi - lo < two_pi ? (qn >= lo) & (qn <= hi) : M{};
+    const M inside_f = hi - lo < two_pi ? (qf >= lo) & (qf <= hi) : M{};
+    if (laneBits(inside_n & inside_f) != 15) {
+      M fail_n, fail_f;
+      const V pick_n = pickLanes(an, lo, hi, cur, fail_n), pick_f = pickLanes(af, lo, hi, cur, fail_f);
+      qn = inside_n ? qn : pick_n;
+      qf = inside_f ? qf : pick_f;
+      const int bad_n = laneBits(~inside_n & fail_n), bad_f = laneBits(~inside_f & fail_f);
       for (int k = 0; k < 4; ++k) {
-        if (!(inside_n >> k & 1) && !pickJoint(arm, j, pn[k], cur, opt, n[k])) mask[2 * k] |= 1u << j;
-        if (!(inside_f >> k & 1) && !pickJoint(arm, j, pf[k], cur, opt, f[k])) mask[2 * k + 1] |= 1u << j;
+        if (bad_n >> k & 1) mask[2 * k] |= 1u << j;
+        if (bad_f >> k & 1) mask[2 * k + 1] |= 1u << j;
       }
-      std::memcpy(&qn, n, sizeof n);
-      std::memcpy(&qf, f, sizeof f);
     }
   }
   for (int k = 0; k < 4; ++k) {
