@@ -36,14 +36,20 @@ struct DataSet {
   std::vector<Pose<S>> poses;
 };
 
-template <class S>
+// within_limits = false: the paper's joints, uniform in [-pi, pi]; true: uniform within the
+// arm's limits, as the server sees them (the seed is the pose's own joints either way).
+template <class S, bool within_limits = false>
 const DataSet<S>& dataSet() {
   static const DataSet<S> d = [] {
     DataSet<S> s;
     s.arm = paperArm<double>().cast<S>();
+    const Arm arm = paperArm<double>();
     paper::Rng rng(2024);
     for (std::size_t i = 0; i < kPoses; ++i) {
-      const Joints<double> q = paper::randomJoints(rng);
+      Joints<double> q = paper::randomJoints(rng);
+      if (within_limits)
+        for (std::size_t k = 0; k < 6; ++k)
+          if (!arm.continuous[k]) q[k] = arm.lower[k] + (q[k] + kPi<double>) / (2 * kPi<double>) * (arm.upper[k] - arm.lower[k]);
       Joints<S> qs{};
       for (std::size_t k = 0; k < 6; ++k) qs[k] = static_cast<S>(q[k]);
       s.joints.push_back(qs);
@@ -73,9 +79,9 @@ void BM_InverseAll(benchmark::State& state) {
 
 // check_limits = true: the server's default options (limits checked, turns chosen near the
 // current joints); false: the paper's protocol.
-template <class S, bool check_limits = false, bool simd = true>
+template <class S, bool check_limits = false, bool simd = true, bool within_limits = false>
 void BM_Nearest(benchmark::State& state) {
-  const DataSet<S>& d = dataSet<S>();
+  const DataSet<S>& d = dataSet<S, within_limits>();
   Options<S> opt;
   opt.simd = simd;
   opt.check_limits = check_limits;
@@ -104,6 +110,7 @@ BENCHMARK(BM_Nearest<double>)->Name("nearest/double");
 BENCHMARK(BM_InverseAll<float>)->Name("inverse_all/float");
 BENCHMARK(BM_Nearest<float>)->Name("nearest/float");
 BENCHMARK(BM_Nearest<double, true>)->Name("nearest_limits/double");
+BENCHMARK(BM_Nearest<double, true, true, true>)->Name("nearest_limits_inside/double");
 BENCHMARK(BM_InverseAll<double, false>)->Name("inverse_all_portable/double");
 BENCHMARK(BM_Nearest<double, false, false>)->Name("nearest_portable/double");
 BENCHMARK(BM_Forward<double>)->Name("forward/double");
