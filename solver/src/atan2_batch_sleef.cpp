@@ -8,7 +8,9 @@ namespace ik6r::detail {
 // 18 ns per 4 lanes, independent calls), and the paper protocol cannot tell them apart (10^5
 // samples, explicit-2: p99 3.9e-14 with both, median 4.4e-16 vs 5.6e-16, pose residual 1.1e-15
 // vs 1.0e-15 m), since the joint error is set by the conditioning of the pose, not by the last
-// ulp of an atan2. Float keeps the 1-ulp kernels: a float ulp is a large part of its budget.
+// ulp of an atan2. The same holds for float: its 3.5-ulp kernels take the float IK from 157 to
+// 124 ns, and the float means of 10^5 samples (seeds 1, 42, 2024) move by at most 0.2 %
+// (8.677e-7 -> 8.689e-7 at seed 2024); max and p99 are unchanged.
 // A last partial vector is loaded under a mask and padded with atan2(0, 1), which costs
 // nothing here.
 void atan2BatchSleefAvx2(const double* y, const double* x, double* out, int n) noexcept {
@@ -26,16 +28,16 @@ void atan2BatchSleefAvx2(const double* y, const double* x, double* out, int n) n
 void atan2BatchSleefAvx2(const float* y, const float* x, float* out, int n) noexcept {
   int i = 0;
   for (; i + 8 <= n; i += 8)
-    _mm256_storeu_ps(out + i, Sleef_atan2f8_u10avx2(_mm256_loadu_ps(y + i), _mm256_loadu_ps(x + i)));
+    _mm256_storeu_ps(out + i, Sleef_atan2f8_u35avx2(_mm256_loadu_ps(y + i), _mm256_loadu_ps(x + i)));
   for (; i + 4 <= n; i += 4)
-    _mm_storeu_ps(out + i, Sleef_atan2f4_u10avx2128(_mm_loadu_ps(y + i), _mm_loadu_ps(x + i)));
+    _mm_storeu_ps(out + i, Sleef_atan2f4_u35avx2128(_mm_loadu_ps(y + i), _mm_loadu_ps(x + i)));
   if (i == n) return;
   alignas(16) float ty[4] = {0, 0, 0, 0}, tx[4] = {1, 1, 1, 1};
   for (int k = 0; i + k < n; ++k) {
     ty[k] = y[i + k];
     tx[k] = x[i + k];
   }
-  _mm_store_ps(ty, Sleef_atan2f4_u10avx2128(_mm_load_ps(ty), _mm_load_ps(tx)));
+  _mm_store_ps(ty, Sleef_atan2f4_u35avx2128(_mm_load_ps(ty), _mm_load_ps(tx)));
   for (int k = 0; i + k < n; ++k) out[i + k] = ty[k];
 }
 
