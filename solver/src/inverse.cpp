@@ -525,6 +525,21 @@ S subgroupDistance(const Joints<S>& q, const Joints<S>& current, int first, int 
   return d;
 }
 
+// Section 6.2's order within a subgroup: the second candidate goes first when only it is within
+// the limits, or when both are alike and it is nearer (eq. 49). The tests combine bitwise: on
+// random poses each choice is a coin toss, and a select costs less than a mispredicted branch.
+template <class S>
+int secondFirst(bool first_in, bool second_in, S first_d, S second_d) noexcept {
+  return (second_in & !first_in) | ((second_in == first_in) & (second_d < first_d));
+}
+
+// The wrist's order: the better status first, then the nearer over joints 4-6.
+template <class S>
+int flipFirst(const Slot<S>& noflip, const Slot<S>& flip, const Joints<S>& current) noexcept {
+  const int r_noflip = rank(noflip.status), r_flip = rank(flip.status);
+  return (r_flip < r_noflip) |
+         ((r_flip == r_noflip) & (subgroupDistance(flip.q, current, 3, 5) < subgroupDistance(noflip.q, current, 3, 5)));
+}
 
 // The lane path exists for float and double where the build has SIMD (never for the extended
 // type); without it a stub keeps the calls below well-formed.
@@ -545,28 +560,18 @@ bool inverseLanes(const BasicArm<S>&, const Goal<S>&, const Joints<S>&, const Op
 template <class S>
 Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& current, const Options<S>& opt) noexcept {
   auto at = [&](int s, int e, int w) -> const Slot<S>& { return all.slot[static_cast<std::size_t>(slotIndex(s, e, w))]; };
-  // Each subgroup puts the candidate within limits first, then the nearer one (eq. 49). The
-  // tests combine bitwise: on random poses each choice is a coin toss, and a select costs less
-  // than a mispredicted branch.
   const Slot<S>& front = at(0, 0, 0);
   const Slot<S>& back = at(1, 0, 0);
-  const bool f_in = (front.limit_mask & 1u) == 0, b_in = (back.limit_mask & 1u) == 0;
-  const int back_first =
-      (b_in & !f_in) | ((b_in == f_in) & (std::fabs(back.q[0] - current[0]) < std::fabs(front.q[0] - current[0])));
+  const int back_first = secondFirst((front.limit_mask & 1u) == 0, (back.limit_mask & 1u) == 0,
+                                     std::fabs(front.q[0] - current[0]), std::fabs(back.q[0] - current[0]));
   auto reachable = [&](int s) { return (at(s, 0, 0).flags & kApproximate) == 0; };
   auto down_first = [&](int s) -> int {  // an unreachable shoulder offers its approximation only
     const Slot<S>& up = at(s, 0, 0);
     const Slot<S>& down = at(s, 1, 0);
-    const bool up_in = (up.limit_mask & 6u) == 0, down_in = (down.limit_mask & 6u) == 0;
-    const S d_up = std::fabs(up.q[1] - current[1]) + std::fabs(up.q[2] - current[2]);
-    const S d_down = std::fabs(down.q[1] - current[1]) + std::fabs(down.q[2] - current[2]);
-    return reachable(s) & ((down_in & !up_in) | ((down_in == up_in) & (d_down < d_up)));
+    return reachable(s) & secondFirst((up.limit_mask & 6u) == 0, (down.limit_mask & 6u) == 0, subgroupDistance(up.q, current, 1, 2),
+                                      subgroupDistance(down.q, current, 1, 2));
   };
-  auto flip_first = [&](int s, int e) -> int {
-    const int r_noflip = rank(at(s, e, 0).status), r_flip = rank(at(s, e, 1).status);
-    return (r_flip < r_noflip) |
-           ((r_flip == r_noflip) & (subgroupDistance(at(s, e, 1).q, current, 3, 5) < subgroupDistance(at(s, e, 0).q, current, 3, 5)));
-  };
+  auto flip_first = [&](int s, int e) { return flipFirst(at(s, e, 0), at(s, e, 1), current); };
   // The order's first candidate is the answer whenever it is exact, as it nearly always is.
   const int s0 = back_first, e0 = down_first(s0), w0 = flip_first(s0, e0);
   const Slot<S>& first = at(s0, e0, w0);
@@ -677,8 +682,7 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     S qf, qb;
     const bool f_in = pickJoint(arm, 0, sh.phi1[0], current[0], opt, qf);
     const bool b_in = pickJoint(arm, 0, sh.phi1[1], current[0], opt, qb);
-    const bool back_first = (b_in && !f_in) || (b_in == f_in && std::fabs(qb - current[0]) < std::fabs(qf - current[0]));
-    if (back_first) {
+    if (secondFirst(f_in, b_in, std::fabs(qf - current[0]), std::fabs(qb - current[0]))) {
       shoulder_order[0] = 1;
       shoulder_order[1] = 0;
     }
@@ -706,7 +710,7 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
         d[e] = std::fabs(q2 - current[1]) + std::fabs(q3 - current[2]);
         in[e] = in2 && in3;
       }
-      if ((in[1] && !in[0]) || (in[1] == in[0] && d[1] < d[0])) {
+      if (secondFirst(in[0], in[1], d[0], d[1])) {
         elbow_order[0] = 1;
         elbow_order[1] = 0;
       }
@@ -718,10 +722,7 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
       solveWrists(&w, 1, phi4_current, opt, batch);  // the elbow's results are taken
       Slot<S> slot[2] = {Slot<S>(Unfilled{}), Slot<S>(Unfilled{})};  // fillPair writes every field
       fillPair(arm, current, opt, g, sh, s, e_s, e, w, slot[0], slot[1]);
-      const bool flip_first = rank(slot[1].status) < rank(slot[0].status) ||
-                              (rank(slot[1].status) == rank(slot[0].status) &&
-                               subgroupDistance(slot[1].q, current, 3, 5) < subgroupDistance(slot[0].q, current, 3, 5));
-      const int w0 = flip_first ? 1 : 0;
+      const int w0 = flipFirst(slot[0], slot[1], current);
       if (pick.consider(slot[w0], slotIndex(s, e, w0))) return pick.result(Status::ok);
       if (pick.consider(slot[1 - w0], slotIndex(s, e, 1 - w0))) return pick.result(Status::ok);
     }
