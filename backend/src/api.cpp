@@ -38,6 +38,12 @@ void requireObject(const Json& j, const std::string& field) {
   if (!j.is_object()) throw ApiError(field, std::string("must be an object, not ") + j.type_name());
 }
 
+// An {x, y, z} object (a position or a jog vector).
+void requireXyz(const Json& j, const std::string& field) {
+  requireObject(j, field);
+  allowOnly(j, field, {"x", "y", "z"});
+}
+
 double number(const Json& j, const std::string& field) {
   if (!j.is_number()) throw ApiError(field, std::string("must be a number, not ") + j.type_name());
   const double v = j.get<double>();
@@ -107,6 +113,17 @@ Json singularityWarnings(const Slot<double>& s) {
 
 }  // namespace
 
+void allowOnly(const Json& obj, const std::string& field, std::initializer_list<std::string_view> known) {
+  for (const auto& item : obj.items()) {
+    const std::string& key = item.key();
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    std::string list;
+    for (const std::string_view k : known) list.append(list.empty() ? "" : ", ").append(k);
+    throw ApiError(field.empty() ? key : field + "." + key,
+                   list.empty() ? "unknown field (this object takes none)" : "unknown field; known here: " + list);
+  }
+}
+
 Json errorJson(const std::string& field, const std::string& message) {
   return {{"error", {{"field", field}, {"message", message}}}};
 }
@@ -140,10 +157,11 @@ Json parseRequest(std::string_view text) {
 
 Pose<double> parsePose(const Json& j, const std::string& field) {
   requireObject(j, field);
+  allowOnly(j, field, {"position", "orientation", "rpy", "matrix"});
   Pose<double> pose;
   const Json& p = member(j, "position", field);
   const std::string pf = field + ".position";
-  requireObject(p, pf);
+  requireXyz(p, pf);
   pose.p = {numberMember(p, "x", pf), numberMember(p, "y", pf), numberMember(p, "z", pf)};
   for (const double v : {pose.p.x, pose.p.y, pose.p.z})
     if (std::fabs(v) > kMaxPositionMagnitude)
@@ -158,6 +176,7 @@ Pose<double> parsePose(const Json& j, const std::string& field) {
     const std::string of = field + ".orientation";
     const Json& o = j["orientation"];
     requireObject(o, of);
+    allowOnly(o, of, {"x", "y", "z", "w"});
     const Quaternion q{numberMember(o, "x", of), numberMember(o, "y", of), numberMember(o, "z", of),
                        numberMember(o, "w", of)};
     const std::string problem = checkQuaternion(q);
@@ -167,6 +186,7 @@ Pose<double> parsePose(const Json& j, const std::string& field) {
     const std::string rf = field + ".rpy";
     const Json& r = j["rpy"];
     requireObject(r, rf);
+    allowOnly(r, rf, {"roll", "pitch", "yaw"});
     pose.R = toRotation(Rpy{numberMember(r, "roll", rf), numberMember(r, "pitch", rf), numberMember(r, "yaw", rf)});
   } else {
     const std::string mf = field + ".matrix";
@@ -180,6 +200,7 @@ Pose<double> parsePose(const Json& j, const std::string& field) {
 
 Joints<double> parseJointState(const Json& j, const std::string& field, const ArmDescription& arm) {
   requireObject(j, field);
+  allowOnly(j, field, {"position", "name", "header", "velocity", "effort"});
   const Json& pos = member(j, "position", field);
   const std::string pf = field + ".position";
   if (!pos.is_array()) throw ApiError(pf, std::string("must be an array, not ") + pos.type_name());
@@ -214,6 +235,7 @@ Options<double> parseIkOptions(const Json* j, const std::string& field) {
   Options<double> o;
   if (j == nullptr || j->is_null()) return o;
   requireObject(*j, field);
+  allowOnly(*j, field, {"variant", "check_limits"});
   if (const auto v = j->find("variant"); v != j->end()) {
     if (!v->is_string()) throw ApiError(field + ".variant", "must be a string");
     const auto& s = v->get_ref<const std::string&>();
@@ -263,7 +285,7 @@ namespace {
 Vec3<double> jogVector(const Json& cart, const char* key, const std::string& field, double limit, const char* what,
                        const char* unit) {
   const Json& v = cart[key];
-  requireObject(v, field);
+  requireXyz(v, field);
   const Vec3<double> r{numberMember(v, "x", field), numberMember(v, "y", field), numberMember(v, "z", field)};
   const double n = std::sqrt(dot(r, r));
   if (n > limit)
@@ -309,6 +331,7 @@ JogRequest parseJog(const Json& msg, const ArmDescription& arm) {
   }
   jog.cartesian = true;
   requireObject(*cart, "cartesian");
+  allowOnly(*cart, "cartesian", {"linear", "angular"});
   const bool has_linear = cart->contains("linear") && !(*cart)["linear"].is_null();
   const bool has_angular = cart->contains("angular") && !(*cart)["angular"].is_null();
   if (!has_linear && !has_angular) throw ApiError("cartesian.linear", "missing (give linear, angular or both)");

@@ -57,13 +57,16 @@ RestReply RestApi::refusal(const Verdict& v) const {
 }
 
 RestReply RestApi::ik(const RestRequest& r) const {
-  const IkRequest req = parseIkRequest(parseBody(r.body), arm_);
+  const Json body = parseBody(r.body);
+  allowOnly(body, "", {"pose", "seed", "options"});
+  const IkRequest req = parseIkRequest(body, arm_);
   const Joints<double> seed = req.seed ? *req.seed : supervisor_.commanded();
   return {200, Json(), "", ikReplyText(arm_, solveIk(arm_, req.pose, seed, req.options))};
 }
 
 RestReply RestApi::fk(const RestRequest& r) const {
   const Json body = parseBody(r.body);
+  allowOnly(body, "", {"joint_state"});
   const auto js = body.find("joint_state");
   if (js == body.end()) throw ApiError("joint_state", "missing");
   return {200, fkReplyJson(arm_, parseJointState(*js, "joint_state", arm_)), "", ""};
@@ -75,6 +78,8 @@ RestReply RestApi::move(const RestRequest& r) const {
   if (Verdict v = supervisor_.mayCommand(r.client); !v.ok()) return refusal(v);
   const bool has_joints = body.contains("joint_state"), has_pose = body.contains("pose");
   if (has_joints == has_pose) throw ApiError("body", "give exactly one of joint_state, pose");
+  if (has_joints) allowOnly(body, "", {"joint_state"});
+  else allowOnly(body, "", {"pose", "seed", "options"});
   Joints<double> target{};
   if (has_joints) {
     target = parseJointState(body["joint_state"], "joint_state", arm_);

@@ -307,6 +307,18 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     sendJson(std::move(e));
   }
 
+  // Each op's keys (docs/protocol.md); anything else is an error naming it (fault matrix V6),
+  // checked before the op acts. The ops that stop (estop, jog_stop, disarm) are not checked: they
+  // act whatever else their message holds. An unknown op is left to its own error below.
+  static void allowOpFields(const Json& msg, const std::string& op) {
+    if (op == "target") return allowOnly(msg, "", {"op", "id", "seq", "pose", "seed", "branch", "options", "live"});
+    if (op == "joints") return allowOnly(msg, "", {"op", "id", "joint_state", "live"});
+    if (op == "jog") return allowOnly(msg, "", {"op", "id", "seq", "joint_delta", "cartesian", "frame", "live"});
+    if (op == "ping") return allowOnly(msg, "", {"op", "id", "t0"});
+    if (op == "estop_reset" || op == "arm" || op == "request_control" || op == "release_control")
+      return allowOnly(msg, "", {"op", "id"});
+  }
+
   void handleText(const std::string& text, Clock::time_point received) {
     Json msg;
     try {
@@ -320,6 +332,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (op_it == msg.end() || !op_it->is_string()) return sendError(&id, "op", "missing or not a string");
     const std::string& op = op_it->get_ref<const std::string&>();
     try {
+      allowOpFields(msg, op);
       if (op == "target") return acceptTarget(std::move(msg), received);
       if (op == "joints") return joints(msg, id, received);
       if (op == "jog") return jog(msg, id, received);

@@ -93,6 +93,33 @@ TEST(ParseJointState, ChecksCountNamesAndValues) {
   EXPECT_EQ(q, (Joints<double>{1, 2, 3, 4, 5, 6}));
 }
 
+// Fault matrix V6: an unknown key at any depth is named, with what the object takes.
+TEST(AllowOnly, NamesTheUnknownKeyAtAnyDepth) {
+  const std::string q = R"("orientation":{"x":0,"y":0,"z":0,"w":1})";
+  EXPECT_EQ(poseError(std::string("{") + kPosition + "," + q + R"(,"frame":"tool"})"),
+            "pose.frame: unknown field; known here: position, orientation, rpy, matrix");
+  EXPECT_EQ(poseError(R"({"position":{"x":0.6,"y":0.1,"z":0.4,"w":1},)" + q + "}"), "pose.position.w: unknown field; known here: x, y, z");
+  EXPECT_EQ(poseError(std::string("{") + kPosition + R"(,"orientation":{"x":0,"y":0,"z":0,"w":1,"W":1}})").substr(0, 20), "pose.orientation.W: ");
+  EXPECT_EQ(poseError(std::string("{") + kPosition + R"(,"rpy":{"roll":0,"pitch":0,"yaw":0,"yaw_deg":90}})").substr(0, 18), "pose.rpy.yaw_deg: ");
+  EXPECT_EQ(jointsError(R"({"position":[0,1,1,0,0,0],"positon":[0,0,0,0,0,0]})").substr(0, 22), "joint_state.positon: u");
+  // sensor_msgs/JointState's other members are taken (and ignored).
+  EXPECT_EQ(jointsError(R"({"header":{"frame_id":""},"name":null,"position":[0,1,1,0,0,0],"velocity":[],"effort":[]})"), "");
+  const Json o = Json::parse(R"({"variant":"explicit-2","check_limit":false})");
+  try {
+    parseIkOptions(&o, "options");
+    ADD_FAILURE() << "a misspelt option was taken";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.field(), "options.check_limit");
+  }
+  try {
+    allowOnly(Json::parse(R"({"a":1})"), "", {});
+    ADD_FAILURE();
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.field(), "a");
+    EXPECT_STREQ(e.what(), "unknown field (this object takes none)");
+  }
+}
+
 TEST(ParseIkOptions, KnowsTheVariants) {
   const Json o = Json::parse(R"({"variant":"implicit-3","check_limits":false})");
   const Options<double> parsed = parseIkOptions(&o, "options");
@@ -273,6 +300,8 @@ TEST(ParseJog, NamesTheFieldOfEveryMistake) {
   EXPECT_EQ(jogField(R"({"cartesian":{"angular":{"x":0,"y":0.06,"z":0}}})"), "cartesian.angular");
   EXPECT_EQ(jogField(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0}},"frame":"world"})"), "frame");
   EXPECT_EQ(jogField(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0}},"frame":1})"), "frame");
+  EXPECT_EQ(jogField(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0},"speed":1}})"), "cartesian.speed");
+  EXPECT_EQ(jogField(R"({"cartesian":{"angular":{"x":0,"y":0,"z":0,"w":1}}})"), "cartesian.angular.w");
 }
 
 TEST(ParseJog, ReadsBothForms) {

@@ -53,6 +53,14 @@ TEST_F(RestApiTest, BadInputIs400NamingTheField) {
   EXPECT_EQ(call("POST", "/api/v1/ik", "").body["error"]["field"], "body");
   EXPECT_EQ(call("POST", "/api/v1/ik", "{}").body["error"]["field"], "pose");
   EXPECT_EQ(call("POST", "/api/v1/ik", "{\"pose\": NaN}").status, 400u);
+  // A key the route does not know is a 400 naming it, not a default silently taken.
+  const RestReply extra = call("POST", "/api/v1/fk", R"({"joint_state":{"position":[0,1,1,0,0,0]},"joints":[0,1,1,0,0,0]})");
+  EXPECT_EQ(extra.status, 400u);
+  EXPECT_EQ(extra.body["error"]["field"], "joints");
+  EXPECT_NE(extra.body["error"]["message"].get<std::string>().find("known here: joint_state"), std::string::npos);
+  EXPECT_EQ(call("POST", "/api/v1/ik", R"({"pose":{"position":{"x":0.4,"y":0,"z":0.8},"rpy":{"roll":0,"pitch":0,"yaw":0}},"seed_state":{}})")
+                .body["error"]["field"],
+            "seed_state");
 }
 
 TEST_F(RestApiTest, MoveNeedsControlArmingAndNoEstop) {

@@ -87,6 +87,12 @@ class WebSocket(ServerTestCase):
                      "pose.orientation"),
                     (json.dumps({"op": "joints", "id": 5, "joint_state": {"position": [0, 1, 2]}}), "joint_state.position"),
                     ('{"op":"target","pose":' + "[" * 1000 + "]" * 1000 + "}", "body"),
+                    # Unknown keys are errors naming them, at any depth (fault matrix V6).
+                    (json.dumps({"op": "target", "id": 6, "pose": POSE, "sead": {"position": [0] * 6}}), "sead"),
+                    (json.dumps({"op": "target", "id": 7, "pose": dict(POSE, frame="tool")}), "pose.frame"),
+                    (json.dumps({"op": "joints", "id": 8, "joint_state": {"positions": [0] * 6}}),
+                     "joint_state.positions"),
+                    (json.dumps({"op": "arm", "id": 9, "force": True}), "force"),
                 ]
                 for text, field in cases:
                     await ws.send(text)
@@ -97,6 +103,10 @@ class WebSocket(ServerTestCase):
                 self.assertEqual(err["error"]["field"], "frame")
                 await ws.send(json.dumps({"op": "target", "id": "ok", "pose": POSE}))
                 self.assertEqual((await recv_op(ws, "ik"))["id"], "ok")
+                # An e-stop acts whatever else its message holds.
+                await ws.send(json.dumps({"op": "estop", "id": "stop", "reason": "test"}))
+                ack = await recv_op(ws, "ack")
+                self.assertEqual((ack["id"], ack["estop"]), ("stop", True))
         self.run_async(go())
 
     def test_oversized_message_closes_with_1009(self):

@@ -3,6 +3,7 @@
 // field (DESIGN.md section 4) and throws ApiError naming the field; building replies checks
 // that every number is finite, because nlohmann would silently write NaN as null.
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -55,7 +56,15 @@ inline constexpr double kMaxJointMagnitude = 1000.0;     // rad
 // number overflow, depth over kMaxJsonDepth, or a top level that is not an object.
 Json parseRequest(std::string_view text);
 
+// Fault matrix V6: a key this object does not know is an ApiError naming it ("seed.positon",
+// "unknown field; known here: ..."), so a typo reaches the client as an error and never as a
+// default it did not ask for (a seed ignored, limits left on or off). `field` is the object's
+// own path ("" for the top level).
+void allowOnly(const Json& obj, const std::string& field, std::initializer_list<std::string_view> known);
+
 Pose<double> parsePose(const Json& j, const std::string& field);
+// sensor_msgs/JointState: position (6), name (optional, the arm's names in any order); header,
+// velocity and effort are accepted for ROS compatibility and ignored.
 Joints<double> parseJointState(const Json& j, const std::string& field, const ArmDescription& arm);
 Options<double> parseIkOptions(const Json* j, const std::string& field);  // j may be null
 
