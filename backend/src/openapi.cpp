@@ -43,7 +43,7 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
   const Json ik_example = {{"pose", pose_example}, {"seed", joints_example}, {"options", {{"variant", "explicit-2"}}}};
   const Json fk_example = {{"joint_state", joints_example}};
 
-  const Json bad = reply("malformed input; the message names the field", "Error");
+  const Json bad = reply("malformed input, an unknown key included; the message names the field", "Error");
   const Json forbidden = reply("foreign Origin or missing token", "Error");
   const Json unauthorized = reply("token required", "Error");
   const Json conflict = reply("the caller does not hold control, or the arm is not armed", "Refusal");
