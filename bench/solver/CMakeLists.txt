@@ -1,7 +1,7 @@
 # Solver speed: ns per pose for all 8 solutions and for nearest, float and double, beside
 # KDL's numerical solvers on the same poses in the same run (bench/README.md).
 find_package(orocos_kdl QUIET)
-add_executable(bench_solver bench_solver.cpp)
+add_executable(bench_solver bench_solver.cpp branch_floor.cpp)
 target_link_libraries(bench_solver PRIVATE ik6r::solver benchmark::benchmark)
 if(orocos_kdl_FOUND)
   target_compile_definitions(bench_solver PRIVATE IK6R_HAVE_KDL=1)

@@ -13,6 +13,7 @@
 
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
+#include "bench_data.hpp"
 #include "ik6r/paper_protocol.hpp"
 
 #ifdef IK6R_HAVE_KDL
@@ -23,42 +24,16 @@
 #include <kdl/chainiksolvervel_pinv.hpp>
 #endif
 
+namespace ik6r::bench {
+void reportBranchFloor(const std::map<std::string, double>& ns);  // branch_floor.cpp
+}
+
 namespace {
 
 using namespace ik6r;
-
-constexpr std::size_t kPoses = 4096;
-
-template <class S>
-struct DataSet {
-  BasicArm<S> arm;
-  std::vector<Joints<S>> joints;
-  std::vector<Pose<S>> poses;
-};
-
-// within_limits = false: the paper's joints, uniform in [-pi, pi]; true: uniform within the
-// arm's limits, as the server sees them (the seed is the pose's own joints either way).
-template <class S, bool within_limits = false>
-const DataSet<S>& dataSet() {
-  static const DataSet<S> d = [] {
-    DataSet<S> s;
-    s.arm = paperArm<double>().cast<S>();
-    const Arm arm = paperArm<double>();
-    paper::Rng rng(2024);
-    for (std::size_t i = 0; i < kPoses; ++i) {
-      Joints<double> q = paper::randomJoints(rng);
-      if (within_limits)
-        for (std::size_t k = 0; k < 6; ++k)
-          if (!arm.continuous[k]) q[k] = arm.lower[k] + (q[k] + kPi<double>) / (2 * kPi<double>) * (arm.upper[k] - arm.lower[k]);
-      Joints<S> qs{};
-      for (std::size_t k = 0; k < 6; ++k) qs[k] = static_cast<S>(q[k]);
-      s.joints.push_back(qs);
-      s.poses.push_back(forward(s.arm, qs));
-    }
-    return s;
-  }();
-  return d;
-}
+using bench::DataSet;
+using bench::dataSet;
+using bench::kPoses;
 
 // simd = false: the portable subgroup-by-subgroup path (the one a microcontroller runs), for
 // the ratio of the host's 4-lane path to it in the same run.
@@ -251,6 +226,7 @@ int main(int argc, char** argv) {
   const double worst_all = worstPoseNs([&](std::size_t i) { sink = sink + inverse(d.arm, d.poses[i], d.joints[i], opt).slot[0].q[0]; });
   const double worst_near = worstPoseNs([&](std::size_t i) { sink = sink + nearest(d.arm, d.poses[i], d.joints[i], opt).solution.q[0]; });
   std::printf("\nWorst single pose of %zu (double): inverse_all %.0f ns, nearest %.0f ns\n", kPoses, worst_all, worst_near);
+  bench::reportBranchFloor(reporter.ns);
   benchmark::Shutdown();
   return 0;
 }
