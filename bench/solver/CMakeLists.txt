@@ -3,6 +3,8 @@
 find_package(orocos_kdl QUIET)
 add_executable(bench_solver bench_solver.cpp branch_floor.cpp)
 target_link_libraries(bench_solver PRIVATE ik6r::solver benchmark::benchmark)
+# The floor row restates the solver's arithmetic: it gets the solver's flags too (inline sqrt).
+set_source_files_properties(branch_floor.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 if(orocos_kdl_FOUND)
   target_compile_definitions(bench_solver PRIVATE IK6R_HAVE_KDL=1)
   target_include_directories(bench_solver SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
