@@ -1,7 +1,7 @@
 // The floor under any pruned `nearest`: ONE branch (front shoulder, elbow up, no flip) with
-// the host path's own arithmetic for lane 0 (solver/src/inverse_lanes.cpp), its 7 atan2s in
-// one batch, and nothing else: no selection, no flags, no limits, no workspace cases, no
-// turn for joint 6. Not a solver (it answers inside the workspace only); it measures how
+// the host path's own arithmetic for lane 0 (solver/src/inverse_lanes.cpp; the goal and the
+// wrap are the solver's own functions), its 7 atan2s in one batch, and nothing else: no
+// selection, no flags, no limits, no workspace cases, no turn for joint 6. Not a solver (it answers inside the workspace only); it measures how
 // short a single branch can be, beside the real rows of the same run. The second row takes
 // the atan2 batch out as well: what the dependent chain of square roots and divisions costs.
 #include <benchmark/benchmark.h>
@@ -13,6 +13,7 @@
 
 #include "bench_data.hpp"
 #include "../../solver/src/atan2_batch.hpp"
+#include "../../solver/src/inverse_common.hpp"
 
 namespace {
 
@@ -21,11 +22,13 @@ using namespace ik6r;
 template <bool with_atan2>
 __attribute__((noinline)) Joints<double> oneBranch(const Arm& arm, const Pose<double>& pose) noexcept {
   Joints<double> q{};
-  const Vec3<double>& p = pose.p;
-  if (!(std::fabs(p.x) <= 1e6 && std::fabs(p.y) <= 1e6 && std::fabs(p.z) <= 1e6) || !isRotation(pose.R, 1e-6)) return q;
-  const Vec3<double> m = pose.R.col(0), n = pose.R.col(1), o = pose.R.col(2);
-  const Vec3<double> p05 = p - arm.d6 * m;
-  const double shoulder = std::sqrt(p05.x * p05.x + p05.y * p05.y);
+  detail::Goal<double> g;
+  if (!detail::prepareGoal(arm, pose, g)) return q;
+  const Vec3<double>& m = g.m;
+  const Vec3<double>& n = g.n;
+  const Vec3<double>& o = g.o;
+  const Vec3<double>& p05 = g.p05;
+  const double shoulder = g.shoulder_distance;
   const double c1 = p05.x / shoulder, s1 = p05.y / shoulder;
   const double a2 = arm.a2, x1 = shoulder - arm.a1, z1 = p05.z - arm.d1;
   const double l25_sq = x1 * x1 + z1 * z1, l25 = std::sqrt(l25_sq);
@@ -49,11 +52,7 @@ __attribute__((noinline)) Joints<double> oneBranch(const Arm& arm, const Pose<do
     for (int k = 0; k < 8; ++k) y[k] += x[k];
   const double pi = kPi<double>, phi2 = pi - 2 * y[1] - y[0];
   const double phi[6] = {y[2], phi2, phi2 - y[3], y[4], y[6], y[5]};
-  for (std::size_t j = 0; j < 6; ++j) {
-    double a = arm.direction[j] * (phi[j] - arm.offset[j]);
-    a = a > pi ? a - 2 * pi : a;
-    q[j] = a <= -pi ? a + 2 * pi : a;
-  }
+  for (int j = 0; j < 6; ++j) q[static_cast<std::size_t>(j)] = detail::wrapFast(arm.toJoint(j, phi[j]));
   return q;
 }
 
