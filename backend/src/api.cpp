@@ -256,6 +256,7 @@ Options<double> parseIkOptions(const Json* j, const std::string& field) {
 }
 
 IkRequest parseIkRequest(const Json& body, const ArmDescription& arm) {
+  allowOnly(body, "", {"pose", "seed", "options"});
   IkRequest r;
   const auto p = body.find("pose");
   if (p == body.end() || p->is_null()) throw ApiError("pose", "missing");

@@ -57,9 +57,7 @@ RestReply RestApi::refusal(const Verdict& v) const {
 }
 
 RestReply RestApi::ik(const RestRequest& r) const {
-  const Json body = parseBody(r.body);
-  allowOnly(body, "", {"pose", "seed", "options"});
-  const IkRequest req = parseIkRequest(body, arm_);
+  const IkRequest req = parseIkRequest(parseBody(r.body), arm_);
   const Joints<double> seed = req.seed ? *req.seed : supervisor_.commanded();
   return {200, Json(), "", ikReplyText(arm_, solveIk(arm_, req.pose, seed, req.options))};
 }
@@ -78,10 +76,9 @@ RestReply RestApi::move(const RestRequest& r) const {
   if (Verdict v = supervisor_.mayCommand(r.client); !v.ok()) return refusal(v);
   const bool has_joints = body.contains("joint_state"), has_pose = body.contains("pose");
   if (has_joints == has_pose) throw ApiError("body", "give exactly one of joint_state, pose");
-  if (has_joints) allowOnly(body, "", {"joint_state"});
-  else allowOnly(body, "", {"pose", "seed", "options"});
   Joints<double> target{};
   if (has_joints) {
+    allowOnly(body, "", {"joint_state"});
     target = parseJointState(body["joint_state"], "joint_state", arm_);
   } else {
     const IkRequest req = parseIkRequest(body, arm_);

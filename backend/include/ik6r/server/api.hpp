@@ -73,7 +73,7 @@ struct IkRequest {
   std::optional<Joints<double>> seed;
   Options<double> options;
 };
-// {"pose", "seed"?, "options"?}
+// {"pose", "seed"?, "options"?} and no other key (the body of /ik, and of /move by pose).
 IkRequest parseIkRequest(const Json& body, const ArmDescription& arm);
 
 struct IkAnswer {
