@@ -52,6 +52,16 @@ std::string checkRotation(const Mat3<double>& R) {
   return {};
 }
 
+Mat3<double> nearestRotation(const Mat3<double>& R) noexcept {
+  const Eigen::Matrix3d m = toEigen(R);
+  if ((m.transpose() * m - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= kRotationExact) return R;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d u = svd.matrixU();
+  // det R > 0 was checked, so U V^T is a rotation; the sign fix keeps it one even at the edge.
+  if ((u * svd.matrixV().transpose()).determinant() < 0) u.col(2) = -u.col(2);
+  return fromEigen(u * svd.matrixV().transpose());
+}
+
 Mat3<double> toRotation(const Quaternion& q) noexcept {
   const Eigen::Quaterniond e(q.w, q.x, q.y, q.z);
   return fromEigen(e.normalized().toRotationMatrix());

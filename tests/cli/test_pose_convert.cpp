@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "ik6r/forward.hpp"
@@ -55,9 +57,32 @@ TEST(PoseConvert, ChecksNameTheProblem) {
   Mat3<double> scaled = Mat3<double>::identity();
   scaled.m[0][0] = 2;
   EXPECT_NE(checkRotation(scaled).find("not orthonormal"), std::string::npos);
-  Mat3<double> slightly = rotZ(0.2);
-  slightly.m[0][1] += 1e-7;
-  EXPECT_NE(checkRotation(slightly), "");
+  Mat3<double> stretched = rotZ(0.2);
+  stretched.m[0][1] *= 1.01;  // a 1 % error is a mistake, not rounding
+  EXPECT_NE(checkRotation(stretched).find("not orthonormal"), std::string::npos);
+}
+
+// A rotation written with 6 decimals (as a spreadsheet or a ROS log prints it) is taken, and
+// the solver gets the nearest true rotation; an exact rotation is passed on bit for bit.
+TEST(PoseConvert, NearRotationsAreReOrthonormalised) {
+  const Mat3<double> exact = rotZ(0.2) * rotX(-1.1);
+  Mat3<double> printed = exact;
+  for (auto& row : printed.m)
+    for (auto& v : row) v = std::round(v * 1e6) / 1e6;
+  EXPECT_EQ(checkRotation(printed), "");
+  const Mat3<double> fixed = nearestRotation(printed);
+  double ortho = 0, moved = 0;
+  const Mat3<double> rtr = transpose(fixed) * fixed;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      ortho = std::max(ortho, std::fabs(rtr.m[i][j] - (i == j ? 1.0 : 0.0)));
+      moved = std::max(moved, std::fabs(fixed.m[i][j] - exact.m[i][j]));
+    }
+  EXPECT_LT(ortho, 1e-14);  // a rotation to rounding
+  EXPECT_LT(moved, 1e-6);  // within the rounding of what was written
+  const Mat3<double> same = nearestRotation(exact);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(same.m[i][j], exact.m[i][j]);
 }
 
 // |det J| from a finite-difference Jacobian (linear: flange position; angular: the rotation

@@ -18,11 +18,22 @@ struct Rpy {
 };
 
 inline constexpr double kQuaternionNormTolerance = 1e-6;
-inline constexpr double kRotationTolerance = 1e-9;
+// max |R^T R - I| a given matrix may have. A rotation written with 6 decimals (entries off by
+// up to 5e-7) is off by up to about 3e-6 there; 1e-5 takes it, while a shear or a scale that
+// is a real mistake (2 I, a 1 % stretch) stays far outside.
+inline constexpr double kRotationTolerance = 1e-5;
+// Below this a matrix is taken exactly as given (it is a rotation to rounding; the solver then
+// sees the caller's own bits); between this and kRotationTolerance it is replaced by the
+// nearest rotation (nearestRotation).
+inline constexpr double kRotationExact = 1e-12;
 
 // Empty string on success, otherwise a message suitable for a 400 reply.
 std::string checkQuaternion(const Quaternion& q);
 std::string checkRotation(const Mat3<double>& R);
+
+// The rotation nearest to R in the Frobenius norm (the polar factor U V^T of R's SVD), for a
+// matrix that passed checkRotation; R itself when it is orthonormal to kRotationExact.
+Mat3<double> nearestRotation(const Mat3<double>& R) noexcept;
 
 // q must pass checkQuaternion; it is normalised here.
 Mat3<double> toRotation(const Quaternion& q) noexcept;
