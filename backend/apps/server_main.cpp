@@ -162,6 +162,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   supervision.control_hz = cycle_hz;
+  config.log = [](const std::string& line) { std::cerr << "ik6r-server: " << line << std::endl; };
   config.read_timeout = std::chrono::seconds(read_timeout_s);
   config.ws_idle_timeout = std::chrono::seconds(ws_idle_timeout_s);
 

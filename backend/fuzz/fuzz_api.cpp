@@ -1,8 +1,9 @@
 // libFuzzer target for everything a client can send the server as text: the REST routes (with
 // a supervisor over a fake driver, so /arm and /move reach a real goal path), the WebSocket
 // message parsers, and the arm-description loader. Checked beyond "no crash and no sanitizer
-// report": every reply is a JSON object with finite numbers, a 400 names its field, and no goal
-// reaches the driver with a non-finite joint.
+// report": every reply (and every WebSocket error frame) serialises strictly to a JSON object
+// with finite numbers, a 400 names its field, and no goal reaches the driver with a non-finite
+// joint.
 #include <cmath>
 #include <cstdio>
 #include <cstddef>
@@ -45,14 +46,27 @@ constexpr std::size_t kRouteCount = sizeof kRoutes / sizeof kRoutes[0];
   std::abort();
 }
 
+// Serialised as strictly as possible (nlohmann's default throws on a byte that is not UTF-8;
+// the server's toWire would mend it), so an error message that quotes a client's bytes is
+// found here, not by a client.
+std::string serialiseStrictly(const Json& j) {
+  try {
+    return j.dump();
+  } catch (const std::exception&) {
+    fail("a reply that does not serialise (text that is not UTF-8)");
+  }
+}
+
 void checkReply(const RestReply& r) {
   if (r.status < 200 || r.status > 599) fail("status out of range");
   if (!r.text.empty()) {
+    if (firstInvalidUtf8(r.text) != std::string_view::npos) fail("pre-serialised reply is not UTF-8");
     const Json j = Json::parse(r.text, nullptr, false);
     if (j.is_discarded() || !j.is_object()) fail("pre-serialised reply is not a JSON object");
     return;
   }
   if (!r.body.is_object()) fail("reply is not a JSON object");
+  (void)serialiseStrictly(r.body);
   try {
     requireFinite(r.body);
   } catch (const std::exception&) {
@@ -88,6 +102,9 @@ void parseLikeWebSocket(const World& w, std::string_view text) {
     }
   } catch (const ApiError& e) {
     if (e.field().empty()) fail("ApiError without a field");
+    Json reply = errorJson(e.field(), e.what());  // the session's error frame
+    reply["op"] = "error";
+    (void)serialiseStrictly(reply);
   }
 }
 

@@ -134,6 +134,7 @@ struct Shared {
   net::io_context ioc;
   std::atomic<std::size_t> connections{0};
   std::atomic<std::uint64_t> dropped_state_frames{0};
+  std::atomic<std::uint64_t> internal_errors{0};
   std::atomic<bool> stopping{false};
   unsigned short bound_port = 0;
   std::vector<std::string> origins;  // allowlist, filled once the port is known
@@ -158,7 +159,12 @@ struct Shared {
   }
   double stamp() const { return std::chrono::duration<double>(Clock::now() - started).count(); }
   StateContext stateContext(std::uint64_t seq) {
-    return {seq, stamp(), wsClients(), dropped_state_frames.load()};
+    return {seq, stamp(), wsClients(), dropped_state_frames.load(), internal_errors.load()};
+  }
+  // A handler threw something that is not a client's fault: count it, report it, keep serving.
+  void internalError(const std::string& where, const char* what) {
+    ++internal_errors;
+    if (config.log) config.log("internal error in " + where + ": " + printable(what) + " (still serving)");
   }
   Json controlMessage(const std::string& client) {
     const auto owner = supervisor.controller();
@@ -244,7 +250,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                   {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "ping"}},
                   {"state_rate_hz", shared_.config.state_rate_hz},
                   {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
-    queueEvent(std::make_shared<const std::string>(hello.dump()));
+    queueEvent(std::make_shared<const std::string>(toWire(hello)));
     shared_.broadcastControl();
     doRead();
   }
@@ -260,10 +266,33 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       sendError(nullptr, "frame", "binary frames are not accepted: send JSON text");
     } else {
       const std::string text = beast::buffers_to_string(buffer_.data());
-      handleText(text, received);
+      guarded("WebSocket message", [&] { handleText(text, received); });
     }
     buffer_.consume(buffer_.size());
     if (!closing_) doRead();
+  }
+
+  // The session's net: whatever a handler throws (a client's input is answered long before
+  // this; what lands here is a server fault) is counted and logged, the client gets an error
+  // frame that cannot itself fail to serialise, and the session keeps reading. The arm is
+  // unaffected: nothing here touched the supervisor half-way (its calls take one lock each).
+  template <class F>
+  void guarded(const char* where, F&& f) noexcept {
+    try {
+      f();
+      return;
+    } catch (const std::exception& e) {
+      shared_.internalError(std::string(where) + " (" + id_ + ")", e.what());
+    } catch (...) {
+      shared_.internalError(std::string(where) + " (" + id_ + ")", "an exception that is not std::exception");
+    }
+    static const auto frame = std::make_shared<const std::string>(
+        R"({"op":"error","id":null,"error":{"field":"server","message":"internal error: the message was not executed"}})");
+    try {
+      queueEvent(frame);
+    } catch (...) {
+      beginClose(websocket::close_code::internal_error);
+    }
   }
 
   void finish() {
@@ -284,7 +313,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void sendJson(Json j) {
     requireFinite(j);
-    queueEvent(std::make_shared<const std::string>(j.dump()));
+    queueEvent(std::make_shared<const std::string>(toWire(j)));
   }
   void sendError(const Json* id, const std::string& field, const std::string& message) {
     Json e = errorJson(field, message);
@@ -400,11 +429,13 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     Json msg = std::move(*pending_target_);
     pending_target_.reset();
     const Json id = msg.contains("id") ? msg["id"] : Json(nullptr);
-    try {
-      solveTarget(msg, id, pending_received_);
-    } catch (const ApiError& e) {
-      sendError(&id, e.field(), e.what());
-    }
+    guarded("target", [&] {
+      try {
+        solveTarget(msg, id, pending_received_);
+      } catch (const ApiError& e) {
+        sendError(&id, e.field(), e.what());
+      }
+    });
   }
 
   bool liveFlag(const Json& msg) {
@@ -418,8 +449,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     const auto t0 = Clock::now();
     std::optional<std::int64_t> seq;
     if (const auto s = msg.find("seq"); s != msg.end() && !s->is_null()) {
-      if (!s->is_number_integer()) throw ApiError("seq", "must be an integer");
-      seq = s->get<std::int64_t>();
+      seq = parseInteger(*s, "seq", 0, kMaxSeq);
       if (last_seq_ && *seq <= *last_seq_) {
         ++stale_seq_;
         throw ApiError("seq", "not newer than " + std::to_string(*last_seq_) + ": ignored");
@@ -431,8 +461,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     const bool live = liveFlag(msg);
     int branch = -1;
     if (const auto b = msg.find("branch"); b != msg.end() && !b->is_null()) {
-      if (!b->is_number_integer() || b->get<int>() < 0 || b->get<int>() > 7) throw ApiError("branch", "must be an integer 0..7");
-      branch = b->get<int>();
+      branch = static_cast<int>(parseInteger(*b, "branch", 0, 7));
     }
     Joints<double> seed{};
     if (const auto s = msg.find("seed"); s != msg.end() && !s->is_null()) seed = parseJointState(*s, "seed", shared_.arm);
@@ -483,7 +512,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     // Latest wins (a slot shared with `jog`, apart from `ik`): a client streaming at 1 kHz
     // that reads slowly gets the newest.
     requireFinite(reply);
-    pending_motion_ = std::make_shared<const std::string>(reply.dump());
+    pending_motion_ = std::make_shared<const std::string>(toWire(reply));
     maybeWrite();
   }
 
@@ -494,8 +523,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void jog(const Json& msg, const Json& id, Clock::time_point received) {
     std::optional<std::int64_t> seq;
     if (const auto s = msg.find("seq"); s != msg.end() && !s->is_null()) {
-      if (!s->is_number_integer()) throw ApiError("seq", "must be an integer");
-      seq = s->get<std::int64_t>();
+      seq = parseInteger(*s, "seq", 0, kMaxSeq);
       if (last_jog_seq_ && *seq <= *last_jog_seq_)
         throw ApiError("seq", "not newer than " + std::to_string(*last_jog_seq_) + ": ignored");
     }
@@ -529,7 +557,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       else jog_anchor_.reset();
     }
     requireFinite(reply);
-    pending_motion_ = std::make_shared<const std::string>(reply.dump());
+    pending_motion_ = std::make_shared<const std::string>(toWire(reply));
     maybeWrite();
   }
 
@@ -614,7 +642,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 };
 
 void Shared::broadcastControl() {
-  for (auto& s : liveSessions()) s->postControl(std::make_shared<const std::string>(controlMessage(s->id()).dump()));
+  for (auto& s : liveSessions()) s->postControl(std::make_shared<const std::string>(toWire(controlMessage(s->id()))));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -665,8 +693,26 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (ec == http::error::body_limit) return fatal(http::status::payload_too_large, "body", "body over " + std::to_string(shared_.config.body_limit) + " bytes");
     if (ec) return fatal(http::status::bad_request, "request", "malformed HTTP: " + ec.message());
     http::request<http::string_body> req = parser_->release();
-    queueWrite(handle(req));
+    queueWrite(guardedHandle(req));
     if (queue_.size() < shared_.config.pipeline_limit) doRead();
+  }
+
+  // The HTTP session's net (as WsSession::guarded): a route that throws is a 500 for this
+  // request, counted and logged, and the server keeps serving. Client input never lands here.
+  http::message_generator guardedHandle(const http::request<http::string_body>& req) {
+    const char* what = "an exception that is not std::exception";
+    try {
+      return handle(req);
+    } catch (const std::exception& e) {
+      shared_.internalError(std::string("HTTP ") + std::string(req.method_string()) + " " +
+                                std::string(stripQuery(req.target())), e.what());
+    } catch (...) {
+      shared_.internalError("HTTP request", what);
+    }
+    http::response<http::string_body> res{http::status::internal_server_error, req.version()};
+    res.set(http::field::content_type, "application/json");
+    res.body() = R"({"error":{"field":"server","message":"internal error: the request was not executed"}})";
+    return finish(std::move(res), req);
   }
 
   // A reply that ends the connection (the parser state is unknown after an error).
@@ -677,7 +723,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res.set(http::field::content_type, "application/json");
     res.set(http::field::connection, "close");
     res.keep_alive(false);
-    res.body() = errorJson(field, message).dump();
+    res.body() = toWire(errorJson(field, message));
     res.prepare_payload();
     queueWrite(http::message_generator(std::move(res)));
   }
@@ -741,10 +787,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (!allow.empty()) res.set(http::field::allow, allow);
     try {
       requireFinite(body);
-      if (req.method() != http::verb::head) res.body() = body.dump();
+      if (req.method() != http::verb::head) res.body() = toWire(body);
     } catch (const std::exception& e) {
       res.result(http::status::internal_server_error);
-      res.body() = errorJson("reply", e.what()).dump();
+      res.body() = toWire(errorJson("reply", e.what()));
     }
     return finish(std::move(res), req);
   }
@@ -935,7 +981,7 @@ struct Server::Impl {
     for (const auto& e : shared.supervisor.takeEvents()) {
       Json w = warningJson(e.code, e.message, e.value, e.joint);
       w["op"] = "warning";
-      const auto msg = std::make_shared<const std::string>(w.dump());
+      const auto msg = std::make_shared<const std::string>(toWire(w));
       for (auto& s : shared.liveSessions()) s->post(msg);
     }
     const auto sessions = shared.liveSessions();
@@ -943,11 +989,11 @@ struct Server::Impl {
     const SupervisorSnapshot snap = shared.supervisor.snapshot();
     Json state = stateJson(shared.arm, snap, shared.stateContext(++state_seq), "");
     state["op"] = "state";
-    const auto observer_frame = std::make_shared<const std::string>(state.dump());
+    const auto observer_frame = std::make_shared<const std::string>(toWire(state));
     std::shared_ptr<const std::string> controller_frame;
     if (snap.controller) {
       state["you_control"] = true;
-      controller_frame = std::make_shared<const std::string>(state.dump());
+      controller_frame = std::make_shared<const std::string>(toWire(state));
     }
     for (auto& s : sessions)
       s->postState(snap.controller && s->id() == *snap.controller ? controller_frame : observer_frame);
@@ -1012,9 +1058,24 @@ void Server::run(bool handle_signals) {
   }
   impl_->accept();
   impl_->scheduleState();
+  // The last net (Beast's advanced server does the same): an exception that escapes a
+  // completion handler unwinds out of run(); log it and go back into the loop, so that no
+  // single connection can end the process and with it every other client and the e-stop path.
+  auto serve = [&s] {
+    for (;;) {
+      try {
+        s.ioc.run();
+        return;
+      } catch (const std::exception& e) {
+        s.internalError("the I/O loop", e.what());
+      } catch (...) {
+        s.internalError("the I/O loop", "an exception that is not std::exception");
+      }
+    }
+  };
   std::vector<std::thread> threads;
-  for (int i = 1; i < std::max(1, s.config.io_threads); ++i) threads.emplace_back([&s] { s.ioc.run(); });
-  s.ioc.run();
+  for (int i = 1; i < std::max(1, s.config.io_threads); ++i) threads.emplace_back(serve);
+  serve();
   for (auto& t : threads) t.join();
 }
 

@@ -77,6 +77,7 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
            {{"refused_jumps", s.refused_jumps},
             {"stale_holds", s.stale_holds},
             {"dropped_state_frames", c.dropped_state_frames},
+            {"internal_errors", c.internal_errors},
             {"driver_cycles", s.driver.cycles}}}};
 }
 

@@ -56,6 +56,45 @@ TEST(ParseRequest, RefusesWhatIsNotAFiniteJsonObject) {
   EXPECT_NE(requestError("{\"a\":" + deep).find("nested deeper"), std::string::npos);
 }
 
+// A 2-byte text ("\xc3\xa9", é, valid UTF-8) once ended the server: nlohmann's syntax error
+// quoted the one byte it had read (\xc3 alone), and serialising the error reply threw.
+TEST(ParseRequest, ErrorsAboutClientBytesAlwaysSerialise) {
+  for (const std::string& text : {std::string("\xc3\xa9"), std::string("{\"a\":\"\xff\"}"), std::string("\xe9"),
+                                 std::string("{\"\xc3\xa9\": tru\xc3"), std::string("{\"a\": \"\xed\xa0\x80\"}")}) {
+    try {
+      parseRequest(text);
+      ADD_FAILURE() << "accepted " << printable(text);
+    } catch (const ApiError& e) {
+      EXPECT_EQ(e.field(), "body");
+      EXPECT_EQ(firstInvalidUtf8(e.what()), std::string_view::npos) << printable(e.what());
+      Json reply = errorJson(e.field(), e.what());
+      EXPECT_NO_THROW(reply.dump()) << printable(e.what());
+    }
+  }
+  EXPECT_NE(requestError("{\"a\":\"\xff\"}").find("not UTF-8: byte 6 (\\xff)"), std::string::npos);
+  EXPECT_EQ(requestError("{\"name\":\"\xc3\xa9\xe2\x82\xac\xf0\x9f\xa4\x96\"}"), "");  // é, €, an emoji
+}
+
+TEST(Utf8, FindsTheFirstBadByte) {
+  EXPECT_EQ(firstInvalidUtf8(""), std::string_view::npos);
+  EXPECT_EQ(firstInvalidUtf8("plain \xc3\xa9 \xe2\x82\xac \xf4\x8f\xbf\xbf"), std::string_view::npos);
+  EXPECT_EQ(firstInvalidUtf8("ab\xc3"), 2u);              // truncated
+  EXPECT_EQ(firstInvalidUtf8("\xc0\xaf"), 0u);            // overlong
+  EXPECT_EQ(firstInvalidUtf8("x\xed\xa0\x80"), 1u);       // a surrogate
+  EXPECT_EQ(firstInvalidUtf8("\xf4\x90\x80\x80"), 0u);    // above U+10FFFF
+  EXPECT_EQ(firstInvalidUtf8("a\x80"), 1u);               // a continuation byte alone
+  EXPECT_EQ(printable("a\xc3\n\"b"), "a\\xc3\\x0a\"b");
+  // toWire never throws: a reply that still holds such bytes gets U+FFFD.
+  EXPECT_EQ(toWire(Json("\xc3")), "\"\xef\xbf\xbd\"");
+}
+
+TEST(ParseRequest, RefusesAKeyGivenTwice) {
+  EXPECT_EQ(requestError(R"({"op":"target","live":false,"live":true})"), "live: key given twice in one object");
+  EXPECT_EQ(requestError(R"({"pose":{"position":{"x":1,"x":2}}})"), "x: key given twice in one object");
+  // The same key in two different objects is fine.
+  EXPECT_EQ(requestError(R"({"a":{"x":1},"b":{"x":2},"c":[{"x":1},{"x":1}]})"), "");
+}
+
 TEST(ParsePose, AcceptsEachOrientationForm) {
   const Pose<double> q = parsePose(Json::parse(std::string("{") + kPosition + R"(,"orientation":{"x":0,"y":0.7071068,"z":0,"w":0.7071068}})"), "pose");
   const Pose<double> r = parsePose(Json::parse(std::string("{") + kPosition + R"(,"rpy":{"roll":0,"pitch":1.5707963267948966,"yaw":0}})"), "pose");

@@ -117,6 +117,16 @@ class RestApi(unittest.TestCase):
         self.assertBad("/api/v1/ik", {"pose": POSE, "options": {"variant": "fastest"}}, "options.variant")
         self.assertBad("/api/v1/ik", {"pose": POSE, "seed": {"name": ["a"] * 6, "position": [0] * 6}}, "seed.name")
 
+    def test_text_that_breaks_utf8_or_repeats_a_key_is_a_400(self):
+        # "\xc3\xa9" (é) once ended the server: the syntax error quoted a lone \xc3, and
+        # serialising the error reply threw; over REST it was a 500.
+        for raw in ("é".encode(), b"\xe9", b'{"pose": "\xff"}', b'{"pose": tru\xc3'):
+            err = self.assertBad("/api/v1/ik", None, "body", raw=raw)
+            err["message"].encode("utf-8")  # the reply itself is UTF-8
+        self.assertBad("/api/v1/ik", None, "pose", raw=b'{"pose": {}, "pose": {}}')
+        state = self.http.get(self.server.url("/api/v1/state"), timeout=30).json()
+        self.assertEqual(state["counters"]["internal_errors"], 0)
+
     def test_wrong_method_type_and_route(self):
         r = self.http.get(self.server.url("/api/v1/ik"), timeout=30)
         self.assertEqual(r.status_code, 405)

@@ -109,6 +109,27 @@ class WebSocket(ServerTestCase):
                 self.assertEqual((ack["id"], ack["estop"]), ("stop", True))
         self.run_async(go())
 
+    def test_any_client_text_leaves_the_server_serving(self):
+        # One 2-byte frame ("é") from an observer once aborted the server (the parse error
+        # quoted half a character and the error reply failed to serialise).
+        async def go():
+            async with self.connect() as other, self.connect() as ws:
+                await recv_op(other, "hello")
+                await recv_op(ws, "hello")
+                for text in ("é", "\u00e9\u00e9\u00e9", '{"op": "target", "id": "é", "pose": tru\u00e9', "€",
+                             '{"op":"ping","id":1,"id":2}'):
+                    await ws.send(text)
+                    err = await recv_op(ws, "error")
+                    self.assertIn(err["error"]["field"], ("body", "id"), (text, err))
+                await ws.send(json.dumps({"op": "ping", "id": "still"}))
+                self.assertEqual((await recv_op(ws, "pong"))["id"], "still")
+                await other.send(json.dumps({"op": "ping", "id": "other"}))
+                self.assertEqual((await recv_op(other, "pong"))["id"], "other")
+            self.assertServing()
+            state = requests.get(self.server.url("/api/v1/state"), timeout=30).json()
+            self.assertEqual(state["counters"]["internal_errors"], 0)
+        self.run_async(go())
+
     def test_oversized_message_closes_with_1009(self):
         async def go():
             async with self.connect() as ws:

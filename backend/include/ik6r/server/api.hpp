@@ -52,15 +52,35 @@ inline constexpr int kMaxJsonDepth = 32;
 inline constexpr double kMaxPositionMagnitude = 1000.0;  // m
 inline constexpr double kMaxJointMagnitude = 1000.0;     // rad
 
-// Parses a request body or WebSocket text; throws ApiError("body", ...) on syntax errors,
-// number overflow, depth over kMaxJsonDepth, or a top level that is not an object.
+// Parses a request body or WebSocket text; throws ApiError("body", ...) on text that is not
+// UTF-8, syntax errors, a key given twice in one object, number overflow, depth over
+// kMaxJsonDepth, or a top level that is not an object.
 Json parseRequest(std::string_view text);
+
+// The byte offset of the first byte that breaks UTF-8 (RFC 3629: no overlongs, no surrogates,
+// nothing above U+10FFFF), or npos when all of `text` is UTF-8.
+std::size_t firstInvalidUtf8(std::string_view text) noexcept;
+
+// `text` with every byte outside printable ASCII written as \xNN: for quoting a client's bytes
+// or a library's message (which may quote them) in an error reply.
+std::string printable(std::string_view text);
+
+// Serialises a reply for the wire. Never throws on text: a byte that is not UTF-8 becomes
+// U+FFFD, so that no message (an error that quotes a client's bytes) can fail to serialise.
+std::string toWire(const Json& j);
 
 // Fault matrix V6: a key this object does not know is an ApiError naming it ("seed.positon",
 // "unknown field; known here: ..."), so a typo reaches the client as an error and never as a
 // default it did not ask for (a seed ignored, limits left on or off). `field` is the object's
 // own path ("" for the top level).
 void allowOnly(const Json& obj, const std::string& field, std::initializer_list<std::string_view> known);
+
+// An integer in [lo, hi]; anything else (a float, a string, a value past int64 that nlohmann
+// keeps as unsigned, a value out of the range) is an ApiError naming `field`, never a wrapped
+// or truncated number (4294967299 read as an int is 3).
+std::int64_t parseInteger(const Json& j, const std::string& field, std::int64_t lo, std::int64_t hi);
+// Sequence numbers (`seq`): 0 .. 2^53 - 1, the integers a JavaScript number holds exactly.
+inline constexpr std::int64_t kMaxSeq = (std::int64_t{1} << 53) - 1;
 
 Pose<double> parsePose(const Json& j, const std::string& field);
 // sensor_msgs/JointState: position (6), name (optional, the arm's names in any order); header,

@@ -5,6 +5,7 @@
 // rule, Origin/Host/token checks, and a shutdown that holds the arm and closes with 1001.
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,9 @@ struct ServerConfig {
   std::chrono::seconds read_timeout{10};    // whole request (header + body)
   std::chrono::seconds ws_idle_timeout{10}; // pings at half of it, close at it
   std::chrono::seconds ws_handshake_timeout{10};
+  // Where the server reports what it caught and kept serving through (a handler that threw);
+  // the library never prints. Null: not reported (the counter in `state` still counts).
+  std::function<void(const std::string&)> log;
 };
 
 bool isLoopback(const std::string& address) noexcept;

@@ -14,6 +14,7 @@ struct StateContext {
   double stamp_s = 0;        // server steady clock
   int ws_clients = 0;        // connected WebSocket sessions
   std::uint64_t dropped_state_frames = 0;
+  std::uint64_t internal_errors = 0;  // handler faults caught by the session nets (should stay 0)
 };
 
 const char* linkStateName(dxl::LinkState s) noexcept;
