@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -29,6 +30,10 @@ constexpr const char* kUsage =
     "  --echo                echo each instruction back before the reply (half-duplex adapter)\n"
     "  --model-number ID=N   motor ID reports Model Number N (e.g. 53769, a PRO(A), to test refusals)\n"
     "  --seed N              seed of the simulated noise (default 1)\n"
+    "  --nonce N             this board's session nonce, 1..4294967295, in every motor's Model\n"
+    "                        Information (address 2, 4 bytes): a driver that reconnects checks it.\n"
+    "                        Default: a random value picked at start (kept across unplug/plug);\n"
+    "                        a restart given the same N is the same board power-cycled\n"
     "  --quiet               no log lines on stderr\n"
     "  --help\n";
 
@@ -98,6 +103,9 @@ int main(int argc, char** argv) {
     } else if (flag == "--seed") {
       if (!value(v) || !parseCount(v, n, (1LL << 53))) return usageError("--seed needs a non-negative integer");
       options.seed = static_cast<std::uint64_t>(n);
+    } else if (flag == "--nonce") {
+      if (!value(v) || !parseCount(v, n, 0xFFFFFFFFLL) || n == 0) return usageError("--nonce needs 1..4294967295");
+      options.nonce = static_cast<std::uint32_t>(n);
     } else if (flag == "--latency-ms") {
       if (!value(v) || !parseNumber(v, options.latency_ms) || options.latency_ms < 0 || options.latency_ms > 60000)
         return usageError("--latency-ms needs 0..60000");
@@ -140,6 +148,13 @@ int main(int argc, char** argv) {
     if (!known) return usageError("--fault: no motor with id " + std::to_string(id));
   }
 
+  // Not derived from --seed: two boards started alike must still differ (a second server's
+  // driver that reaches this board by a reused device name is told apart by it).
+  if (options.nonce == 0) {
+    std::random_device entropy;
+    while (options.nonce == 0) options.nonce = static_cast<std::uint32_t>(entropy());
+  }
+
   // Default pose: the 0,90,90,0,45,0 deg for the paper arm (inside its limits); for
   // any other arm the middle of each limited joint's range.
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -154,7 +169,7 @@ int main(int argc, char** argv) {
     } else if (!arm.arm.continuous[i]) {
       q = 0.5 * (arm.arm.lower[i] + arm.arm.upper[i]);
     }
-    ik6r::dxl::SimMotorSetup setup{joints[i].id, joints[i].model, joints[i].toPulses(q), 0};
+    ik6r::dxl::SimMotorSetup setup{joints[i].id, joints[i].model, joints[i].toPulses(q), 0, options.nonce};
     for (const auto& [id, number] : model_numbers)
       if (id == joints[i].id) setup.model_number = static_cast<std::uint16_t>(number);
     motors.push_back(setup);

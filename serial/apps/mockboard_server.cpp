@@ -93,7 +93,7 @@ class Server {
     if (!plug(error)) return false;
     std::printf("%s\n", endpoint_.c_str());
     std::fflush(stdout);
-    log("serving " + endpoint_);
+    log("serving " + endpoint_ + " (session nonce " + std::to_string(options_.nonce) + " in Model Information)");
     return true;
   }
 
@@ -574,7 +574,7 @@ class Server {
       << ",\"dropped\":" << c.dropped << ",\"corrupted\":" << c.corrupted << ",\"truncated\":" << c.truncated
       << ",\"junked\":" << c.junked << ",\"bad_instructions\":" << bad_instructions_
       << ",\"plugged\":" << (plugged_ ? "true" : "false") << ",\"latency_ms\":" << number(latency_ms_)
-      << ",\"t\":" << number(now_s());
+      << ",\"t\":" << number(now_s()) << ",\"nonce\":" << options_.nonce;
     array("torque", [](const JointMotor&, const SimMotor& m) { return std::string(m.torqueOn() ? "true" : "false"); });
     array("present_rad", [](const JointMotor& j, const SimMotor& m) { return number(j.toJoint(m.presentPulses())); });
     array("goal_rad", [](const JointMotor& j, const SimMotor& m) { return number(j.toJoint(m.goalPulses())); });

@@ -19,6 +19,7 @@ struct Options {
   std::string control_path;
   std::string record_path;
   std::uint64_t seed = 1;
+  std::uint32_t nonce = 0;     // this session's Model Information on every motor (never 0 once started)
   bool quiet = false;
   bool echo = false;           // echo every instruction back first (a half-duplex adapter)
   double latency_ms = 0;

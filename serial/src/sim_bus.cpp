@@ -15,7 +15,7 @@ struct Item {
 // The items of dynamixel.md 2.2 (Indirect Address/Data and External Port are not simulated:
 // writing them is an Access Error, reading gives zeros).
 constexpr Item kItems[] = {
-    {pro::kModelNumber, 2, false},      {2, 4, false},  // Model Information
+    {pro::kModelNumber, 2, false},      {pro::kModelInformation, 4, false},
     {pro::kFirmwareVersion, 1, false},  {pro::kId, 1, true},
     {pro::kBaudRate, 1, true},          {pro::kReturnDelayTime, 1, true},
     {pro::kOperatingMode, 1, true},     {pro::kHomingOffset, 4, true},
@@ -65,6 +65,7 @@ bool touchesGoalPosition(std::uint16_t address, std::size_t length) noexcept {
 
 SimMotor::SimMotor(const SimMotorSetup& setup) : id_(setup.id), model_(setup.model) {
   set16(pro::kModelNumber, static_cast<std::int16_t>(setup.model_number != 0 ? setup.model_number : model_->number));
+  set32(pro::kModelInformation, static_cast<std::int32_t>(setup.model_information));
   table_[pro::kFirmwareVersion] = 0;
   table_[pro::kId] = id_;
   table_[pro::kBaudRate] = 3;

@@ -3,6 +3,8 @@
 
 #include <sys/stat.h>
 
+#include <cerrno>
+#include <climits>
 #include <cmath>
 
 #include "ik6r/dxl/bus.hpp"
@@ -177,6 +179,85 @@ TEST(MockBoardCli, RecordsEveryInstructionAsJsonLines) {
   EXPECT_NEAR(goals[0], 1000 * 3.14159265358979323846 / 250961, 1e-9);
   EXPECT_NE(lines[2].find("\"inst\":\"sync_read\""), std::string::npos) << lines[2];
   EXPECT_FALSE(jsonField(lines[2], "t").empty());
+}
+
+std::string readLink(const std::string& path) {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink(path.c_str(), buf, sizeof buf - 1);
+  return n > 0 ? std::string(buf, std::size_t(n)) : std::string();
+}
+
+std::uint32_t modelInformation(Bus& bus, std::uint8_t id) {
+  const Reply r = bus.read(id, pro::kModelInformation, 4);
+  EXPECT_TRUE(r.ok()) << int(id) << " " << to_string(r.status);
+  return r.ok() && r.data.size() == 4 ? readLe32(r.data.data()) : 0;
+}
+
+// The stable name a driver reopens: always the current slave, gone while unplugged (as udev
+// removes /dev/serial/by-id/... with the adapter) and at exit, never a stale /dev/pts/N.
+TEST(MockBoardCli, LinkFollowsTheSlaveAcrossPlugAndGoesAtExit) {
+  MockBoardProcess mock;
+  EXPECT_EQ(readLink(mock.link()), mock.endpoint());
+  ASSERT_EQ(mock.control("unplug"), "ok");
+  struct stat st {};
+  EXPECT_NE(::lstat(mock.link().c_str(), &st), 0);
+  ASSERT_EQ(mock.control("plug"), "ok");
+  const std::string slave = mock.readLine(std::chrono::seconds(10));
+  ASSERT_EQ(slave.rfind("/dev/pts/", 0), 0u) << slave;
+  EXPECT_EQ(readLink(mock.link()), slave);
+  EXPECT_NE(::lstat((mock.link() + ".tmp").c_str(), &st), 0);  // renewed by rename, no leftover
+  std::string error;
+  auto transport = openTransport(mock.link(), 1000000, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  EXPECT_TRUE(bus.ping(4).ok());
+  transport.reset();
+  mock.kill(SIGTERM);
+  EXPECT_NE(::lstat(mock.link().c_str(), &st), 0);
+  EXPECT_EQ(errno, ENOENT);
+}
+
+// The session nonce a reconnecting driver checks: in Model Information (address 2, 4 bytes,
+// read-only), the same on every motor of one board, kept across unplug/plug.
+TEST(MockBoardCli, ModelInformationCarriesTheSessionNonce) {
+  MockBoardProcess mock({"--nonce", "305419896"});  // 0x12345678
+  EXPECT_EQ(jsonField(mock.control("stats"), "nonce"), "305419896");
+  std::string error;
+  auto transport = openTransport(mock.link(), 1000000, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  for (std::uint8_t id = 1; id <= 6; ++id) EXPECT_EQ(modelInformation(bus, id), 0x12345678u) << int(id);
+  const Reply w = bus.write(1, pro::kModelInformation, le32(7));
+  ASSERT_TRUE(w.ok());
+  EXPECT_EQ(w.error, static_cast<std::uint8_t>(ErrorNumber::access));
+  ASSERT_EQ(mock.control("unplug"), "ok");
+  ASSERT_EQ(mock.control("plug"), "ok");
+  auto again = openTransport(mock.link(), 1000000, error);
+  ASSERT_TRUE(again) << error;
+  Bus bus2(*again, std::chrono::milliseconds(200));
+  EXPECT_EQ(modelInformation(bus2, 3), 0x12345678u);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--nonce"}, {"--nonce", "0"}, {"--nonce", "4294967296"}, {"--nonce", "x"}}) {
+    const auto r = test::runToEnd(args, std::chrono::seconds(20));
+    EXPECT_EQ(r.exit_code, 2) << args.back();
+  }
+}
+
+TEST(MockBoardCli, EachBoardPicksItsOwnNonce) {
+  MockBoardProcess a, b;
+  std::string error;
+  auto ta = openTransport(a.link(), 1000000, error);
+  ASSERT_TRUE(ta) << error;
+  auto tb = openTransport(b.link(), 1000000, error);
+  ASSERT_TRUE(tb) << error;
+  Bus bus_a(*ta, std::chrono::milliseconds(200));
+  Bus bus_b(*tb, std::chrono::milliseconds(200));
+  const std::uint32_t na = modelInformation(bus_a, 1);
+  const std::uint32_t nb = modelInformation(bus_b, 1);
+  EXPECT_NE(na, 0u);
+  EXPECT_NE(nb, 0u);
+  EXPECT_NE(na, nb);
+  EXPECT_EQ(jsonField(a.control("stats"), "nonce"), std::to_string(na));
 }
 
 TEST(MockBoardCli, SigtermExitsCleanly) {

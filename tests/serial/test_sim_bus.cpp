@@ -161,6 +161,32 @@ TEST(SimBus, FaultLatchesUntilReboot) {
   EXPECT_EQ(decodeAll(replies).at(0).error, 0);
 }
 
+TEST(SimBus, ModelInformationIsReadOnlyAndSurvivesAReboot) {
+  std::vector<SimMotorSetup> motors = sixMotors();
+  for (SimMotorSetup& m : motors) m.model_information = 0xA1B2C3D4u;
+  SimBus bus(motors, 1);
+  std::vector<SimReply> replies;
+  bus.handle(syncReadPacket(pro::kModelInformation, 4, {1, 6}), replies);
+  auto packets = decodeAll(replies);
+  ASSERT_EQ(packets.size(), 2u);
+  for (const Packet& p : packets) EXPECT_EQ(readLe32(p.params.data()), 0xA1B2C3D4u) << int(p.id);
+  replies.clear();
+  bus.handle(writePacket(2, pro::kModelInformation, le32(1)), replies);
+  EXPECT_EQ(decodeAll(replies).at(0).error, static_cast<std::uint8_t>(ErrorNumber::access));
+  replies.clear();
+  bus.handle(rebootPacket(2), replies);
+  replies.clear();
+  bus.handle(readPacket(2, pro::kModelInformation, 4), replies);
+  packets = decodeAll(replies);
+  ASSERT_EQ(packets.size(), 1u);
+  EXPECT_EQ(readLe32(packets[0].params.data()), 0xA1B2C3D4u);
+  // Without a value (the default) it reads zero, as on a table nobody filled in.
+  SimBus plain(sixMotors(), 1);
+  replies.clear();
+  plain.handle(readPacket(1, pro::kModelInformation, 4), replies);
+  EXPECT_EQ(readLe32(decodeAll(replies).at(0).params.data()), 0u);
+}
+
 TEST(SimBus, InjectedFaultsApplyToTheNextReplies) {
   SimBus bus(sixMotors(), 1);
   bus.faults().drop_replies = 1;

@@ -10,6 +10,7 @@ namespace ik6r::dxl {
 
 namespace pro {
 constexpr std::uint16_t kModelNumber = 0;         // 2, R
+constexpr std::uint16_t kModelInformation = 2;    // 4, R (the mock keeps its session nonce here)
 constexpr std::uint16_t kFirmwareVersion = 6;     // 1, R
 constexpr std::uint16_t kId = 7;                  // 1
 constexpr std::uint16_t kBaudRate = 8;            // 1

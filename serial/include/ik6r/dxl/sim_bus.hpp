@@ -18,6 +18,9 @@ struct SimMotorSetup {
   const ModelSpec* model = nullptr;
   std::int32_t initial_pulses = 0;
   std::uint16_t model_number = 0;  // reported Model Number; 0: the model's own (tests fake others)
+  // Model Information (address 2, 4 bytes, read-only; zero on a fresh table). ik6r-mockboard puts
+  // its per-session nonce here, so a driver that reconnects can tell this board from another.
+  std::uint32_t model_information = 0;
 };
 
 class SimMotor {
