@@ -6,12 +6,19 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "termios_speed.hpp"
 
@@ -47,7 +54,15 @@ class FdTransport final : public Transport {
  public:
   FdTransport(int fd, bool socket, double seconds_per_byte, std::string description)
       : fd_(fd), socket_(socket), seconds_per_byte_(seconds_per_byte), description_(std::move(description)) {}
-  ~FdTransport() override { ::close(fd_); }
+  ~FdTransport() override {
+    if (!socket_) {
+      // Exclusive mode is a flag of the tty, not of this descriptor: left set, it would outlive
+      // us where something else keeps the tty open (the mock board holds its pty slave).
+      ::ioctl(fd_, TIOCNXCL);
+      ::flock(fd_, LOCK_UN);
+    }
+    ::close(fd_);
+  }
   FdTransport(const FdTransport&) = delete;
   FdTransport& operator=(const FdTransport&) = delete;
 
@@ -140,10 +155,42 @@ std::string errnoText(const char* what, const std::string& path) {
   return std::string(what) + " " + path + ": " + std::strerror(errno);
 }
 
+// The pid holding an flock on the file behind `fd`, from /proc/locks; 0 if not found.
+long flockHolder(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return 0;
+  char key[64];
+  std::snprintf(key, sizeof key, "%02x:%02x:%llu", major(st.st_dev), minor(st.st_dev),
+                static_cast<unsigned long long>(st.st_ino));
+  std::ifstream locks("/proc/locks");
+  std::string line;
+  while (std::getline(locks, line)) {
+    // "1: FLOCK  ADVISORY  WRITE 1234 00:19:6 0 EOF"
+    std::istringstream in(line);
+    std::string number, kind, mode, access, device;
+    long pid = 0;
+    if (in >> number >> kind >> mode >> access >> pid >> device && kind == "FLOCK" && device == key) return pid;
+  }
+  return 0;
+}
+
+std::string inUse(const std::string& path, long pid) {
+  return path + " is in use by another process" + (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
+         ": one bus, one driver";
+}
+
+// Opened so that one bus has one driver: flock(LOCK_EX|LOCK_NB) before anything touches the
+// line (another ik6r driver, or any tool that locks the same way, is refused), then TIOCEXCL so
+// that later opens by unprivileged processes fail with EBUSY. Both end with the transport.
 std::unique_ptr<Transport> openTty(const std::string& path, int baud, std::string& error) {
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
-    error = errnoText("cannot open", path);
+    error = errno == EBUSY ? inUse(path, 0) : errnoText("cannot open", path);
+    return nullptr;
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    error = errno == EWOULDBLOCK ? inUse(path, flockHolder(fd)) : errnoText("cannot lock", path);
+    ::close(fd);
     return nullptr;
   }
   struct termios tio {};
@@ -170,6 +217,11 @@ std::unique_ptr<Transport> openTty(const std::string& path, int baud, std::strin
   }
   if (speed == B0 && !detail::setCustomBaud(fd, baud)) {
     error = errnoText(("cannot set " + std::to_string(baud) + " baud on").c_str(), path);
+    ::close(fd);
+    return nullptr;
+  }
+  if (::ioctl(fd, TIOCEXCL) != 0) {
+    error = errnoText("cannot take exclusive use of", path);
     ::close(fd);
     return nullptr;
   }

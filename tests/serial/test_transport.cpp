@@ -4,11 +4,16 @@
 
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <cstdlib>
+
+#include "mockboard_process.hpp"
 
 namespace ik6r::dxl {
 namespace {
@@ -90,6 +95,59 @@ TEST(Transport, PtyRoundTripTimeoutAndHangUp) {
   pty.master = -1;
   EXPECT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
   EXPECT_EQ(t->writeAll(out, 3, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
+}
+
+// Two drivers on one bus is how one server's probes reached another server's motors: the
+// second open of a port, by any path that leads to it, is refused and names the device.
+TEST(Transport, SecondOpenOfAPortIsRefusedAsInUse) {
+  PtyPair pty;
+  const test::ScopedTempDir dir;
+  const std::string link = dir.path + "/bus";
+  ASSERT_EQ(::symlink(pty.slave.c_str(), link.c_str()), 0);
+  std::string error;
+  auto first = openTransport(pty.slave, 1000000, error);
+  ASSERT_TRUE(first) << error;
+  for (const std::string& path : {pty.slave, link}) {
+    error.clear();
+    EXPECT_EQ(openTransport(path, 1000000, error), nullptr) << path;
+    EXPECT_NE(error.find(path + " is in use by another process"), std::string::npos) << error;
+    EXPECT_NE(error.find("(pid " + std::to_string(::getpid()) + ")"), std::string::npos) << error;  // the holder
+  }
+  // Released on close: the next driver gets it.
+  first.reset();
+  auto second = openTransport(link, 1000000, error);
+  EXPECT_TRUE(second) << error;
+  ::unlink(link.c_str());
+}
+
+// The lock is the ordinary flock(2) any other program sees, and the tty is in exclusive mode
+// (TIOCEXCL) while held; both are dropped on close.
+TEST(Transport, HoldsAnFlockAndExclusiveModeUntilClosed) {
+  PtyPair pty;
+  std::string error;
+  auto t = openTransport(pty.slave, 1000000, error);
+  ASSERT_TRUE(t) << error;
+  const int probe = ::open(pty.slave.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);  // root passes TIOCEXCL
+  ASSERT_GE(probe, 0);
+  int exclusive = -1;
+  ASSERT_EQ(::ioctl(probe, TIOCGEXCL, &exclusive), 0);
+  EXPECT_EQ(exclusive, 1);
+  EXPECT_NE(::flock(probe, LOCK_EX | LOCK_NB), 0);
+  EXPECT_EQ(errno, EWOULDBLOCK);
+  // Another process is refused as well.
+  const pid_t child = ::fork();
+  if (child == 0) {
+    std::string e;
+    ::_exit(openTransport(pty.slave, 1000000, e) == nullptr && e.find("in use") != std::string::npos ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  t.reset();
+  ASSERT_EQ(::ioctl(probe, TIOCGEXCL, &exclusive), 0);
+  EXPECT_EQ(exclusive, 0);
+  EXPECT_EQ(::flock(probe, LOCK_EX | LOCK_NB), 0);
+  ::close(probe);
 }
 
 TEST(Transport, NonStandardRateOnAPty) {

@@ -37,7 +37,9 @@ class Transport {
 bool isSupportedBaud(int baud) noexcept;
 
 // "tcp://host:port" opens a TCP connection (baud only sets the timeout estimate); anything
-// else is a tty path opened raw 8N1 at `baud`. nullptr plus a message on failure.
+// else is a tty path opened raw 8N1 at `baud`, O_NOCTTY, exclusively: flock(LOCK_EX|LOCK_NB)
+// and TIOCEXCL, both released when the transport is destroyed. nullptr plus a message on
+// failure; a port held by another driver gives "PATH is in use by another process (pid N)...".
 std::unique_ptr<Transport> openTransport(const std::string& port, int baud, std::string& error,
                                          std::chrono::milliseconds connect_timeout = std::chrono::milliseconds(2000));
 
