@@ -29,7 +29,10 @@ constexpr const char* kUsage =
     "  state                                  GET  /api/v1/state\n"
     "  move (--joints q1 .. q6 | --position X Y Z (--quaternion ..|--rpy ..|--matrix ..))\n"
     "       [--arm]                           take control (and arm), then POST /api/v1/move\n"
-    "  estop [--reset]                        POST /api/v1/estop (or /estop/reset)\n"
+    "  estop [--reset]                        POST /api/v1/estop (or take control, then /estop/reset)\n"
+    "  release                                POST /api/v1/control/release (needs the lease)\n"
+    "Control is a lease: the call that takes it prints the lease on stderr; later calls that act\n"
+    "as the holder (move, estop --reset, release) give it with --lease L or IK6R_LEASE.\n"
     "Units are SI (m, rad). The reply is printed as JSON on stdout.\n";
 
 int usage(const std::string& message) {
@@ -44,7 +47,7 @@ bool parseNumber(const char* s, double& out) {
 }
 
 struct Args {
-  std::string call, url, token, client, variant;
+  std::string call, url, token, client, variant, lease;
   double timeout_s = 10;
   std::vector<double> position, quaternion, rpy, matrix, seed, joints, positional;
   bool arm = false, reset = false;
@@ -89,6 +92,7 @@ bool parseArgs(int argc, char** argv, Args& a, std::string& error) {
     if (f == "--url") ok = text(a.url);
     else if (f == "--token") ok = text(a.token);
     else if (f == "--client") ok = text(a.client);
+    else if (f == "--lease") ok = text(a.lease);
     else if (f == "--variant") ok = text(a.variant);
     else if (f == "--timeout") {
       std::string t;
@@ -159,6 +163,11 @@ class Remote {
     client_.set_write_timeout(seconds, micros);
     if (!a.token.empty()) headers_.emplace("Authorization", "Bearer " + a.token);
     if (!a.client.empty()) headers_.emplace("X-Ik6r-Client", a.client);
+    setLease(a.lease);
+  }
+  void setLease(const std::string& lease) {
+    headers_.erase("X-Ik6r-Lease");
+    if (!lease.empty()) headers_.emplace("X-Ik6r-Lease", lease);
   }
 
   // HTTP status (0 if no reply) and the parsed body (null if it was not JSON).
@@ -201,8 +210,22 @@ int runRemote(int argc, char** argv) {
   Args a;
   std::string error;
   if (!parseArgs(argc, argv, a, error)) return usage(error);
+  if (a.lease.empty())
+    if (const char* env = std::getenv("IK6R_LEASE"); env != nullptr) a.lease = env;
   Remote remote(a);
   Json reply;
+  // Takes control (or confirms it under the lease given) and keeps the lease for the calls
+  // that follow; a new lease is printed, so the next command can act as the same holder.
+  auto takeControl = [&]() {
+    const int status = remote.call("POST", "/api/v1/control/request", nullptr, reply);
+    if (status != 200) return status;
+    const std::string lease = reply.value("lease", std::string());
+    if (!lease.empty() && lease != a.lease)
+      std::fprintf(stderr, "ik6r remote: control lease %s (give --lease %s or IK6R_LEASE to later calls)\n",
+                   lease.c_str(), lease.c_str());
+    remote.setLease(lease);
+    return status;
+  };
 
   if (a.call == "ik") {
     Json body;
@@ -221,7 +244,12 @@ int runRemote(int argc, char** argv) {
     return report(remote.call("POST", "/api/v1/fk", &body, reply), reply);
   }
   if (a.call == "state") return report(remote.call("GET", "/api/v1/state", nullptr, reply), reply);
-  if (a.call == "estop") return report(remote.call("POST", a.reset ? "/api/v1/estop/reset" : "/api/v1/estop", nullptr, reply), reply);
+  if (a.call == "estop") {
+    if (!a.reset) return report(remote.call("POST", "/api/v1/estop", nullptr, reply), reply);
+    if (const int status = takeControl(); status != 200) return report(status, reply);
+    return report(remote.call("POST", "/api/v1/estop/reset", nullptr, reply), reply);
+  }
+  if (a.call == "release") return report(remote.call("POST", "/api/v1/control/release", nullptr, reply), reply);
   if (a.call == "move") {
     Json body;
     if (!a.joints.empty()) {
@@ -231,7 +259,7 @@ int runRemote(int argc, char** argv) {
       if (!poseJson(a, body["pose"], error)) return usage(error);
       if (!a.seed.empty()) body["seed"] = {{"position", a.seed}};
     }
-    int status = remote.call("POST", "/api/v1/control/request", nullptr, reply);
+    int status = takeControl();
     if (status != 200) return report(status, reply);
     if (a.arm) {
       status = remote.call("POST", "/api/v1/arm", nullptr, reply);
@@ -239,5 +267,5 @@ int runRemote(int argc, char** argv) {
     }
     return report(remote.call("POST", "/api/v1/move", &body, reply), reply, 202);
   }
-  return usage("unknown call '" + a.call + "' (ik, fk, state, move, estop)");
+  return usage("unknown call '" + a.call + "' (ik, fk, state, move, estop, release)");
 }

@@ -112,11 +112,15 @@ void parseLikeWebSocket(const World& w, std::string_view text) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static World w;
-  static bool armed = [] {
-    (void)w.supervisor.requestControl("rest");
-    return w.supervisor.arm("rest").ok();
+  // Control as a REST client takes it: the lease from control/request rides on every request.
+  static const std::string lease = [] {
+    RestRequest r;
+    r.method = "POST";
+    r.path = "/api/v1/control/request";
+    const RestReply granted = w.api.handle(r);
+    (void)w.supervisor.arm("rest");
+    return granted.body.value("lease", std::string());
   }();
-  (void)armed;
   if (size == 0) return 0;
   const std::string_view body(reinterpret_cast<const char*>(data + 1), size - 1);
   const std::size_t pick = data[0] % (kRouteCount + 2);
@@ -125,6 +129,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     r.method = kRoutes[pick].method;
     r.path = kRoutes[pick].path;
     r.body = body;
+    r.lease = lease;
     checkReply(w.api.handle(r));
     for (int i = 0; i < 2; ++i) w.supervisor.tick(Supervisor::Clock::now());  // let a /move reach the driver
     for (const auto& goal : w.driver.goals)

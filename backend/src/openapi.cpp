@@ -124,7 +124,10 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
                         {"tcp_pose", ref("Pose")}}},
                       {"required", {"seq", "stamp", "mode", "reasons", "estop", "armed", "controller", "commanded", "measured", "tcp_pose", "link", "motors"}}};
   schemas["Control"] = {{"type", "object"},
-                        {"properties", {{"owner", {{"type", "string"}, {"nullable", true}}}, {"you", {{"type", "boolean"}}}}},
+                        {"properties", {{"owner", {{"type", "string"}, {"nullable", true}}},
+                                        {"you", {{"type", "boolean"}}},
+                                        {"lease", {{"type", "string"}, {"description", "when granted: send as X-Ik6r-Lease"}}},
+                                        {"error_code", ref("ErrorCode")}}},
                         {"required", {"owner", "you"}}};
   schemas["MoveRequest"] = {{"type", "object"},
                             {"description", "exactly one of joint_state, pose (+ seed, options)"},
@@ -169,20 +172,21 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
   paths["/api/v1/fk"]["post"] = fk_op;
   paths["/fk"]["post"] = fk_op;
   paths["/api/v1/move"]["post"] = operation(
-      "Joint or pose target for the arm (needs control and an armed supervisor)",
+      "Joint or pose target for the arm (needs control, its X-Ik6r-Lease and an armed supervisor; at most 0.5 rad "
+      "per joint from the commanded joints, followed for at most 3 s)",
       with({{"202", reply("accepted: the supervisor moves there within its speed limits", "MoveReply")},
             {"400", bad}, {"409", conflict}, {"422", reply("unreachable, outside the limits, or refused", "Refusal")},
             {"423", locked}}),
       ref("MoveRequest"), fk_example);
   paths["/api/v1/estop"]["post"] = operation("Latch the e-stop (anyone)", with({{"200", reply("latched", "Estop")}}));
-  paths["/api/v1/estop/reset"]["post"] = operation("Release the e-stop latch (needs control; stays disarmed)",
+  paths["/api/v1/estop/reset"]["post"] = operation("Release the e-stop latch (needs control and its lease; stays disarmed)",
                                                    with({{"200", reply("released", "Estop")}, {"409", conflict}}));
-  paths["/api/v1/arm"]["post"] = operation("Arm (needs control, no e-stop, link connected)",
+  paths["/api/v1/arm"]["post"] = operation("Arm (needs control and its lease, no e-stop, link connected)",
                                            with({{"200", reply("armed", "Armed")}, {"409", conflict}, {"423", locked}}));
   paths["/api/v1/disarm"]["post"] = operation("Disarm and hold (anyone)", with({{"200", reply("disarmed", "Armed")}}));
-  paths["/api/v1/control/request"]["post"] = operation("Take control (granted when nobody else holds it)",
+  paths["/api/v1/control/request"]["post"] = operation("Take control (granted when nobody else holds it); the reply's lease goes in X-Ik6r-Lease",
                                                        with({{"200", reply("granted", "Control")}, {"409", reply("another client holds control", "Control")}}));
-  paths["/api/v1/control/release"]["post"] = operation("Give control back (disarms)", with({{"200", reply("released", "Control")}}));
+  paths["/api/v1/control/release"]["post"] = operation("Give control back (disarms; needs the lease)", with({{"200", reply("released", "Control")}}));
 
   return {{"openapi", "3.0.3"},
           {"info",
@@ -190,7 +194,8 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
             {"version", version},
             {"description", "REST API of ik6r-server (docs/protocol.md). SI units; poses are geometry_msgs/Pose, "
                             "joints sensor_msgs/JointState. The X-Ik6r-Client header names the caller for control "
-                            "ownership. When the server requires a token, send Authorization: Bearer TOKEN."}}},
+                            "ownership; control/request hands out a lease that the holder's later calls carry as "
+                            "X-Ik6r-Lease. When the server requires a token, send Authorization: Bearer TOKEN."}}},
           {"servers", {{{"url", "/"}}}},
           {"components",
            {{"schemas", std::move(schemas)},

@@ -2,6 +2,9 @@
 
 #include "ik6r/server/openapi.hpp"
 
+#include <cstdio>
+#include <random>
+
 namespace ik6r::server {
 namespace {
 
@@ -11,6 +14,25 @@ RestReply bad(const ApiError& e) { return {400, errorJson(e.field(), e.what()), 
 
 RestReply methodNotAllowed(const char* allow) {
   return {405, errorJson("method", std::string("use ") + allow), allow, ""};
+}
+
+// 128 random bits as hex: a lease is a secret among local processes, not a password.
+std::string newLease() {
+  static std::mutex m;
+  static std::random_device device;
+  static std::mt19937_64 rng(((std::uint64_t{device()} << 32) ^ device()));
+  std::lock_guard lock(m);
+  char buf[33];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(rng()),
+                static_cast<unsigned long long>(rng()));
+  return buf;
+}
+
+bool sameSecret(std::string_view a, std::string_view b) noexcept {
+  if (a.size() != b.size()) return false;
+  unsigned char d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return d == 0;
 }
 
 Json parseBody(std::string_view body) {
@@ -39,6 +61,33 @@ bool RestApi::isPublicPath(std::string_view path) noexcept { return path == "/ap
 Json RestApi::controlJson(const std::string& client) const {
   const auto owner = supervisor_.controller();
   return {{"owner", owner ? Json(*owner) : Json(nullptr)}, {"you", owner && *owner == client}};
+}
+
+std::string RestApi::actingClient(const RestRequest& r) const {
+  const auto owner = supervisor_.controller();
+  if (!owner || *owner != r.client) return r.client;  // not the holder either way
+  std::lock_guard lock(lease_mutex_);
+  if (lease_holder_ == r.client && !lease_.empty() && sameSecret(r.lease, lease_)) return r.client;
+  return r.client + " (without its lease)";
+}
+
+RestReply RestApi::requestControl(const RestRequest& r) const {
+  const auto owner = supervisor_.controller();
+  if (owner && *owner == r.client && actingClient(r) != r.client) {
+    Json body = controlJson("");
+    body["error_code"] = errorCodeJson(kControlFailed, r.client + " holds control under a lease this request does not carry "
+                                                                  "(X-Ik6r-Lease); name yourself with X-Ik6r-Client");
+    return {409, std::move(body), "", ""};
+  }
+  if (!supervisor_.requestControl(r.client)) return {409, controlJson(r.client), "", ""};
+  Json body = controlJson(r.client);
+  std::lock_guard lock(lease_mutex_);
+  if (!(lease_holder_ == r.client && sameSecret(r.lease, lease_))) {
+    lease_holder_ = r.client;
+    lease_ = newLease();
+  }
+  body["lease"] = lease_;
+  return {200, std::move(body), "", ""};
 }
 
 RestReply RestApi::refusal(const Verdict& v) const {
@@ -72,8 +121,9 @@ RestReply RestApi::fk(const RestRequest& r) const {
 
 RestReply RestApi::move(const RestRequest& r) const {
   const Json body = parseBody(r.body);
+  const std::string client = actingClient(r);
   // Refuse early (409/423) before parsing further: the caller learns the real obstacle.
-  if (Verdict v = supervisor_.mayCommand(r.client); !v.ok()) return refusal(v);
+  if (Verdict v = supervisor_.mayCommand(client); !v.ok()) return refusal(v);
   const bool has_joints = body.contains("joint_state"), has_pose = body.contains("pose");
   if (has_joints == has_pose) throw ApiError("body", "give exactly one of joint_state, pose");
   Joints<double> target{};
@@ -90,7 +140,7 @@ RestReply RestApi::move(const RestRequest& r) const {
     }
     target = a.best.solution.q;
   }
-  if (Verdict v = supervisor_.moveTarget(r.client, target); !v.ok()) return refusal(v);
+  if (Verdict v = supervisor_.moveTarget(client, target, r.received); !v.ok()) return refusal(v);
   return {202, {{"accepted", true}, {"target", jointStateJson(arm_, target)}}, "", ""};
 }
 
@@ -108,7 +158,7 @@ RestReply RestApi::handle(const RestRequest& r) const {
     if (route == "/openapi.json") return get ? RestReply{200, openapi_, "", ""} : methodNotAllowed("GET");
     if (route == "/state") {
       if (!get) return methodNotAllowed("GET");
-      return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), r.client), "", ""};
+      return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), actingClient(r)), "", ""};
     }
     if (route == "/ik") return post ? ik(r) : methodNotAllowed("POST");
     if (route == "/fk") return post ? fk(r) : methodNotAllowed("POST");
@@ -120,12 +170,12 @@ RestReply RestApi::handle(const RestRequest& r) const {
     }
     if (route == "/estop/reset") {
       if (!post) return methodNotAllowed("POST");
-      if (Verdict v = supervisor_.resetEstop(r.client); !v.ok()) return refusal(v);
+      if (Verdict v = supervisor_.resetEstop(actingClient(r)); !v.ok()) return refusal(v);
       return {200, {{"estop", false}}, "", ""};
     }
     if (route == "/arm") {
       if (!post) return methodNotAllowed("POST");
-      if (Verdict v = supervisor_.arm(r.client); !v.ok()) return refusal(v);
+      if (Verdict v = supervisor_.arm(actingClient(r)); !v.ok()) return refusal(v);
       return {200, {{"armed", true}}, "", ""};
     }
     if (route == "/disarm") {
@@ -135,13 +185,13 @@ RestReply RestApi::handle(const RestRequest& r) const {
     }
     if (route == "/control/request") {
       if (!post) return methodNotAllowed("POST");
-      const bool granted = supervisor_.requestControl(r.client);
-      return {granted ? 200u : 409u, controlJson(r.client), "", ""};
+      return requestControl(r);
     }
     if (route == "/control/release") {
       if (!post) return methodNotAllowed("POST");
-      supervisor_.releaseControl(r.client);
-      return {200, controlJson(r.client), "", ""};
+      const std::string client = actingClient(r);
+      supervisor_.releaseControl(client);
+      return {200, controlJson(client), "", ""};
     }
   } catch (const ApiError& e) {
     return bad(e);

@@ -892,6 +892,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       r.path = path;
       r.body = req.body();
       if (const auto c = req.find("X-Ik6r-Client"); c != req.end()) r.client = restClient(c->value());
+      if (const auto l = req.find("X-Ik6r-Lease"); l != req.end()) r.lease = std::string(trim(l->value()));
       const RestReply reply = shared_.rest->handle(r);
       if (!reply.text.empty()) return textReply(req, reply.status, reply.text);
       return jsonReply(req, reply.status, reply.body, reply.allow);

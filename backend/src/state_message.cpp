@@ -76,6 +76,7 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
           {"counters",
            {{"refused_jumps", s.refused_jumps},
             {"stale_holds", s.stale_holds},
+            {"move_timeouts", s.move_timeouts},
             {"dropped_state_frames", c.dropped_state_frames},
             {"internal_errors", c.internal_errors},
             {"driver_cycles", s.driver.cycles}}}};

@@ -141,6 +141,7 @@ Verdict Supervisor::arm(const std::string& client) {
   fault_hold_ = false;
   fault_reason_.clear();
   stale_ = false;
+  move_timed_out_ = false;
   kind_ = TargetKind::none;
   velocity_ = {};
   commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
@@ -205,13 +206,7 @@ Verdict Supervisor::streamTarget(const std::string& client, const Joints<double>
   const bool streaming = kind_ == TargetKind::stream && !stale_;
   const Joints<double>& reference = streaming ? target_ : commanded_;
   const double step = maxAbsDiff(q, reference);
-  if (step > config_.jump_threshold_rad) {
-    ++refused_jumps_;
-    const std::string m = "joint step " + std::to_string(step) + " rad exceeds " +
-                          std::to_string(config_.jump_threshold_rad) + " rad";
-    emitLocked("JUMP_REFUSED", m, step);
-    return {Refusal::jump, m};
-  }
+  if (Verdict v = jumpGuardLocked(q, reference, "joint step"); !v.ok()) return v;
   if (streaming && branch >= 0 && target_branch_ >= 0 && branch != target_branch_ &&
       step > config_.branch_flip_threshold_rad) {
     ++refused_jumps_;
@@ -225,17 +220,36 @@ Verdict Supervisor::streamTarget(const std::string& client, const Joints<double>
   kind_ = TargetKind::stream;
   last_receive_ = received;
   stale_ = false;
+  move_timed_out_ = false;
   return {};
 }
 
-Verdict Supervisor::moveTarget(const std::string& client, const Joints<double>& q) {
+Verdict Supervisor::jumpGuardLocked(const Joints<double>& q, const Joints<double>& reference, const char* what) {
+  double step = 0;
+  std::size_t joint = 0;
+  for (std::size_t i = 0; i < 6; ++i)
+    if (std::fabs(q[i] - reference[i]) > step) step = std::fabs(q[i] - reference[i]), joint = i;
+  if (!(step > config_.jump_threshold_rad)) return {};
+  ++refused_jumps_;
+  const std::string m = std::string(what) + " " + std::to_string(step) + " rad (" + arm_.joint_names[joint] +
+                        ") exceeds " + std::to_string(config_.jump_threshold_rad) + " rad";
+  emitLocked("JUMP_REFUSED", m, step, static_cast<int>(joint) + 1);
+  return {Refusal::jump, m};
+}
+
+Verdict Supervisor::moveTarget(const std::string& client, const Joints<double>& q, Clock::time_point received) {
   std::lock_guard lock(mutex_);
   if (Verdict v = checkCommandLocked(client); !v.ok()) return v;
   if (Verdict v = checkLimits(arm_, q); !v.ok()) return v;
+  // Judged from where the arm is commanded now, whatever it was following: a move is a
+  // point-to-point step, so it gets the stream's step bound (split longer moves).
+  if (Verdict v = jumpGuardLocked(q, commanded_, "move of"); !v.ok()) return v;
   target_ = q;
   target_branch_ = -1;
   kind_ = TargetKind::move;
+  last_receive_ = received;
   stale_ = false;
+  move_timed_out_ = false;
   return {};
 }
 
@@ -344,6 +358,20 @@ void Supervisor::tick(Clock::time_point now) {
     emitLocked("STALE_COMMAND", "no target for " + std::to_string(config_.stale_timeout_s) + " s: holding");
     return;
   }
+  // 1e-12 rad: a + (b - a) need not be b in floating point, so "reached" is to rounding.
+  if (kind_ == TargetKind::move && maxAbsDiff(commanded_, target_) <= 1e-12) {
+    kind_ = TargetKind::none;  // reached: the move is done, its deadline with it
+    return;
+  }
+  if (kind_ == TargetKind::move && now - last_receive_ > std::chrono::duration<double>(config_.move_timeout_s)) {
+    kind_ = TargetKind::none;
+    move_timed_out_ = true;
+    ++move_timeouts_;
+    target_ = commanded_;
+    velocity_ = {};
+    emitLocked("MOVE_TIMEOUT", "move not reached within " + std::to_string(config_.move_timeout_s) + " s: holding");
+    return;
+  }
   const double dt = 1.0 / config_.control_hz;
   const Joints<double> step = boundedStepLocked(dt);
   bool moved = false;
@@ -375,6 +403,7 @@ SupervisorSnapshot Supervisor::snapshot() const {
   s.has_driver = driver_ != nullptr;
   s.refused_jumps = refused_jumps_;
   s.stale_holds = stale_holds_;
+  s.move_timeouts = move_timeouts_;
   if (driver_ != nullptr) s.driver = driver_->state();
   else s.driver.link = dxl::LinkState::stopped;
 
@@ -385,8 +414,9 @@ SupervisorSnapshot Supervisor::snapshot() const {
     s.mode = Mode::estop;
     s.reasons.push_back("ESTOP");
   } else if (armed_) {
-    s.mode = stale_ ? Mode::holding : Mode::armed;
+    s.mode = stale_ || move_timed_out_ ? Mode::holding : Mode::armed;
     if (stale_) s.reasons.push_back("STALE_COMMAND");
+    if (move_timed_out_) s.reasons.push_back("MOVE_TIMEOUT");
   } else if (fault_hold_) {
     s.mode = Mode::holding;
     s.reasons.push_back(fault_reason_);

@@ -18,12 +18,14 @@ class RestApiTest : public ::testing::Test {
         api(arm, sup, Json{{"version", "test"}}, [] { return StateContext{}; }) {
     driver.setPresent({0, 1.2, 1.5, 0, 0.4, 0});
   }
-  RestReply call(const char* method, const char* path, const std::string& body = "", const std::string& client = "rest") {
+  RestReply call(const char* method, const char* path, const std::string& body = "", const std::string& client = "rest",
+                 const std::string& lease = "") {
     RestRequest r;
     r.method = method;
     r.path = path;
     r.body = body;
     r.client = client;
+    r.lease = lease;
     return api.handle(r);
   }
   ArmDescription arm;
@@ -66,21 +68,35 @@ TEST_F(RestApiTest, BadInputIs400NamingTheField) {
 TEST_F(RestApiTest, MoveNeedsControlArmingAndNoEstop) {
   const std::string move = R"({"joint_state":{"position":[0.1,1.2,1.5,0,0.4,0]}})";
   EXPECT_EQ(call("POST", "/api/v1/move", move).status, 409u);
-  EXPECT_EQ(call("POST", "/api/v1/control/request").body["you"], true);
+  const RestReply granted = call("POST", "/api/v1/control/request");
+  EXPECT_EQ(granted.body["you"], true);
+  const std::string lease = granted.body["lease"];
+  EXPECT_EQ(lease.size(), 32u);
   EXPECT_EQ(call("POST", "/api/v1/control/request", "", "rest:other").status, 409u);
-  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 409u);  // disarmed
-  EXPECT_EQ(call("POST", "/api/v1/arm").body["armed"], true);
-  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 202u);
+  EXPECT_EQ(call("POST", "/api/v1/control/request", "", "rest", lease).body["lease"], lease);  // same holder, same lease
+  EXPECT_EQ(call("POST", "/api/v1/move", move, "rest", lease).status, 409u);  // disarmed
+  EXPECT_EQ(call("POST", "/api/v1/arm").status, 409u);                        // no lease: not the holder
+  EXPECT_EQ(call("POST", "/api/v1/arm", "", "rest", "0" + lease.substr(1)).status, 409u);
+  EXPECT_EQ(call("POST", "/api/v1/arm", "", "rest", lease).body["armed"], true);
+  EXPECT_EQ(call("POST", "/api/v1/move", move, "rest", lease).status, 202u);
+  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 409u);
   EXPECT_EQ(call("POST", "/api/v1/move", move, "rest:other").status, 409u);
-  EXPECT_EQ(call("POST", "/api/v1/move", R"({"joint_state":{"position":[0.1,-1,1.5,0,0.4,0]}})").status, 422u);
-  EXPECT_EQ(call("POST", "/api/v1/move", R"({"pose":{"position":{"x":5,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}}})").status, 422u);
-  EXPECT_EQ(call("POST", "/api/v1/move", kIk).status, 202u);
+  EXPECT_EQ(call("POST", "/api/v1/move", R"({"joint_state":{"position":[0.1,-1,1.5,0,0.4,0]}})", "rest", lease).status, 422u);
+  EXPECT_EQ(call("POST", "/api/v1/move", R"({"pose":{"position":{"x":5,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}}})", "rest", lease).status, 422u);
+  // A jump (the audit's -1.37 rad on joint 1 and +2.0 rad on joint 4) is refused like a stream's.
+  const RestReply jump = call("POST", "/api/v1/move", R"({"joint_state":{"position":[-1.37,1.2,1.5,2.0,0.4,0]}})", "rest", lease);
+  EXPECT_EQ(jump.status, 422u);
+  EXPECT_NE(jump.body["error_code"]["message"].get<std::string>().find("exceeds"), std::string::npos);
+  EXPECT_EQ(call("POST", "/api/v1/control/release").body["owner"], "rest");  // without the lease: nothing released
   EXPECT_EQ(call("POST", "/api/v1/estop", "", "rest:other").body["estop"], true);
-  EXPECT_EQ(call("POST", "/api/v1/move", move).status, 423u);
+  EXPECT_EQ(call("POST", "/api/v1/move", move, "rest", lease).status, 423u);
   EXPECT_EQ(call("POST", "/api/v1/estop/reset", "", "rest:other").status, 409u);
-  EXPECT_EQ(call("POST", "/api/v1/estop/reset").body["estop"], false);
+  EXPECT_EQ(call("POST", "/api/v1/estop/reset").status, 409u);
+  EXPECT_EQ(call("POST", "/api/v1/estop/reset", "", "rest", lease).body["estop"], false);
   EXPECT_EQ(call("GET", "/api/v1/state").body["mode"], "disarmed");
-  EXPECT_EQ(call("POST", "/api/v1/control/release").body["owner"], nullptr);
+  EXPECT_EQ(call("POST", "/api/v1/control/release", "", "rest", lease).body["owner"], nullptr);
+  // The old lease is gone with control; a new request gets a new one.
+  EXPECT_NE(call("POST", "/api/v1/control/request").body["lease"], lease);
 }
 
 // Every documented operation answers with one of its documented status codes.

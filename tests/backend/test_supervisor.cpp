@@ -52,7 +52,7 @@ TEST_F(SupervisorTest, DisarmedByDefaultSendsNothing) {
   EXPECT_EQ(sup->snapshot().mode, Mode::disarmed);
   const Verdict v = sup->streamTarget("a", offset(0.1), -1, t);
   EXPECT_EQ(v.refusal, Refusal::disarmed);
-  EXPECT_EQ(sup->moveTarget("a", offset(0.1)).refusal, Refusal::disarmed);
+  EXPECT_EQ(sup->moveTarget("a", offset(0.1), t).refusal, Refusal::disarmed);
   run(20);
   EXPECT_EQ(driver.goalCount(), 0u);
 }
@@ -93,12 +93,16 @@ TEST_F(SupervisorTest, NoDriverMeansNoArming) {
 }
 
 TEST_F(SupervisorTest, EveryStepRespectsSpeedAccelerationAndTcpLimits) {
+  // A long move, to see the whole profile: past the REST step bound and deadline.
+  config.jump_threshold_rad = 2.0;
+  config.move_timeout_s = 10.0;
+  sup = std::make_unique<Supervisor>(arm, &driver, config);
   armFor("a");
   Joints<double> target = kStart;
   target[0] += 0.4;
   target[1] += 0.3;
   target[3] -= 0.45;
-  ASSERT_TRUE(sup->moveTarget("a", target).ok());
+  ASSERT_TRUE(sup->moveTarget("a", target, t).ok());
   run(300);
   ASSERT_GT(driver.goals.size(), 10u);
   const double dt = 0.01;
@@ -132,13 +136,17 @@ TEST_F(SupervisorTest, EveryStepRespectsSpeedAccelerationAndTcpLimits) {
 // Joints with small and large errors move together: every goal lies on the straight joint-space
 // line from the start to the target, so no joint arrives early and bends the flange's path.
 TEST_F(SupervisorTest, MovesOnTheStraightJointSpaceLineToTheTarget) {
+  // A long move, to see the whole profile: past the REST step bound and deadline.
+  config.jump_threshold_rad = 2.0;
+  config.move_timeout_s = 10.0;
+  sup = std::make_unique<Supervisor>(arm, &driver, config);
   armFor("a");
   Joints<double> target = kStart;
   target[0] += 0.5;
   target[1] -= 0.05;
   target[2] += 0.2;
   target[5] += 1.0;
-  ASSERT_TRUE(sup->moveTarget("a", target).ok());
+  ASSERT_TRUE(sup->moveTarget("a", target, t).ok());
   run(400);
   ASSERT_GT(driver.goals.size(), 10u);
   double len = 0;
@@ -225,14 +233,14 @@ TEST_F(SupervisorTest, TargetsOutsideLimitsAreRefused) {
   armFor("a");
   Joints<double> q = kStart;
   q[1] = -0.01;  // joint2 lower limit is 0
-  EXPECT_EQ(sup->moveTarget("a", q).refusal, Refusal::limits);
+  EXPECT_EQ(sup->moveTarget("a", q, t).refusal, Refusal::limits);
   q[1] = std::nan("");
   EXPECT_EQ(sup->streamTarget("a", q, -1, t).refusal, Refusal::limits);
 }
 
 TEST_F(SupervisorTest, EstopFromAnObserverLatches) {
   armFor("a");
-  ASSERT_TRUE(sup->moveTarget("a", offset(0.3)).ok());
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.3), t).ok());
   run(5);
   const std::size_t before = driver.goalCount();
   sup->estop("observer", "test");
@@ -240,7 +248,7 @@ TEST_F(SupervisorTest, EstopFromAnObserverLatches) {
   run(20);
   EXPECT_EQ(driver.goalCount(), before);
   EXPECT_EQ(sup->snapshot().mode, Mode::estop);
-  EXPECT_EQ(sup->moveTarget("a", offset(0.3)).refusal, Refusal::estopped);
+  EXPECT_EQ(sup->moveTarget("a", offset(0.3), t).refusal, Refusal::estopped);
   EXPECT_EQ(sup->resetEstop("observer").refusal, Refusal::not_controller);
   ASSERT_TRUE(sup->resetEstop("a").ok());
   EXPECT_EQ(sup->snapshot().mode, Mode::disarmed);  // never resumes by itself
@@ -250,7 +258,7 @@ TEST_F(SupervisorTest, EstopFromAnObserverLatches) {
 
 TEST_F(SupervisorTest, LinkLossHoldsAndNeedsARearm) {
   armFor("a");
-  ASSERT_TRUE(sup->moveTarget("a", offset(0.3)).ok());
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.3), t).ok());
   run(5);
   driver.setLink(dxl::LinkState::lost);
   run(1);
@@ -270,7 +278,7 @@ TEST_F(SupervisorTest, LinkLossHoldsAndNeedsARearm) {
 
 TEST_F(SupervisorTest, MotorFaultHolds) {
   armFor("a");
-  ASSERT_TRUE(sup->moveTarget("a", offset(0.3)).ok());
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.3), t).ok());
   run(3);
   driver.setFault(true);
   run(1);
@@ -298,7 +306,7 @@ TEST_F(SupervisorTest, ShutdownHoldsAndRefusesEverything) {
   sup->shutdownHold();
   EXPECT_FALSE(sup->snapshot().armed);
   EXPECT_EQ(sup->snapshot().mode, Mode::holding);
-  EXPECT_FALSE(sup->moveTarget("a", offset(0.1)).ok());
+  EXPECT_FALSE(sup->moveTarget("a", offset(0.1), t).ok());
   EXPECT_FALSE(sup->requestControl("b"));
 }
 
@@ -306,6 +314,52 @@ TEST_F(SupervisorTest, EventsAreBounded) {
   armFor("a");
   for (int i = 0; i < 500; ++i) (void)sup->streamTarget("a", offset(0.9), -1, t);
   EXPECT_LE(sup->takeEvents().size(), 64u);
+}
+
+// REST /move is a point-to-point step from the commanded joints: past the jump threshold it is
+// refused (nothing moves); within it, it is followed until reached or until its deadline.
+TEST_F(SupervisorTest, AMoveGetsTheJumpGuardAndADeadline) {
+  armFor("a");
+  Joints<double> far = kStart;
+  far[0] -= 1.37;
+  far[3] += 2.0;
+  const Verdict v = sup->moveTarget("a", far, t);
+  EXPECT_EQ(v.refusal, Refusal::jump);
+  EXPECT_NE(v.message.find("joint4"), std::string::npos) << v.message;
+  run(50);
+  EXPECT_EQ(driver.goalCount(), 0u);
+  EXPECT_EQ(sup->snapshot().refused_jumps, 1u);
+
+  // Reached well within the deadline: done, no timeout, and nothing more is sent.
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.2), t).ok());
+  run(200);
+  EXPECT_NEAR(driver.goals.back()[0], offset(0.2)[0], 1e-9);
+  EXPECT_EQ(sup->snapshot().move_timeouts, 0u);
+  EXPECT_FALSE(sup->snapshot().live);
+  const std::size_t reached = driver.goalCount();
+  run(400);
+  EXPECT_EQ(driver.goalCount(), reached);
+  EXPECT_EQ(sup->snapshot().mode, Mode::armed);
+
+  // Not reached by the deadline (a slow arm): the arm holds where it is, with a reason.
+  config.move_timeout_s = 0.1;
+  sup = std::make_unique<Supervisor>(arm, &driver, config);
+  driver.setPresent(kStart);
+  armFor("a");
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.45), t).ok());
+  run(30);
+  const std::size_t at_deadline = driver.goalCount();
+  EXPECT_GT(at_deadline, 3u);
+  EXPECT_LT(driver.goals.back()[0], offset(0.45)[0] - 0.1);
+  run(100);
+  EXPECT_EQ(driver.goalCount(), at_deadline);
+  const SupervisorSnapshot snap = sup->snapshot();
+  EXPECT_EQ(snap.mode, Mode::holding);
+  EXPECT_EQ(snap.reasons, std::vector<std::string>{"MOVE_TIMEOUT"});
+  EXPECT_EQ(snap.move_timeouts, 1u);
+  bool event = false;
+  for (const auto& e : sup->takeEvents()) event = event || e.code == "MOVE_TIMEOUT";
+  EXPECT_TRUE(event);
 }
 
 TEST(ControlLoop, TicksUntilStopped) {
@@ -317,7 +371,7 @@ TEST(ControlLoop, TicksUntilStopped) {
   ASSERT_TRUE(sup.arm("a").ok());
   Joints<double> target = kStart;
   target[0] += 0.05;
-  ASSERT_TRUE(sup.moveTarget("a", target).ok());
+  ASSERT_TRUE(sup.moveTarget("a", target, Clock::now()).ok());
   {
     ControlLoop loop(sup);
     const auto deadline = Clock::now() + std::chrono::seconds(30);

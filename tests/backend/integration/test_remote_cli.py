@@ -1,6 +1,7 @@
 """`ik6r remote` against the real server: the calls, their JSON output and exit codes."""
 import json
 import os
+import re
 import subprocess
 import unittest
 
@@ -37,13 +38,20 @@ class RemoteCli(ServerTestCase):
         rc, reply, _ = self.run_cli("ik", "--position", "0.6", "0.1", "0.4", "--quaternion", "0", "0", "0", "2")
         self.assertEqual(rc, 2)
         self.assertEqual(reply["error"]["field"], "pose.orientation")
-        rc, reply, _ = self.run_cli("move", "--joints", "0", "1", "1", "0", "0", "0")
+        rc, reply, err = self.run_cli("move", "--joints", "0", "1", "1", "0", "0", "0")
         self.assertEqual(rc, 1)  # --serial none: disarmed, cannot be armed
         self.assertEqual(reply["error_code"]["name"], "CONTROL_FAILED")
+        lease = re.search(r"control lease ([0-9a-f]{32})", err).group(1)
         rc, reply, _ = self.run_cli("estop")
         self.assertEqual((rc, reply), (0, {"estop": True}))
+        # Control is held under the lease: another call without it cannot act as the holder.
         rc, reply, _ = self.run_cli("estop", "--reset")
+        self.assertEqual(rc, 1)
+        self.assertIn("lease", reply["error_code"]["message"])
+        rc, reply, _ = self.run_cli("estop", "--reset", "--lease", lease)
         self.assertEqual((rc, reply), (0, {"estop": False}))
+        rc, reply, _ = self.run_cli("release", "--lease", lease)
+        self.assertEqual((rc, reply), (0, {"owner": None, "you": False}))
         p = subprocess.run([CLI, "remote", "state", "--url", "http://127.0.0.1:1"], capture_output=True, text=True, timeout=60)
         self.assertEqual(p.returncode, 1)
 

@@ -147,22 +147,33 @@ class RestApi(unittest.TestCase):
         move = {"joint_state": {"position": [0.1, 1.2, 1.5, 0, 0.4, 0]}}
         other = {"X-Ik6r-Client": "other"}
         self.assertEqual(self.post("/api/v1/move", move).status_code, 409)
-        self.assertEqual(self.post("/api/v1/control/request").json(), {"owner": "rest", "you": True})
+        granted = self.post("/api/v1/control/request").json()
+        lease = {"X-Ik6r-Lease": granted.pop("lease")}
+        self.assertEqual(granted, {"owner": "rest", "you": True})
         r = self.post("/api/v1/control/request", headers=other)
         self.assertEqual(r.status_code, 409)
         self.assertEqual(r.json(), {"owner": "rest", "you": False})
-        r = self.post("/api/v1/arm")
+        # Another script under the same name, without the lease, is not the holder.
+        r = self.post("/api/v1/control/request")
+        self.assertEqual(r.status_code, 409)
+        self.assertIn("lease", r.json()["error_code"]["message"])
+        self.assertEqual(self.post("/api/v1/move", move).status_code, 409)
+        self.assertEqual(self.post("/api/v1/control/release").json()["owner"], "rest")  # not released
+        r = self.post("/api/v1/arm", headers=lease)
         self.assertEqual(r.status_code, 409)  # --serial none: no link to arm
         self.assertIn("serial", r.json()["error_code"]["message"])
         self.assertEqual(self.post("/api/v1/estop", headers=other).json(), {"estop": True})
-        self.assertEqual(self.post("/api/v1/move", move).status_code, 423)
+        self.assertEqual(self.post("/api/v1/move", move, headers=lease).status_code, 423)
         self.assertEqual(self.post("/api/v1/estop/reset", headers=other).status_code, 409)
-        self.assertEqual(self.post("/api/v1/estop/reset").json(), {"estop": False})
+        self.assertEqual(self.post("/api/v1/estop/reset").status_code, 409)
+        self.assertEqual(self.post("/api/v1/estop/reset", headers=lease).json(), {"estop": False})
         state = self.http.get(self.server.url("/api/v1/state"), timeout=30).json()
         self.assertEqual(state["mode"], "disarmed")
         self.assertEqual(state["controller"], "rest")
+        self.assertFalse(state["you_control"])
+        self.assertTrue(self.http.get(self.server.url("/api/v1/state"), headers=lease, timeout=30).json()["you_control"])
         self.assertEqual(state["link"]["state"], "none")
-        self.assertEqual(self.post("/api/v1/control/release").json(), {"owner": None, "you": False})
+        self.assertEqual(self.post("/api/v1/control/release", headers=lease).json(), {"owner": None, "you": False})
 
     @unittest.skipUnless(WEB_ROOT, "IK6R_WEB_ROOT not set")
     def test_static_files(self):

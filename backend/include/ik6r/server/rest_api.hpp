@@ -1,7 +1,9 @@
 #pragma once
 // The REST routes of protocol.md as a function of (method, path, body, client): no sockets,
 // so the routes are unit-testable and the HTTP session only moves bytes.
+#include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -17,6 +19,8 @@ struct RestRequest {
   std::string_view path;    // without the query
   std::string_view body;
   std::string client = "rest";  // control identity ("rest" or "rest:<X-Ik6r-Client>")
+  std::string lease;            // the X-Ik6r-Lease header: the secret control/request handed out
+  std::chrono::steady_clock::time_point received = std::chrono::steady_clock::now();
 };
 
 struct RestReply {
@@ -44,6 +48,12 @@ class RestApi {
   RestReply move(const RestRequest& r) const;
   RestReply refusal(const Verdict& v) const;
   Json controlJson(const std::string& client) const;
+  RestReply requestControl(const RestRequest& r) const;
+  // REST control is a lease: control/request hands the holder a secret, and only a request
+  // that carries it (X-Ik6r-Lease) acts as the holder. Any other request under the same name
+  // acts as an identity that never holds control, so one local script cannot move, arm or
+  // release under another's control. Requests that make the arm safer (estop, disarm) need none.
+  std::string actingClient(const RestRequest& r) const;
 
   const ArmDescription& arm_;
   Supervisor& supervisor_;
@@ -51,6 +61,9 @@ class RestApi {
   const Json robot_;
   const Json openapi_;
   std::function<StateContext()> state_context_;
+  mutable std::mutex lease_mutex_;
+  mutable std::string lease_holder_;  // the identity the lease was handed to
+  mutable std::string lease_;
 };
 
 }  // namespace ik6r::server

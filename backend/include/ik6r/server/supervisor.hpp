@@ -22,6 +22,11 @@ struct SupervisorConfig {
   double stale_timeout_s = 0.15;       // streamed targets older than this: hold
   double tcp_speed_max = 0.25;         // m/s, flange point
   double jump_threshold_rad = 0.5;     // a target further than this from the previous one is refused
+  // A one-shot move (REST /move) is refused when any joint is further than jump_threshold_rad
+  // from the commanded joints (the same guard as a stream's step), and it is followed for at
+  // most this long after it was received: a move not reached by then holds (MOVE_TIMEOUT), so
+  // a silent REST client can never leave the arm going for longer. Re-posting renews it.
+  double move_timeout_s = 3.0;
   double branch_flip_threshold_rad = 0.1;  // a branch change with a step above this is refused
   double default_velocity = 1.0;       // rad/s where the description gives none
   double default_acceleration = 4.0;   // rad/s^2 where the description gives none
@@ -71,6 +76,7 @@ struct SupervisorSnapshot {
   bool has_driver = false;
   std::uint64_t refused_jumps = 0;
   std::uint64_t stale_holds = 0;
+  std::uint64_t move_timeouts = 0;
 };
 
 class Supervisor {
@@ -94,8 +100,9 @@ class Supervisor {
   // A streamed target (WebSocket `target`/`joints` with live:true): stale after
   // stale_timeout_s without a successor. `branch` is the IK slot (-1 for joint targets).
   Verdict streamTarget(const std::string& client, const Joints<double>& q, int branch, Clock::time_point received);
-  // A one-shot target (REST /move): followed until reached, not subject to the stale hold.
-  Verdict moveTarget(const std::string& client, const Joints<double>& q);
+  // A one-shot target (REST /move): the jump guard against the commanded joints, then followed
+  // until reached or until move_timeout_s after `received`, whichever comes first.
+  Verdict moveTarget(const std::string& client, const Joints<double>& q, Clock::time_point received);
   // The controller ends its stream on purpose (a jog key released): hold at the commanded
   // joints now, without waiting for the stale timeout and without a STALE_COMMAND warning.
   Verdict stopStream(const std::string& client);
@@ -144,6 +151,9 @@ class Supervisor {
   std::vector<SupervisorEvent> events_;
   std::uint64_t refused_jumps_ = 0;
   std::uint64_t stale_holds_ = 0;
+  std::uint64_t move_timeouts_ = 0;
+  bool move_timed_out_ = false;  // the last move hit its deadline (a reason in the snapshot until the next command)
+  Verdict jumpGuardLocked(const Joints<double>& q, const Joints<double>& reference, const char* what);
 };
 
 // Calls Supervisor::tick at config.control_hz on its own thread until stopped.
