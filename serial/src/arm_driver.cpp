@@ -39,6 +39,16 @@ std::string jointName(std::size_t i, const JointMotor& j) {
   return "joint " + std::to_string(i + 1) + " (ID " + std::to_string(j.id) + ")";
 }
 
+// What the bus answered with at the first connect; every reconnect must find the same before
+// anything is written. Model Number and Firmware Version come with the ping; Model Information
+// (address 2, read-only) is where ik6r-mockboard keeps its per-session nonce.
+struct MotorIdentity {
+  std::uint16_t model_number = 0;
+  std::uint8_t firmware = 0;
+  std::uint32_t model_information = 0;
+};
+using BusIdentity = std::array<MotorIdentity, 6>;
+
 // Link quality over the last kWindow cycles: good replies / requests.
 class QualityWindow {
  public:
@@ -86,6 +96,7 @@ class DxlArmDriver final : public ArmDriver {
   bool validateConfig(std::string& error) const;
   bool open(std::string& error);
   bool handshake(std::string& error);
+  bool checkIdentity(const BusIdentity& found, bool with_information, std::string& error);
   bool readFeedback(bool retry, std::array<bool, 6>& ok);
   bool pollStatus();
   void goalFromPresent();
@@ -110,6 +121,7 @@ class DxlArmDriver final : public ArmDriver {
   std::vector<std::uint8_t> ids_;
   std::unique_ptr<Transport> transport_;
   std::unique_ptr<Bus> bus_;
+  std::optional<BusIdentity> identity_;  // learned by start(), checked on every reconnect
 
   // Owned by the cycle thread (or start() before it exists).
   ArmState work_;
@@ -154,6 +166,7 @@ bool DxlArmDriver::validateConfig(std::string& error) const {
 
 bool DxlArmDriver::open(std::string& error) {
   bus_.reset();
+  transport_.reset();  // our own lock first: the port is opened exclusively
   transport_ = openTransport(config_.port, config_.baud, error);
   if (!transport_) return false;
   bus_ = std::make_unique<Bus>(*transport_, std::chrono::microseconds(long(config_.reply_margin_s * 1e6)));
@@ -167,11 +180,44 @@ void DxlArmDriver::noteTransaction(std::size_t joint, bool good) {
   else ++work_.motor[joint].errors;
 }
 
-// Pings every ID, checks the model, reads torque, hardware error and present position, and
-// (when every motor's torque is off, so EEPROM is writable) sets Return Delay Time 0 and the
-// position limits. Nothing is ever written that could move the arm.
+// On a reconnect: the bus must be the one start() found (a reopened device name may lead to
+// another board: a reused pty number, a swapped adapter, another server's mock board).
+// `with_information`: Model Information has been read too (the ping alone gives the rest).
+bool DxlArmDriver::checkIdentity(const BusIdentity& found, bool with_information, std::string& error) {
+  if (!identity_) {
+    if (with_information) identity_ = found;
+    return true;
+  }
+  std::string first;
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const MotorIdentity& was = (*identity_)[i];
+    const MotorIdentity& now = found[i];
+    std::string what;
+    if (now.model_number != was.model_number)
+      what = "Model Number " + std::to_string(now.model_number) + ", was " + std::to_string(was.model_number);
+    else if (now.firmware != was.firmware)
+      what = "Firmware Version " + std::to_string(now.firmware) + ", was " + std::to_string(was.firmware);
+    else if (with_information && now.model_information != was.model_information)
+      what = "Model Information " + std::to_string(now.model_information) + ", was " + std::to_string(was.model_information);
+    else
+      continue;
+    if (changed++ == 0) first = jointName(i, joints_[i]) + ": " + what;
+  }
+  if (changed == 0) return true;
+  error = "bus identity changed on " + transport_->describe() + ": " + first +
+          (changed > 1 ? " (and " + std::to_string(changed - 1) + " more motors)" : "") +
+          "; not the board this driver started on, nothing written";
+  return false;
+}
+
+// Pings every ID, checks the bus identity (on a reconnect) and the models, reads torque,
+// hardware error and present position, and (when every motor's torque is off, so EEPROM is
+// writable) sets Return Delay Time 0 and the position limits. Nothing is ever written that
+// could move the arm, and nothing at all before the identity and the models are checked.
 bool DxlArmDriver::handshake(std::string& error) {
   const int attempts = 1 + std::max(config_.retries, 2);
+  BusIdentity identity{};
   for (std::size_t i = 0; i < 6; ++i) {
     const JointMotor& j = joints_[i];
     Reply r;
@@ -183,7 +229,13 @@ bool DxlArmDriver::handshake(std::string& error) {
       error = jointName(i, j) + ": no answer to ping on " + transport_->describe() + " (" + to_string(r.status) + ")";
       return false;
     }
-    const std::uint16_t number = readLe16(r.data.data());
+    identity[i].model_number = readLe16(r.data.data());
+    identity[i].firmware = r.data.size() > 2 ? r.data[2] : 0;
+  }
+  if (!checkIdentity(identity, false, error)) return false;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const JointMotor& j = joints_[i];
+    const std::uint16_t number = identity[i].model_number;
     const ModelSpec* found = findModelByNumber(number);
     if (found == nullptr) {
       error = jointName(i, j) + ": model number " + std::to_string(number) +
@@ -197,6 +249,21 @@ bool DxlArmDriver::handshake(std::string& error) {
       return false;
     }
   }
+  std::vector<Reply> info;
+  bool info_ok = false;
+  for (int a = 0; a < attempts && !info_ok; ++a) {
+    if (bus_->syncRead(pro::kModelInformation, 4, ids_, info) == TxStatus::link_down) {
+      tx_link_down_ = true;
+      break;
+    }
+    info_ok = std::all_of(info.begin(), info.end(), [](const Reply& r) { return r.ok(); });
+  }
+  if (!info_ok) {
+    error = "cannot read Model Information of every motor on " + transport_->describe();
+    return false;
+  }
+  for (std::size_t i = 0; i < 6; ++i) identity[i].model_information = readLe32(info[i].data.data());
+  if (!checkIdentity(identity, true, error)) return false;
   bool status_ok = false;
   for (int a = 0; a < attempts && !status_ok && !tx_link_down_; ++a) status_ok = pollStatus();
   if (!status_ok) {
@@ -330,6 +397,7 @@ bool DxlArmDriver::start(std::string& error) {
   if (!validateConfig(error) || !mapJoints(config_.arm, joints_, error)) return fail();
   ids_.clear();
   for (const JointMotor& j : joints_) ids_.push_back(j.id);
+  identity_.reset();  // a start is a new session: whatever answers now is this driver's bus
   if (!open(error) || !handshake(error)) return fail();
   work_.link = LinkState::connected;
   work_.needs_rearm = true;

@@ -287,7 +287,9 @@ TEST(ArmDriver, SilentBoardIsLostWithinThreeCycles) {
 TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
   const test::ScopedTempDir scoped;  // shared by both mock processes, removed at the end
   const std::string& dir = scoped.path;
-  auto mock = std::make_unique<MockBoardProcess>(std::vector<std::string>{}, false, dir);
+  // One --nonce for both processes: the second is the same board power-cycled, not another one
+  // (ReconnectToAnotherBoardIsRefusedAndWritesNothing covers that).
+  auto mock = std::make_unique<MockBoardProcess>(std::vector<std::string>{"--nonce", "7"}, false, dir);
   auto driver = makeArmDriver(configFor(*mock));
   ASSERT_TRUE(startArmed(*driver));
   Joints6 target = kMockStart;
@@ -308,7 +310,7 @@ TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
 
   // The board comes back (a fresh process behind the same link), somewhere else.
   const std::size_t before = mock->recordLines().size();
-  auto back = std::make_unique<MockBoardProcess>(std::vector<std::string>{"--initial-deg", "10,80,70,5,40,-5"}, false, dir);
+  auto back = std::make_unique<MockBoardProcess>(std::vector<std::string>{"--nonce", "7", "--initial-deg", "10,80,70,5,40,-5"}, false, dir);
   ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20))) << describe(driver->state());
   s = driver->state();
   EXPECT_TRUE(s.needs_rearm);
@@ -343,6 +345,124 @@ TEST(ArmDriver, UnplugAndPlugGoThroughLostReconnectingConnected) {
   const std::uint64_t c0 = driver->state().cycles;
   ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 10; })) << describe(driver->state());
   EXPECT_TRUE(goalFrames(mock.recordLines(), before).empty());
+}
+
+// Points `link` at `target` atomically, as the mock board does with its --link.
+void pointAt(const std::string& link, const std::string& target) {
+  const std::string tmp = link + ".tmp";
+  ::unlink(tmp.c_str());
+  ASSERT_EQ(::symlink(target.c_str(), tmp.c_str()), 0);
+  ASSERT_EQ(::rename(tmp.c_str(), link.c_str()), 0);
+}
+
+// Instructions that read only; anything else (write, sync write, reboot, ...) changes a motor.
+bool readOnly(const std::string& record_line) {
+  for (const char* inst : {"\"inst\":\"ping\"", "\"inst\":\"read\"", "\"inst\":\"sync_read\""})
+    if (record_line.find(inst) != std::string::npos) return true;
+  return false;
+}
+
+std::size_t countOf(const std::vector<std::string>& lines, const std::string& needle) {
+  std::size_t n = 0;
+  for (const std::string& l : lines) n += l.find(needle) != std::string::npos ? 1 : 0;
+  return n;
+}
+
+struct OtherBoard {
+  const char* what;
+  std::vector<std::string> args;  // of the board the port leads to after the loss
+  const char* says;               // in the refusal
+};
+
+void PrintTo(const OtherBoard& b, std::ostream* os) { *os << b.what; }
+
+class ReconnectToAnotherBoard : public ::testing::TestWithParam<OtherBoard> {};
+
+// The audit case: after a link loss the port name leads to another board (a reused pty number,
+// a swapped cable). The driver must see that before it writes anything, keep refusing, and take
+// its own board back when the name leads there again.
+TEST_P(ReconnectToAnotherBoard, IsRefusedAndWritesNothing) {
+  const OtherBoard& other = GetParam();
+  const test::ScopedTempDir scoped;
+  const std::string port = scoped.path + "/port";
+  MockBoardProcess mine({"--nonce", "1"});
+  MockBoardProcess foreign(other.args);
+  pointAt(port, mine.link());
+  DriverConfig config = configFor(mine);
+  config.port = port;
+  auto driver = makeArmDriver(config);
+  ASSERT_TRUE(startArmed(*driver));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 5; })) << describe(driver->state());
+
+  pointAt(port, foreign.link());
+  ASSERT_EQ(mine.control("unplug"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; })) << describe(driver->state());
+  ASSERT_TRUE(waitUntil([&] {
+    const ArmState st = driver->state();
+    return st.message.find("bus identity changed") != std::string::npos || st.reconnects > 0;
+  }, std::chrono::seconds(20))) << describe(driver->state());
+  // More than one try, each refused the same way.
+  if (driver->state().link != LinkState::connected) {
+    EXPECT_TRUE(waitUntil([&] { return countOf(foreign.recordLines(), "\"inst\":\"ping\",\"id\":1,") >= 2; },
+                          std::chrono::seconds(20)));
+  }
+  ArmState s = driver->state();
+  EXPECT_NE(s.message.find("bus identity changed"), std::string::npos) << describe(s);
+  EXPECT_NE(s.link, LinkState::connected) << describe(s);
+  EXPECT_EQ(s.reconnects, 0u);
+  EXPECT_TRUE(s.needs_rearm);
+  EXPECT_NE(s.message.find(other.says), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("nothing written"), std::string::npos) << s.message;
+  std::string error;
+  EXPECT_FALSE(driver->enableTorque(error));
+  driver->command(kMockStart);
+  EXPECT_GT(driver->state().ignored_commands, 0u);
+  // What reached the foreign bus: pings and reads, nothing else.
+  const auto lines = foreign.recordLines();
+  ASSERT_FALSE(lines.empty());
+  std::size_t changing = 0;
+  std::string first_change;
+  for (const std::string& line : lines)
+    if (!readOnly(line) && changing++ == 0) first_change = line;
+  EXPECT_EQ(changing, 0u) << "instructions that change a motor reached the other board, the first: " << first_change;
+  const std::string stats = foreign.control("stats");
+  EXPECT_EQ(jsonField(stats, "goal_writes"), "0");
+  for (double t : jsonNumbers(jsonField(stats, "torque"))) EXPECT_EQ(t, 0);
+  for (double rd : jsonNumbers(jsonField(stats, "return_delay"))) EXPECT_EQ(rd, 250);  // EEPROM untouched
+
+  // Its own board again: accepted, and still waiting for a deliberate re-arm.
+  ASSERT_EQ(mine.control("plug"), "ok");
+  pointAt(port, mine.link());
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20)))
+      << describe(driver->state());
+  s = driver->state();
+  EXPECT_EQ(s.reconnects, 1u);
+  EXPECT_TRUE(s.needs_rearm);
+  for (const std::string& line : foreign.recordLines())
+    if (!readOnly(line)) changing++;
+  EXPECT_EQ(changing, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    ArmDriver, ReconnectToAnotherBoard,
+    ::testing::Values(OtherBoard{"another_session", {"--nonce", "2"},
+                                 "joint 1 (ID 1): Model Information 2, was 1 (and 5 more motors)"},
+                      OtherBoard{"another_model", {"--nonce", "1", "--model-number", "5=53768"},
+                                 "joint 5 (ID 5): Model Number 53768, was 51200;"}),
+    [](const ::testing::TestParamInfo<OtherBoard>& p) { return std::string(p.param.what); });
+
+TEST(ArmDriver, SecondDriverOnTheSameBusIsRefused) {
+  MockBoardProcess mock;
+  auto first = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*first));
+  auto second = makeArmDriver(configFor(mock));
+  std::string error;
+  EXPECT_FALSE(second->start(error));
+  EXPECT_NE(error.find(mock.link() + " is in use by another process"), std::string::npos) << error;
+  EXPECT_EQ(second->state().link, LinkState::stopped);
+  EXPECT_EQ(first->state().link, LinkState::connected);
+  first->stop();
+  EXPECT_TRUE(second->start(error)) << error;  // released with the first driver
 }
 
 TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
