@@ -106,6 +106,26 @@ std::string shortest(double v) {
 }
 }  // namespace
 
+// Without --web-root: the page installed with this binary (<prefix>/share/ik6r/web, found from
+// <prefix>/bin where the binary runs), else the source tree's web/ it was built from
+// (IK6R_SOURCE_WEB_ROOT, set in backend/CMakeLists.txt). Empty when neither holds index.html.
+static std::string defaultWebRoot(const char*& which) {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const auto installed = self.parent_path() / ".." / "share" / "ik6r" / "web";
+  if (!ec && std::filesystem::is_regular_file(installed / "index.html", ec)) {
+    which = "installed with it";
+    return std::filesystem::weakly_canonical(installed, ec).string();
+  }
+#ifdef IK6R_SOURCE_WEB_ROOT
+  if (std::filesystem::is_regular_file(std::filesystem::path(IK6R_SOURCE_WEB_ROOT) / "index.html", ec)) {
+    which = "the source tree it was built from";
+    return IK6R_SOURCE_WEB_ROOT;
+  }
+#endif
+  return {};
+}
+
 int main(int argc, char** argv) {
   server::ServerConfig config;
   server::SupervisorConfig supervision;
@@ -172,6 +192,14 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "ik6r-server: --arm " << arm_name << ": " << e.what() << "\n";
     return 2;
+  }
+  if (!vm.count("web-root")) {
+    const char* which = "";
+    config.web_root = defaultWebRoot(which);
+    if (config.web_root.empty())
+      std::cerr << "ik6r-server: no page found (give --web-root DIR); serving the API only\n";
+    else
+      std::cerr << "ik6r-server: page from " << config.web_root << " (" << which << "; --web-root overrides)\n";
   }
   if (!config.web_root.empty() && !std::filesystem::is_directory(config.web_root)) {
     std::cerr << "ik6r-server: --web-root " << config.web_root << " is not a directory\n";
