@@ -41,6 +41,9 @@ ik6r_strict_warnings(ik6r_backend)
 
 add_executable(ik6r-server apps/server_main.cpp)
 target_link_libraries(ik6r-server PRIVATE ik6r::backend Boost::program_options)
+# Without --web-root the server serves <prefix>/share/ik6r/web when installed, else this tree's
+# web/ (apps/server_main.cpp, defaultWebRoot).
+target_compile_definitions(ik6r-server PRIVATE IK6R_SOURCE_WEB_ROOT="${PROJECT_SOURCE_DIR}/web")
 if(TARGET ik6r::serial)
   target_compile_definitions(ik6r-server PRIVATE IK6R_HAVE_SERIAL=1)
   if(TARGET ik6r-mockboard)
