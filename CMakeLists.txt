@@ -20,6 +20,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Ik6rWarnings)
+include(GNUInstallDirs)
 
 if(IK6R_BUILD_TESTS)
   enable_testing()
@@ -42,3 +43,5 @@ add_subdirectory(examples)
 if(IK6R_BUILD_EMBEDDED)
   add_subdirectory(firmware)
 endif()
+# cmake --install: programs, page, arm files, the solver and its package config.
+include(Ik6rInstall)

@@ -22,7 +22,9 @@ endif()
 # An extended-precision instantiation for reference figures (host only; the firmware build
 # lists the sources itself and never defines this).
 target_compile_definitions(ik6r_solver PUBLIC IK6R_SOLVER_EXTENDED=1)
-target_include_directories(ik6r_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Installed, the headers sit in <prefix>/include (cmake/Ik6rInstall.cmake exports ik6r::solver).
+target_include_directories(ik6r_solver PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(ik6r_solver PUBLIC cxx_std_17)
 # The hot path must never throw or need RTTI; -fno-math-errno lets sqrt/atan2 inline.
 target_compile_options(ik6r_solver PRIVATE -O3 -fno-exceptions -fno-rtti -fno-math-errno)
