@@ -211,6 +211,9 @@ int main(int argc, char** argv) {
     generated_token = true;
   }
 
+  // The mock board's --link lives here: reconnects go through a name only this server uses,
+  // never a /dev/pts/N that another process may get after an unplug. Outlives mock_process.
+  std::optional<server::PrivateDir> mock_dir;
   server::ChildProcess mock_process;
   std::string port = serial;
 #ifdef IK6R_HAVE_SERIAL
@@ -229,17 +232,26 @@ int main(int argc, char** argv) {
       std::cerr << "ik6r-server: ik6r-mockboard not found (give --mockboard PATH)\n";
       return 1;
     }
-    std::vector<std::string> args{exe, "--pty", "--arm", arm_name};
-    if (!mock_record.empty()) args.insert(args.end(), {"--record", mock_record});
-    if (!mock_control.empty()) args.insert(args.end(), {"--control", mock_control});
-    args.insert(args.end(), mock_args.begin(), mock_args.end());
     try {
-      mock_process = server::ChildProcess::start(args, std::chrono::seconds(20), port);
+      mock_dir.emplace("ik6r-server-");
     } catch (const std::exception& e) {
       std::cerr << "ik6r-server: mock board: " << e.what() << "\n";
       return 1;
     }
-    std::cerr << "ik6r-server: mock board on " << port << "\n";
+    const std::string link = mock_dir->path() + "/bus";
+    std::vector<std::string> args{exe, "--pty", "--link", link, "--arm", arm_name};
+    if (!mock_record.empty()) args.insert(args.end(), {"--record", mock_record});
+    if (!mock_control.empty()) args.insert(args.end(), {"--control", mock_control});
+    args.insert(args.end(), mock_args.begin(), mock_args.end());
+    std::string slave;
+    try {
+      mock_process = server::ChildProcess::start(args, std::chrono::seconds(20), slave);
+    } catch (const std::exception& e) {
+      std::cerr << "ik6r-server: mock board: " << e.what() << "\n";
+      return 1;
+    }
+    port = link;
+    std::cerr << "ik6r-server: mock board on " << slave << ", reached through " << link << "\n";
   }
   if (serial != "none") {
     dxl::DriverConfig dc;

@@ -4,7 +4,9 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include <fcntl.h>
@@ -125,6 +127,21 @@ void ChildProcess::terminate(std::chrono::milliseconds grace) noexcept {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   pid_ = -1;
+}
+
+PrivateDir::PrivateDir(const std::string& prefix) {
+  std::error_code ec;
+  std::filesystem::path base = std::filesystem::temp_directory_path(ec);
+  if (ec) base = "/tmp";
+  std::string tmpl = (base / (prefix + "XXXXXX")).string();
+  if (mkdtemp(tmpl.data()) == nullptr)
+    throw std::runtime_error("cannot make a private directory " + tmpl + ": " + std::strerror(errno));
+  path_ = tmpl;
+}
+
+PrivateDir::~PrivateDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
 }
 
 std::string findExecutable(const std::string& name, const std::string& explicit_path,

@@ -34,6 +34,23 @@ class ChildProcess {
   int out_fd_ = -1;
 };
 
+// A directory of this process alone (mkdtemp under $TMPDIR or /tmp, mode 0700) for the files of
+// a helper it starts: the mock board's --link lives here, so no other server reopens it and no
+// pty number is ever named. Removed, with whatever is left in it, when this object goes.
+class PrivateDir {
+ public:
+  // Throws std::runtime_error with the reason.
+  explicit PrivateDir(const std::string& prefix);
+  ~PrivateDir();
+  PrivateDir(const PrivateDir&) = delete;
+  PrivateDir& operator=(const PrivateDir&) = delete;
+
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  std::string path_;
+};
+
 // An executable named `name`: `explicit_path` if given, else the first of `candidates` that
 // exists and is executable, else a search of $PATH. Empty if none.
 std::string findExecutable(const std::string& name, const std::string& explicit_path,
