@@ -71,6 +71,11 @@ std::string RestApi::actingClient(const RestRequest& r) const {
   return r.client + " (without its lease)";
 }
 
+bool RestApi::actsAsHolder(const RestRequest& r) const {
+  const auto owner = supervisor_.controller();
+  return owner && *owner == r.client && actingClient(r) == r.client;
+}
+
 RestReply RestApi::requestControl(const RestRequest& r) const {
   const auto owner = supervisor_.controller();
   if (owner && *owner == r.client && actingClient(r) != r.client) {

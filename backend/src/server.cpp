@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 
 #include <boost/asio/bind_executor.hpp>
 #include <boost/asio/dispatch.hpp>
@@ -123,6 +124,27 @@ std::string restClient(std::string_view header) {
 }  // namespace
 
 class WsSession;
+struct Shared;
+
+// One accepted connection's share of the limits, released when it is destroyed; it moves from
+// the HTTP session to the WebSocket session on an upgrade. Reserved: a slot beyond the limits.
+class ConnectionSlot {
+ public:
+  ConnectionSlot(Shared& shared, std::string address, bool reserved) noexcept
+      : shared_(&shared), address_(std::move(address)), reserved_(reserved) {}
+  ConnectionSlot(ConnectionSlot&& o) noexcept
+      : shared_(std::exchange(o.shared_, nullptr)), address_(std::move(o.address_)), reserved_(o.reserved_) {}
+  ConnectionSlot(const ConnectionSlot&) = delete;
+  ConnectionSlot& operator=(const ConnectionSlot&) = delete;
+  ConnectionSlot& operator=(ConnectionSlot&&) = delete;
+  ~ConnectionSlot();
+  bool reserved() const noexcept { return reserved_; }
+
+ private:
+  Shared* shared_;
+  std::string address_;
+  bool reserved_;
+};
 
 // Everything a connection needs, shared by all of them.
 struct Shared {
@@ -132,7 +154,12 @@ struct Shared {
   std::unique_ptr<RestApi> rest;
   Json hello_robot;
   net::io_context ioc;
-  std::atomic<std::size_t> connections{0};
+  // Connection accounting (ServerConfig's limits), under limits_mutex.
+  std::mutex limits_mutex;
+  std::size_t connections = 0;  // ordinary slots in use (HTTP and WebSocket)
+  std::size_t reserved = 0;     // reserved slots in use
+  std::unordered_map<std::string, std::size_t> per_address;
+  std::atomic<std::uint64_t> refused_connections{0};
   std::atomic<std::uint64_t> dropped_state_frames{0};
   std::atomic<std::uint64_t> internal_errors{0};
   std::atomic<bool> stopping{false};
@@ -183,18 +210,47 @@ struct Shared {
     return hosts.empty() || std::find(hosts.begin(), hosts.end(), lower(host)) != hosts.end();
   }
   void broadcastControl();
+
+  // A slot for a new connection from `address`: ordinary within the limits, else reserved while
+  // reserved slots last, else none (the socket is closed at once).
+  std::optional<ConnectionSlot> admit(const std::string& address) {
+    std::lock_guard lock(limits_mutex);
+    std::size_t& mine = per_address[address];
+    if (connections < config.max_connections && mine < config.max_connections_per_address) {
+      ++connections;
+      ++mine;
+      return ConnectionSlot(*this, address, false);
+    }
+    if (mine == 0) per_address.erase(address);
+    if (reserved < config.reserved_connections) {
+      ++reserved;
+      return ConnectionSlot(*this, address, true);
+    }
+    ++refused_connections;
+    return std::nullopt;
+  }
+  void release(const std::string& address, bool was_reserved) noexcept {
+    std::lock_guard lock(limits_mutex);
+    if (was_reserved) {
+      --reserved;
+      return;
+    }
+    --connections;
+    if (const auto it = per_address.find(address); it != per_address.end() && --it->second == 0) per_address.erase(it);
+  }
 };
+
+ConnectionSlot::~ConnectionSlot() {
+  if (shared_ != nullptr) shared_->release(address_, reserved_);
+}
 
 // ---------------------------------------------------------------------------------------------
 // WebSocket session: one read loop, one write loop, a bounded outgoing queue in which `state`,
 // `ik` and `joints`/`jog` frames are latest-wins slots.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket&& socket, Shared& shared)
-      : ws_(std::move(socket)), shared_(shared), id_("ws-" + randomHex(6)) {
-    ++shared_.connections;
-  }
-  ~WsSession() { --shared_.connections; }
+  WsSession(tcp::socket&& socket, Shared& shared, ConnectionSlot slot)
+      : ws_(std::move(socket)), shared_(shared), slot_(std::move(slot)), id_("ws-" + randomHex(6)) {}
 
   const std::string& id() const noexcept { return id_; }
 
@@ -616,6 +672,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   websocket::stream<beast::tcp_stream> ws_;
   beast::flat_buffer buffer_;
   Shared& shared_;
+  ConnectionSlot slot_;
   const std::string id_;
   bool registered_ = false;
   bool finished_ = false;
@@ -650,8 +707,8 @@ void Shared::broadcastControl() {
 // body byte is read), then the body within the limit; up to pipeline_limit queued responses.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& socket, Shared& shared) : stream_(std::move(socket)), shared_(shared) { ++shared_.connections; }
-  ~HttpSession() { --shared_.connections; }
+  HttpSession(tcp::socket&& socket, Shared& shared, ConnectionSlot slot)
+      : stream_(std::move(socket)), shared_(shared), slot_(std::move(slot)) {}
 
   void run() { net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::doRead, shared_from_this())); }
 
@@ -661,6 +718,21 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(shared_.config.header_limit));
     parser_->body_limit(shared_.config.body_limit);
+    if (buffer_.size() > 0) return readHeader();  // a pipelined request already began
+    // The first byte of a request (on a new connection, or a keep-alive one between requests)
+    // within first_byte_timeout: an idle socket gives its slot back quickly.
+    // A reserved slot is for a client that has a request ready (an e-stop): 250 ms at most, so
+    // a flood that fills the reserve too holds it only that long.
+    stream_.expires_after(slot_.reserved() ? std::min<Clock::duration>(shared_.config.first_byte_timeout, std::chrono::milliseconds(250))
+                                           : Clock::duration(shared_.config.first_byte_timeout));
+    stream_.async_read_some(buffer_.prepare(4096), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->buffer_.commit(n);
+      if (ec) return self->doClose();
+      self->readHeader();
+    });
+  }
+
+  void readHeader() {
     stream_.expires_after(shared_.config.read_timeout);
     http::async_read_header(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::onHeader, shared_from_this()));
   }
@@ -700,6 +772,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   // The HTTP session's net (as WsSession::guarded): a route that throws is a 500 for this
   // request, counted and logged, and the server keeps serving. Client input never lands here.
   http::message_generator guardedHandle(const http::request<http::string_body>& req) {
+    if (slot_.reserved()) closing_ = true;  // one request per reserved slot, then it is free again
     const char* what = "an exception that is not std::exception";
     try {
       return handle(req);
@@ -869,8 +942,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (!offered && other) return reject(400, "Sec-WebSocket-Protocol", "subprotocol ik6r.v1 required");
     }
     if (shared_.stopping) return reject(503, "server", "shutting down");
+    if (slot_.reserved()) return reject(503, "server", "at its connection limit: a reserved slot takes no WebSocket");
     stream_.expires_never();  // the WebSocket has its own timeouts
-    std::make_shared<WsSession>(stream_.release_socket(), shared_)->run(std::move(req), offered);
+    std::make_shared<WsSession>(stream_.release_socket(), shared_, std::move(slot_))->run(std::move(req), offered);
+  }
+
+  bool reservedMayServe(const RestRequest& r) const {
+    if (r.method == "POST" && (r.path == "/api/v1/estop" || r.path == "/api/v1/disarm")) return true;
+    if (r.method == "GET" && r.path == "/api/v1/state") return true;
+    return shared_.rest->actsAsHolder(r);
   }
 
   http::message_generator handle(const http::request<http::string_body>& req) {
@@ -893,9 +973,19 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       r.body = req.body();
       if (const auto c = req.find("X-Ik6r-Client"); c != req.end()) r.client = restClient(c->value());
       if (const auto l = req.find("X-Ik6r-Lease"); l != req.end()) r.lease = std::string(trim(l->value()));
+      if (slot_.reserved() && !reservedMayServe(r)) {
+        closing_ = true;
+        return jsonReply(req, 503, errorJson("server", "at its connection limit: this slot serves only estop, disarm, "
+                                                        "GET state and the control holder's calls"));
+      }
       const RestReply reply = shared_.rest->handle(r);
       if (!reply.text.empty()) return textReply(req, reply.status, reply.text);
       return jsonReply(req, reply.status, reply.body, reply.allow);
+    }
+    if (slot_.reserved()) {
+      closing_ = true;
+      return jsonReply(req, 503, errorJson("server", "at its connection limit: this slot serves only estop, disarm, "
+                                                      "GET state and the control holder's calls"));
     }
     if (shared_.config.web_root.empty()) return jsonReply(req, 404, errorJson("path", "no such route (no --web-root)"));
     if (!get) return jsonReply(req, 405, errorJson("method", "static files: use GET"), "GET, HEAD");
@@ -932,6 +1022,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   Shared& shared_;
+  ConnectionSlot slot_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::deque<http::message_generator> queue_;
   bool closing_ = false;
@@ -955,14 +1046,18 @@ struct Server::Impl {
     acceptor.async_accept(net::make_strand(shared.ioc), [this](beast::error_code ec, tcp::socket socket) {
       if (ec) {
         if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
-      } else if (shared.connections.load() >= shared.config.max_connections || shared.stopping) {
-        beast::error_code ignored;
-        socket.close(ignored);  // refuse fast: the lease holder's stream keeps its cadence
       } else {
-        // Small frames must not wait for an ACK (Nagle + delayed ACK cost 40 ms per reply).
         beast::error_code ignored;
-        socket.set_option(tcp::no_delay(true), ignored);
-        std::make_shared<HttpSession>(std::move(socket), shared)->run();
+        const auto peer = socket.remote_endpoint(ignored);
+        std::optional<ConnectionSlot> slot =
+            ignored || shared.stopping ? std::nullopt : shared.admit(peer.address().to_string());
+        if (!slot) {
+          socket.close(ignored);  // refuse fast: the lease holder's stream keeps its cadence
+        } else {
+          // Small frames must not wait for an ACK (Nagle + delayed ACK cost 40 ms per reply).
+          socket.set_option(tcp::no_delay(true), ignored);
+          std::make_shared<HttpSession>(std::move(socket), shared, std::move(*slot))->run();
+        }
       }
       if (acceptor.is_open()) accept();
     });

@@ -212,3 +212,78 @@ class Deadlines(ServerTestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class ConnectionFlood(ServerTestCase):
+    """Fault matrix L10: more idle TCP connections than the server's limit (512 ordinary slots,
+    16 reserved). The e-stop still gets through at once, a WebSocket that was connected before
+    keeps its state cadence, and the idle sockets are closed at the first-byte deadline (2 s),
+    after which everyone is served again."""
+
+    SERVER_ARGS = ("--state-rate", "50")
+
+    def test_idle_flood_leaves_the_estop_reachable(self):
+        import asyncio
+        import threading
+        import websockets
+        from harness import recv_op
+
+        gaps, stop = [], threading.Event()
+
+        def watch_state():
+            async def go():
+                async with websockets.connect(self.server.ws_url, subprotocols=["ik6r.v1"], open_timeout=30) as ws:
+                    await recv_op(ws, "hello")
+                    await recv_op(ws, "state")
+                    last = time.monotonic()
+                    while not stop.is_set():
+                        await recv_op(ws, "state", timeout=5)
+                        now = time.monotonic()
+                        gaps.append(now - last)
+                        last = now
+            asyncio.run(go())
+
+        watcher = threading.Thread(target=watch_state, daemon=True)
+        watcher.start()
+        time.sleep(1.0)
+        flood = []
+        try:
+            for _ in range(512 + 16 + 40):
+                flood.append(socket.create_connection(("127.0.0.1", self.server.port), timeout=10))
+            t0 = time.monotonic()
+            latched, tries = None, 0
+            while latched is None and time.monotonic() - t0 < 5:
+                tries += 1
+                try:
+                    r = requests.post(self.server.url("/api/v1/estop"), timeout=2)
+                    if r.status_code == 200:
+                        latched = time.monotonic() - t0
+                except requests.exceptions.ConnectionError:
+                    time.sleep(0.05)
+            self.assertIsNotNone(latched, "no e-stop got through in 5 s")
+            self.assertLess(latched, 1.0, "e-stop after %.2f s and %d tries" % (latched, tries))
+            # Anything else from a reserved slot is refused with a reason, not served.
+            r = requests.get(self.server.url("/api/v1/info"), timeout=2)
+            self.assertEqual(r.status_code, 503, r.text)
+            self.assertEqual(r.json()["error"]["field"], "server")
+            # The idle sockets are closed by the server at the first-byte deadline.
+            open_after = 0
+            time.sleep(2.6)
+            for s in flood:
+                s.setblocking(False)
+                try:
+                    open_after += s.recv(1) != b""
+                except BlockingIOError:
+                    open_after += 1
+                except OSError:
+                    pass
+            self.assertEqual(open_after, 0, "idle sockets still open after the first-byte deadline")
+            self.assertEqual(requests.get(self.server.url("/api/v1/info"), timeout=10).status_code, 200)
+            self.assertTrue(requests.get(self.server.url("/api/v1/state"), timeout=10).json()["estop"])
+        finally:
+            for s in flood:
+                s.close()
+            stop.set()
+            watcher.join(10)
+        self.assertGreater(len(gaps), 50)
+        self.assertLess(max(gaps), 0.15, "the WebSocket's state stream stalled during the flood")

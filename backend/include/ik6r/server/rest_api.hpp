@@ -41,6 +41,8 @@ class RestApi {
   static bool isPublicPath(std::string_view path) noexcept;
 
   RestReply handle(const RestRequest& request) const;
+  // True when the request acts as the control holder (its lease is the valid one).
+  bool actsAsHolder(const RestRequest& request) const;
 
  private:
   RestReply ik(const RestRequest& r) const;

@@ -29,7 +29,16 @@ struct ServerConfig {
   std::size_t header_limit = 8 * 1024;
   std::size_t ws_message_max = 64 * 1024;
   std::size_t pipeline_limit = 8;
+  // Connection limits (fault matrix L10). Beyond max_connections, or beyond the per-address
+  // cap, a connection gets one of reserved_connections slots, which serve only what makes the
+  // arm safer or the control holder's own calls (estop, disarm, GET state, a request with the
+  // valid lease): so a flood of idle sockets never locks out the e-stop. A connection (or a
+  // keep-alive one between requests) that sends no byte within first_byte_timeout is closed,
+  // so idle sockets free their slots quickly.
   std::size_t max_connections = 512;
+  std::size_t max_connections_per_address = 256;
+  std::size_t reserved_connections = 16;
+  std::chrono::milliseconds first_byte_timeout{2000};
   std::chrono::seconds read_timeout{10};    // whole request (header + body)
   std::chrono::seconds ws_idle_timeout{10}; // pings at half of it, close at it
   std::chrono::seconds ws_handshake_timeout{10};
