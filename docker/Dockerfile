@@ -8,15 +8,14 @@
 # --- build: the README's own first command, so the image cannot drift from it -------------
 FROM debian:bookworm AS build
 ENV DEBIAN_FRONTEND=noninteractive
-# scripts/setup reads these: the image needs no tests, benchmarks or firmware, and builds in
-# a folder of its own (a build/ copied in from a checkout, as the classic builder does when it
-# ignores Dockerfile.dockerignore, is never reused).
-ENV IK6R_CMAKE_ARGS="-DIK6R_BUILD_TESTS=OFF -DIK6R_BUILD_BENCH=OFF -DIK6R_BUILD_EMBEDDED=OFF" \
-    IK6R_BUILD_DIR=/build
+# The server-only profile of setup: the compilers and libraries of the three programs and npm
+# for three.js; no tests, benchmarks, firmware, browser, QEMU or docker tools (scripts/setup
+# --help). Its own build folder: a build/ copied in from a checkout is never reused.
+ENV IK6R_BUILD_DIR=/build
 WORKDIR /src
 COPY . .
 # Checked against README.md by docker/check_docker.py (ctest label docker).
-RUN scripts/setup --no-run
+RUN scripts/setup --no-run --server-only
 # What the runtime needs, gathered in one tree: the programs, the page with three.js only (the
 # browser-test packages stay behind), and the arm description files for --arm. The Debian
 # packages that own the programs' shared libraries are listed for the runtime stage, so a new

@@ -67,7 +67,10 @@ def check_dockerfile(dockerfile_text, readme_text):
 
     build_runs = [args for instr, args in stages[0][1] if instr == "RUN"]
     wanted = f"{setup} --no-run"
-    if wanted not in build_runs:
+    # README's first command with --no-run, and at most setup's own profile options after it
+    # (--server-only: the image needs only the three programs).
+    runs_setup = any(re.fullmatch(re.escape(wanted) + r"( --server-only)?", run) for run in build_runs)
+    if not runs_setup:
         problems.append(f"the build stage has no 'RUN {wanted}' (README's first command is '{setup}'); "
                         f"its RUN lines are {build_runs}")
 
@@ -115,8 +118,9 @@ def cmd_self_test():
     dockerfile, readme = read(os.path.join(ROOT, "docker", "Dockerfile")), read(os.path.join(ROOT, "README.md"))
     setup = readme_commands(readme)[0]
     drifts = {
-        "a second recipe instead of setup": dockerfile.replace(f"RUN {setup} --no-run", "RUN cmake -S . -B /build"),
+        "a second recipe instead of setup": re.sub(rf"RUN {re.escape(setup)} --no-run.*", "RUN cmake -S . -B /build", dockerfile),
         "setup without --no-run": dockerfile.replace(f"RUN {setup} --no-run", f"RUN {setup}"),
+        "setup with another option": dockerfile.replace(f"RUN {setup} --no-run", f"RUN {setup} --no-run --keep-going"),
         "running as root": re.sub(r"^USER .*$", "USER root", dockerfile, flags=re.M),
         "health check elsewhere": dockerfile.replace("/api/v1/info", "/"),
         "another base image": dockerfile.replace("FROM debian:bookworm-slim", "FROM ubuntu:24.04"),

@@ -1,7 +1,8 @@
 # The ik6r-teleop demo: ik6r-server and a simulated Dynamixel bus (ik6r-mockboard) on TCP,
 # as a ser2net-style serial server would be. From the repository root:
 #   export IK6R_TOKEN=$(openssl rand -hex 16)     # any secret of your own
-#   docker compose -f docker/docker-compose.yml up --build
+#   docker compose -f docker/docker-compose.yml up --build      (Compose v2, the docker plugin)
+#   docker-compose -f docker/docker-compose.yml up --build      (Compose 1.29, Debian bookworm's)
 # then open http://127.0.0.1:8080/?token=$IK6R_TOKEN once (the page keeps it in a cookie).
 # The server binds 0.0.0.0 inside its container, so it insists on a token; there is no
 # default: compose refuses to start without IK6R_TOKEN. The port is published on the host's
@@ -12,6 +13,9 @@ x-ik6r-image: &ik6r-image
   build:
     context: ..
     dockerfile: docker/Dockerfile
+    # apt and npm during the build use the host's network directly (no bridge, no NAT rules
+    # needed: the live test's dockerd runs with --iptables=false).
+    network: host
   read_only: true
   cap_drop: [ALL]
   security_opt: ["no-new-privileges:true"]
