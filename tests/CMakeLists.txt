@@ -14,3 +14,5 @@ endif()
 if(IK6R_BUILD_WEB)
   add_subdirectory(e2e)
 endif()
+# The live compose test (off unless -DIK6R_DOCKER_LIVE=ON).
+add_subdirectory(docker)
