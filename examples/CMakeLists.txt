@@ -43,6 +43,11 @@ endif()
 add_test(NAME packaging.clean_clone_plan COMMAND ${PROJECT_SOURCE_DIR}/scripts/clean-clone-check --dry-run)
 set_tests_properties(packaging.clean_clone_plan PROPERTIES LABELS packaging TIMEOUT 60
   PASS_REGULAR_EXPRESSION "1\\. scripts/setup --no-run.*2\\. CTEST_ARGS='[^']*' scripts/test")
+# The same for the fresh-machine check (CI runs it in place of the clean-clone check): the two
+# commands exactly as the README words them.
+add_test(NAME packaging.fresh_machine_plan COMMAND ${PROJECT_SOURCE_DIR}/scripts/fresh-machine-check --dry-run)
+set_tests_properties(packaging.fresh_machine_plan PROPERTIES LABELS packaging TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "1\\. scripts/setup   \\(until.*2\\. scripts/test\n")
 
 # Examples that need a running process: run_against.py starts it, waits for its ready line,
 # runs the example and stops it (exit 77 = skipped when the process is not built).
