@@ -183,6 +183,10 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
                                                    with({{"200", reply("released", "Estop")}, {"409", conflict}}));
   paths["/api/v1/arm"]["post"] = operation("Arm (needs control and its lease, no e-stop, link connected)",
                                            with({{"200", reply("armed", "Armed")}, {"409", conflict}, {"423", locked}}));
+  paths["/api/v1/reboot"]["post"] = operation(
+      "Reboot the motors that report a hardware error (needs control and its lease, disarmed; torque stays off, "
+      "goal := present)",
+      with({{"200", {{"description", "rebooted"}}}, {"409", conflict}}));
   paths["/api/v1/disarm"]["post"] = operation("Disarm and hold (anyone)", with({{"200", reply("disarmed", "Armed")}}));
   paths["/api/v1/control/request"]["post"] = operation("Take control (granted when nobody else holds it); the reply's lease goes in X-Ik6r-Lease",
                                                        with({{"200", reply("granted", "Control")}, {"409", reply("another client holds control", "Control")}}));

@@ -102,6 +102,7 @@ RestReply RestApi::refusal(const Verdict& v) const {
       return {409, {{"error_code", errorCodeJson(kControlFailed, v.message)}, {"control", controlJson("")}}, "", ""};
     case Refusal::estopped: return {423, {{"error_code", errorCodeJson(kPreempted, v.message)}}, "", ""};
     case Refusal::disarmed:
+    case Refusal::armed:
     case Refusal::no_link:
     case Refusal::driver_error: return {409, {{"error_code", errorCodeJson(kControlFailed, v.message)}}, "", ""};
     case Refusal::jump:
@@ -182,6 +183,12 @@ RestReply RestApi::handle(const RestRequest& r) const {
       if (!post) return methodNotAllowed("POST");
       if (Verdict v = supervisor_.arm(actingClient(r)); !v.ok()) return refusal(v);
       return {200, {{"armed", true}}, "", ""};
+    }
+    if (route == "/reboot") {
+      if (!post) return methodNotAllowed("POST");
+      if (!r.body.empty()) allowOnly(parseBody(r.body), "", {});
+      if (Verdict v = supervisor_.rebootMotors(actingClient(r)); !v.ok()) return refusal(v);
+      return {200, {{"rebooted", true}}, "", ""};
     }
     if (route == "/disarm") {
       if (!post) return methodNotAllowed("POST");

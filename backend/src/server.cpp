@@ -303,7 +303,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                   {"version", PROJECT_VERSION_STRING},
                   {"session", id_},
                   {"robot", shared_.hello_robot},
-                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "ping"}},
+                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "reboot", "ping"}},
                   {"state_rate_hz", shared_.config.state_rate_hz},
                   {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
     queueEvent(std::make_shared<const std::string>(toWire(hello)));
@@ -400,7 +400,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (op == "joints") return allowOnly(msg, "", {"op", "id", "joint_state", "live"});
     if (op == "jog") return allowOnly(msg, "", {"op", "id", "seq", "joint_delta", "cartesian", "frame", "live"});
     if (op == "ping") return allowOnly(msg, "", {"op", "id", "t0"});
-    if (op == "estop_reset" || op == "arm" || op == "request_control" || op == "release_control")
+    if (op == "estop_reset" || op == "arm" || op == "reboot" || op == "request_control" || op == "release_control")
       return allowOnly(msg, "", {"op", "id"});
   }
 
@@ -437,6 +437,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       if (op == "arm") {
         const Verdict v = shared_.supervisor.arm(id_);
         return v.ok() ? ack(id, "arm", {{"armed", true}}) : refusal(id, "arm", v);
+      }
+      if (op == "reboot") {
+        const Verdict v = shared_.supervisor.rebootMotors(id_);
+        return v.ok() ? ack(id, "reboot", {{"rebooted", true}}) : refusal(id, "reboot", v);
       }
       if (op == "disarm") {
         shared_.supervisor.disarm(id_);

@@ -55,6 +55,7 @@ const char* to_string(Refusal r) noexcept {
     case Refusal::limits: return "limits";
     case Refusal::no_link: return "no_link";
     case Refusal::driver_error: return "driver_error";
+    case Refusal::armed: return "armed";
   }
   return "unknown";
 }
@@ -146,6 +147,29 @@ Verdict Supervisor::arm(const std::string& client) {
   velocity_ = {};
   commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
   target_ = commanded_;
+  return {};
+}
+
+Verdict Supervisor::rebootMotors(const std::string& client) {
+  {
+    std::lock_guard lock(mutex_);
+    if (shut_down_) return {Refusal::no_link, "server is shutting down"};
+    if (!controller_ || *controller_ != client) return {Refusal::not_controller, "request control first"};
+    if (armed_) return {Refusal::armed, "disarm first: motors are rebooted with torque off"};
+    if (driver_ == nullptr) return {Refusal::no_link, "no serial link (server started with --serial none)"};
+  }
+  // Outside the lock: reboots are bus transactions (each waits for its status packet).
+  std::string error;
+  const bool ok = driver_->rebootFaulted(error);
+  std::lock_guard lock(mutex_);
+  if (!ok) return {Refusal::driver_error, error.empty() ? "reboot failed" : error};
+  armed_ = false;
+  kind_ = TargetKind::none;
+  velocity_ = {};
+  commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
+  target_ = commanded_;
+  if (fault_hold_) fault_reason_ = "MOTOR_REBOOTED";  // the fault is gone; the hold lasts until armed
+  emitLocked("MOTOR_REBOOTED", "motors rebooted by " + client + ": torque off, arm again to move");
   return {};
 }
 

@@ -41,6 +41,19 @@ class FakeArmDriver : public dxl::ArmDriver {
     goals.push_back(goal);
     state_.goal = goal;
   }
+  bool rebootFaulted(std::string& error) override {
+    std::lock_guard lock(mutex_);
+    if (!state_.fault) {
+      error = "no motor reports a hardware error";
+      return false;
+    }
+    ++reboots;
+    state_.fault = false;
+    state_.torque_on = false;
+    state_.needs_rearm = true;
+    for (std::size_t i = 0; i < 6; ++i) state_.goal[i] = state_.motor[i].position;
+    return true;
+  }
   void hold() override {
     std::lock_guard lock(mutex_);
     ++holds;
@@ -67,6 +80,7 @@ class FakeArmDriver : public dxl::ArmDriver {
 
   std::vector<std::array<double, 6>> goals;
   int holds = 0;
+  int reboots = 0;
   bool refuse_torque = false;
 
  private:

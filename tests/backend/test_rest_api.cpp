@@ -76,7 +76,8 @@ TEST_F(RestApiTest, MoveNeedsControlArmingAndNoEstop) {
   EXPECT_EQ(call("POST", "/api/v1/control/request", "", "rest", lease).body["lease"], lease);  // same holder, same lease
   EXPECT_EQ(call("POST", "/api/v1/move", move, "rest", lease).status, 409u);  // disarmed
   EXPECT_EQ(call("POST", "/api/v1/arm").status, 409u);                        // no lease: not the holder
-  EXPECT_EQ(call("POST", "/api/v1/arm", "", "rest", "0" + lease.substr(1)).status, 409u);
+  const std::string wrong = (lease[0] == '0' ? "1" : "0") + lease.substr(1);
+  EXPECT_EQ(call("POST", "/api/v1/arm", "", "rest", wrong).status, 409u);
   EXPECT_EQ(call("POST", "/api/v1/arm", "", "rest", lease).body["armed"], true);
   EXPECT_EQ(call("POST", "/api/v1/move", move, "rest", lease).status, 202u);
   EXPECT_EQ(call("POST", "/api/v1/move", move).status, 409u);
@@ -94,6 +95,12 @@ TEST_F(RestApiTest, MoveNeedsControlArmingAndNoEstop) {
   EXPECT_EQ(call("POST", "/api/v1/estop/reset").status, 409u);
   EXPECT_EQ(call("POST", "/api/v1/estop/reset", "", "rest", lease).body["estop"], false);
   EXPECT_EQ(call("GET", "/api/v1/state").body["mode"], "disarmed");
+  // A reboot: the holder's, disarmed; with no motor faulted the driver says so.
+  EXPECT_EQ(call("POST", "/api/v1/reboot").status, 409u);
+  driver.setFault(true);
+  EXPECT_EQ(call("POST", "/api/v1/reboot", "", "rest", lease).body["rebooted"], true);
+  EXPECT_EQ(driver.reboots, 1);
+  EXPECT_EQ(call("POST", "/api/v1/reboot", R"({"joint":1})", "rest", lease).body["error"]["field"], "joint");
   EXPECT_EQ(call("POST", "/api/v1/control/release", "", "rest", lease).body["owner"], nullptr);
   // The old lease is gone with control; a new request gets a new one.
   EXPECT_NE(call("POST", "/api/v1/control/request").body["lease"], lease);

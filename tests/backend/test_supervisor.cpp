@@ -289,6 +289,28 @@ TEST_F(SupervisorTest, MotorFaultHolds) {
   EXPECT_EQ(sup->arm("a").refusal, Refusal::no_link);
 }
 
+// A motor fault needs a reboot: the controller's, disarmed; then goal := present, torque off,
+// and only a deliberate arm moves again (nothing is sent by the reboot itself).
+TEST_F(SupervisorTest, RebootClearsAFaultWithoutMoving) {
+  EXPECT_EQ(sup->rebootMotors("a").refusal, Refusal::not_controller);
+  armFor("a");
+  EXPECT_EQ(sup->rebootMotors("a").refusal, Refusal::armed);
+  driver.setFault(true);
+  run(1);
+  EXPECT_EQ(sup->snapshot().mode, Mode::holding);
+  EXPECT_EQ(sup->rebootMotors("b").refusal, Refusal::not_controller);
+  driver.setPresent(offset(0.05));  // where the motor stopped
+  const std::size_t before = driver.goalCount();
+  ASSERT_TRUE(sup->rebootMotors("a").ok());
+  EXPECT_EQ(driver.reboots, 1);
+  EXPECT_EQ(sup->commanded(), offset(0.05));
+  run(10);
+  EXPECT_EQ(driver.goalCount(), before);
+  EXPECT_EQ(sup->rebootMotors("a").refusal, Refusal::driver_error);  // nothing faulted any more
+  ASSERT_TRUE(sup->arm("a").ok());
+  EXPECT_EQ(sup->snapshot().mode, Mode::armed);
+}
+
 TEST_F(SupervisorTest, ControllerLeavingDisarms) {
   armFor("a");
   ASSERT_TRUE(sup->streamTarget("a", offset(0.1), -1, t).ok());

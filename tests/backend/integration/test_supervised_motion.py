@@ -142,6 +142,41 @@ class SupervisedMotion(MockServerTestCase):
                 self.assertIn("LINK_LOST", st["reasons"])
         asyncio.run(asyncio.wait_for(go(), 90))
 
+    def test_a_motor_fault_is_cleared_by_a_reboot_and_never_moves_by_itself(self):
+        """Fault matrix S8: a motor shuts down (overload); the arm holds; only the controller's
+        reboot clears it (disarmed, goal := present, torque off) and only a new arm moves."""
+        async def go():
+            async with self.connect() as ws:
+                await self.take_control_and_arm(ws)
+                self.assertEqual(self.server.mock_command("fault 3").split()[0], "ok")
+                wait_for(lambda: "MOTOR_FAULT" in self.state()["reasons"], 20, what="fault seen")
+                st = self.state()
+                self.assertEqual(st["mode"], "holding")
+                self.assertTrue(st["motors"][2]["alert"])
+                # Armed is refused while a motor is faulted; a reboot from an observer is too.
+                async with self.connect() as other:
+                    await recv_op(other, "hello")
+                    await other.send(json.dumps({"op": "reboot", "id": "o"}))
+                    err = await recv_op(other, "error", id="o")
+                    self.assertEqual(err["error"]["code"], "not_controller")
+                n_before = len(self.server.goal_frames())
+                await ws.send(json.dumps({"op": "reboot", "id": "r"}))
+                ack = await recv_op(ws, "ack", id="r")
+                self.assertTrue(ack["rebooted"])
+                wait_for(lambda: "MOTOR_FAULT" not in self.state()["reasons"], 20, what="fault cleared")
+                st = self.state()
+                self.assertFalse(st["armed"])
+                self.assertEqual(st["reasons"], ["MOTOR_REBOOTED"])
+                self.assertFalse(any(m["alert"] for m in st["motors"]))
+                self.assertFalse(st["motors"][2]["torque"])  # the rebooted motor; the others hold
+                time.sleep(0.3)
+                # The reboot moved nothing: no new goal position reached the line.
+                self.assertEqual(changes(self.server.goal_frames()[n_before:]), [])
+                await ws.send(json.dumps({"op": "arm", "id": "a"}))
+                self.assertTrue((await recv_op(ws, "ack", id="a"))["armed"])
+                wait_for(lambda: self.state()["motors"][2]["torque"], 20, what="torque on after arming")
+        asyncio.run(asyncio.wait_for(go(), 90))
+
 
 if __name__ == "__main__":
     unittest.main()

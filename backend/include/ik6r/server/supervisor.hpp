@@ -45,6 +45,7 @@ enum class Refusal : std::uint8_t {
   limits,          // a joint target outside the joint limits, or not finite
   no_link,         // no driver, link not connected, or a motor fault
   driver_error,    // the driver refused (message says why)
+  armed,           // the op needs the arm disarmed first (a motor reboot)
 };
 const char* to_string(Refusal r) noexcept;
 
@@ -106,6 +107,10 @@ class Supervisor {
   // The controller ends its stream on purpose (a jog key released): hold at the commanded
   // joints now, without waiting for the stale timeout and without a STALE_COMMAND warning.
   Verdict stopStream(const std::string& client);
+  // Reboots the motors that report a hardware error (the only way to clear a Dynamixel
+  // shutdown): the controller only, disarmed, link up. Torque stays off and the goal becomes
+  // the present position, so arming again moves nothing; arming is a separate, deliberate step.
+  Verdict rebootMotors(const std::string& client);
   // Checks that a target would be accepted now, without changing anything (for 409/423 first).
   Verdict mayCommand(const std::string& client) const;
 
