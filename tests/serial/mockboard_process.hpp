@@ -34,7 +34,8 @@ inline std::string makeTempDir() {
 
 // Removes a temp dir made by makeTempDir and the files the mock board leaves in it.
 inline void removeTempDir(const std::string& dir) {
-  for (const char* name : {"/control.sock", "/record.jsonl", "/bus", "/bus.tmp"}) ::unlink((dir + name).c_str());
+  for (const char* name : {"/control.sock", "/record.jsonl", "/bus", "/bus.tmp", "/port", "/port.tmp"})
+    ::unlink((dir + name).c_str());
   ::rmdir(dir.c_str());
 }
 
