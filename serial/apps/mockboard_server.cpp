@@ -14,6 +14,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -244,9 +245,13 @@ class Server {
   }
 
   // Like udev removing /dev/serial/by-id/... when the adapter goes: a stale link must not lead
-  // a reconnecting driver to whatever pty reuses the old number.
+  // a reconnecting driver to whatever pty reuses the old number. Only while it is still ours: a
+  // board started later with the same --link has replaced it, and keeps it.
   void removeLink() {
-    if (options_.use_pty && !options_.link_path.empty()) ::unlink(options_.link_path.c_str());
+    if (!options_.use_pty || options_.link_path.empty()) return;
+    char target[PATH_MAX];
+    const ssize_t n = ::readlink(options_.link_path.c_str(), target, sizeof target - 1);
+    if (n > 0 && std::string(target, std::size_t(n)) == endpoint_) ::unlink(options_.link_path.c_str());
   }
 
   void closeBus() {

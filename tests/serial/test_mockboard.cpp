@@ -217,6 +217,22 @@ TEST(MockBoardCli, LinkFollowsTheSlaveAcrossPlugAndGoesAtExit) {
   EXPECT_EQ(errno, ENOENT);
 }
 
+// Two boards given one --link (a misconfiguration): the later one owns it, and the earlier one
+// leaving does not take it away.
+TEST(MockBoardCli, ALinkReplacedByAnotherBoardIsLeftToIt) {
+  const test::ScopedTempDir scoped;
+  const std::string shared = scoped.path + "/bus";
+  MockBoardProcess first({"--link", shared});
+  EXPECT_EQ(readLink(shared), first.endpoint());
+  MockBoardProcess second({"--link", shared});
+  EXPECT_EQ(readLink(shared), second.endpoint());
+  first.kill(SIGTERM);
+  EXPECT_EQ(readLink(shared), second.endpoint());
+  second.kill(SIGTERM);
+  struct stat st {};
+  EXPECT_NE(::lstat(shared.c_str(), &st), 0);
+}
+
 // The session nonce a reconnecting driver checks: in Model Information (address 2, 4 bytes,
 // read-only), the same on every motor of one board, kept across unplug/plug.
 TEST(MockBoardCli, ModelInformationCarriesTheSessionNonce) {
