@@ -39,8 +39,10 @@ fi
 rm -rf "$WORK"
 mkdir -p "$WORK"
 DATA=${IK6R_DOCKER_DATA_ROOT:-$WORK/data}
-EXEC=/var/run/ik6r-docker-exec
+# /var/run is a link to /run: the real paths, as /proc/mounts names them.
+EXEC=$(realpath -m /var/run/ik6r-docker-exec)
 SOCK=/var/run/ik6r-docker.sock
+DATA=$(realpath -m "$DATA")
 export DOCKER_HOST=unix://$SOCK
 unset DOCKER_CONTEXT DOCKER_CONFIG COMPOSE_FILE COMPOSE_PROJECT_NAME
 PROJECT=ik6rlive
@@ -108,12 +110,14 @@ say "base images debian:bookworm and debian:bookworm-slim ready in $((SECONDS - 
 
 t0=$SECONDS
 say "${COMPOSE[*]} build (docker/Dockerfile through the compose file)"
-compose build
+compose build 2>&1 | tee "$WORK/build.log"
+[ "${PIPESTATUS[0]}" -eq 0 ] || { echo "the image does not build" >&2; exit 1; }
 BUILD_S=$((SECONDS - t0))
-# The build stage by itself, from the same cache, to report its size next to the runtime's.
-"$DOCKER" build -q --network host --target build -t ik6r-teleop-build -f "$SRC/docker/Dockerfile" "$SRC" >/dev/null
-size() { "$DOCKER" image inspect -f '{{.Size}}' "$1" | awk '{printf "%.0f MB", $1 / 1e6}'; }
-say "image built in $BUILD_S s: build stage $(size ik6r-teleop-build), runtime ik6r-teleop:latest $(size ik6r-teleop:latest)"
+# The build stage's image: the classic builder's last layer before the runtime stage's FROM
+# (its size next to the runtime image's; the build stage is never tagged).
+stage=$(awk '/^Step [0-9]+\/[0-9]+ : FROM /{n++} n==1 && /^ ---> [0-9a-f]+$/{id=$2} n==2{print id; exit}' "$WORK/build.log")
+size() { "$DOCKER" image inspect -f '{{.Size}}' "$1" 2>/dev/null | awk '{printf "%.0f MB", $1 / 1e6}'; }
+say "image built in $BUILD_S s: build stage ${stage:-?} $( [ -n "$stage" ] && size "$stage"), runtime ik6r-teleop:latest $(size ik6r-teleop:latest)"
 
 t0=$SECONDS
 UP=1
