@@ -152,6 +152,9 @@ int main(int argc, char** argv) {
       ("stale-timeout", po::value(&supervision.stale_timeout_s)->default_value(supervision.stale_timeout_s, shortest(supervision.stale_timeout_s)), "s without a streamed target before the arm holds")
       ("tcp-speed", po::value(&supervision.tcp_speed_max)->default_value(supervision.tcp_speed_max, shortest(supervision.tcp_speed_max)), "m/s TCP speed cap")
       ("jump-threshold", po::value(&supervision.jump_threshold_rad)->default_value(supervision.jump_threshold_rad, shortest(supervision.jump_threshold_rad)), "rad: a streamed target step above this is refused")
+      ("require-deadman", po::bool_switch(&supervision.require_deadman), "live WebSocket targets move the arm only while the client holds its dead-man enable")
+      ("max-connections", po::value(&config.max_connections)->default_value(config.max_connections), "connections in all (then reserved slots for e-stop and control)")
+      ("max-connections-per-address", po::value(&config.max_connections_per_address)->default_value(config.max_connections_per_address), "connections from one address")
       ("io-threads", po::value(&config.io_threads)->default_value(config.io_threads), "network threads")
       ("read-timeout", po::value(&read_timeout_s)->default_value(read_timeout_s), "s allowed for one HTTP request (header and body) or one response write")
       ("ws-idle-timeout", po::value(&ws_idle_timeout_s)->default_value(ws_idle_timeout_s), "s without a frame from a WebSocket client before it is closed (pinged at half of it)")
@@ -177,7 +180,8 @@ int main(int argc, char** argv) {
       !(supervision.tcp_speed_max > 0 && supervision.tcp_speed_max <= 2) ||
       !(supervision.jump_threshold_rad > 0 && supervision.jump_threshold_rad <= 3.2) ||
       config.io_threads < 1 || config.io_threads > 64 || read_timeout_s < 1 || read_timeout_s > 300 ||
-      ws_idle_timeout_s < 1 || ws_idle_timeout_s > 300) {
+      ws_idle_timeout_s < 1 || ws_idle_timeout_s > 300 || config.max_connections < 1 || config.max_connections > 100000 ||
+      config.max_connections_per_address < 1) {
     std::cerr << "ik6r-server: a rate, timeout, speed or thread count is out of range (see --help)\n";
     return 2;
   }

@@ -105,6 +105,7 @@ RestReply RestApi::refusal(const Verdict& v) const {
     case Refusal::armed:
     case Refusal::no_link:
     case Refusal::driver_error: return {409, {{"error_code", errorCodeJson(kControlFailed, v.message)}}, "", ""};
+    case Refusal::deadman:
     case Refusal::jump:
     case Refusal::limits: return {422, {{"error_code", errorCodeJson(kInvalidMotionPlan, v.message)}}, "", ""};
   }

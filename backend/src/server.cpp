@@ -303,7 +303,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                   {"version", PROJECT_VERSION_STRING},
                   {"session", id_},
                   {"robot", shared_.hello_robot},
-                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "reboot", "ping"}},
+                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "reboot", "enable", "ping"}},
                   {"state_rate_hz", shared_.config.state_rate_hz},
                   {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
     queueEvent(std::make_shared<const std::string>(toWire(hello)));
@@ -400,6 +400,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (op == "joints") return allowOnly(msg, "", {"op", "id", "joint_state", "live"});
     if (op == "jog") return allowOnly(msg, "", {"op", "id", "seq", "joint_delta", "cartesian", "frame", "live"});
     if (op == "ping") return allowOnly(msg, "", {"op", "id", "t0"});
+    if (op == "enable") return allowOnly(msg, "", {"op", "id", "held"});
     if (op == "estop_reset" || op == "arm" || op == "reboot" || op == "request_control" || op == "release_control")
       return allowOnly(msg, "", {"op", "id"});
   }
@@ -437,6 +438,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       if (op == "arm") {
         const Verdict v = shared_.supervisor.arm(id_);
         return v.ok() ? ack(id, "arm", {{"armed", true}}) : refusal(id, "arm", v);
+      }
+      if (op == "enable") {
+        const auto held = msg.find("held");
+        if (held == msg.end() || !held->is_boolean()) throw ApiError("held", "must be true or false");
+        const Verdict v = shared_.supervisor.enable(id_, held->get<bool>(), received);
+        return v.ok() ? ack(id, "enable", {{"held", held->get<bool>()}}) : refusal(id, "enable", v);
       }
       if (op == "reboot") {
         const Verdict v = shared_.supervisor.rebootMotors(id_);

@@ -24,6 +24,17 @@ Json activeWarnings(const SupervisorSnapshot& s) {
   if (s.has_driver && s.driver.link != dxl::LinkState::connected)
     w.push_back(warningJson("LINK_LOST", std::string("serial link ") + linkStateName(s.driver.link) +
                                              (s.driver.message.empty() ? "" : ": " + s.driver.message)));
+  double slowest = 1.0;
+  std::string slowed;
+  for (std::size_t i = 0; i < 6; ++i)
+    if (s.speed_scale[i] < 1.0) {
+      slowest = std::min(slowest, s.speed_scale[i]);
+      slowed += (slowed.empty() ? "joint" : ", joint") + std::to_string(i + 1);
+    }
+  if (!slowed.empty())
+    w.push_back(warningJson("SINGULARITY_SLOWDOWN", slowed + " slowed near a singularity (speed limit x" +
+                                                        std::to_string(slowest).substr(0, 4) + ")", slowest));
+  if (s.deadman && !s.enabled) w.push_back(warningJson("DEADMAN_RELEASED", "dead-man enable not held: live targets are refused"));
   if (s.has_driver)
     for (std::size_t i = 0; i < 6; ++i)
       if (s.driver.motor[i].hardware_error != 0 || s.driver.motor[i].alert)
@@ -73,6 +84,8 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
             {"message", s.has_driver ? s.driver.message : "no serial link (--serial none)"}}},
           {"motors", std::move(motors)},
           {"warnings", activeWarnings(s)},
+          {"deadman", {{"engaged", s.deadman}, {"held", s.enabled}}},
+          {"speed_scale", s.speed_scale},
           {"counters",
            {{"refused_jumps", s.refused_jumps},
             {"stale_holds", s.stale_holds},

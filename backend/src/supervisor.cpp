@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ik6r/forward.hpp"
+#include "ik6r/inverse.hpp"
 
 namespace ik6r::server {
 namespace {
@@ -56,6 +57,7 @@ const char* to_string(Refusal r) noexcept {
     case Refusal::no_link: return "no_link";
     case Refusal::driver_error: return "driver_error";
     case Refusal::armed: return "armed";
+    case Refusal::deadman: return "deadman";
   }
   return "unknown";
 }
@@ -143,6 +145,8 @@ Verdict Supervisor::arm(const std::string& client) {
   fault_reason_.clear();
   stale_ = false;
   move_timed_out_ = false;
+  deadman_ = config_.require_deadman;
+  enable_held_ = false;
   kind_ = TargetKind::none;
   velocity_ = {};
   commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
@@ -227,10 +231,17 @@ Verdict Supervisor::streamTarget(const std::string& client, const Joints<double>
   std::lock_guard lock(mutex_);
   if (Verdict v = checkCommandLocked(client); !v.ok()) return v;
   if (Verdict v = checkLimits(arm_, q); !v.ok()) return v;
+  if (deadman_ && !(enable_held_ && received - enable_at_ <= std::chrono::duration<double>(config_.deadman_timeout_s)))
+    return {Refusal::deadman, enable_held_ ? "dead-man enable not refreshed: hold it again" : "dead-man enable not held"};
   const bool streaming = kind_ == TargetKind::stream && !stale_;
   const Joints<double>& reference = streaming ? target_ : commanded_;
   const double step = maxAbsDiff(q, reference);
   if (Verdict v = jumpGuardLocked(q, reference, "joint step"); !v.ok()) return v;
+  // Fault matrix W4: the step guard is per message, so a burst of steps just under it (after a
+  // network stall) could walk the target far ahead of the arm. The target may lead the
+  // commanded joints by at most the same threshold, however many messages it took.
+  if (streaming)
+    if (Verdict v = jumpGuardLocked(q, commanded_, "lead over the commanded joints of"); !v.ok()) return v;
   if (streaming && branch >= 0 && target_branch_ >= 0 && branch != target_branch_ &&
       step > config_.branch_flip_threshold_rad) {
     ++refused_jumps_;
@@ -259,6 +270,22 @@ Verdict Supervisor::jumpGuardLocked(const Joints<double>& q, const Joints<double
                         ") exceeds " + std::to_string(config_.jump_threshold_rad) + " rad";
   emitLocked("JUMP_REFUSED", m, step, static_cast<int>(joint) + 1);
   return {Refusal::jump, m};
+}
+
+Verdict Supervisor::enable(const std::string& client, bool held, Clock::time_point received) {
+  std::lock_guard lock(mutex_);
+  if (Verdict v = checkCommandLocked(client); !v.ok()) return v;
+  deadman_ = true;
+  const bool was_held = enable_held_;
+  enable_held_ = held;
+  enable_at_ = received;
+  if (!held && kind_ == TargetKind::stream) {
+    kind_ = TargetKind::none;  // released: hold where the arm is commanded, this cycle
+    target_ = commanded_;
+    velocity_ = {};
+  }
+  if (!held && was_held) emitLocked("DEADMAN_RELEASED", "dead-man enable released: holding");
+  return {};
 }
 
 Verdict Supervisor::moveTarget(const std::string& client, const Joints<double>& q, Clock::time_point received) {
@@ -320,6 +347,8 @@ Joints<double> Supervisor::boundedStepLocked(double dt) {
   }
   Joints<double> step{};
   for (std::size_t i = 0; i < 6; ++i) step[i] = fraction * (target_[i] - commanded_[i]);
+  // 1b. Near a singularity, only the joints whose rates blow up there are slowed.
+  singularityScaleLocked(step, dt);
   // 2. The TCP cap on the wanted step, so that the acceleration bound below starts from it.
   capTcp(step);
   // 3. Acceleration bound against the previous cycle's velocity. Where one common scale of the
@@ -356,6 +385,46 @@ Joints<double> Supervisor::boundedStepLocked(double dt) {
   return step;
 }
 
+namespace {
+// The solver's own singularity distances for the slot that reproduces q (one definition for
+// the page's warnings and this scale).
+SingularityDistance<double> distancesAt(const Arm& arm, const Joints<double>& q) noexcept {
+  Options<double> o;
+  o.check_limits = false;
+  const Nearest<double> self = nearestOf(inverse(arm, forward(arm, q), q, o), q);
+  SingularityDistance<double> far;
+  far.shoulder = far.elbow = far.wrist = 1e9;
+  return self.index >= 0 ? self.solution.distance : far;
+}
+double ramp(double d, double stop, double slow, double floor) noexcept {
+  if (!(slow > stop)) return 1.0;
+  return floor + (1.0 - floor) * std::clamp((d - stop) / (slow - stop), 0.0, 1.0);
+}
+}  // namespace
+
+void Supervisor::singularityScaleLocked(Joints<double>& step, double dt) {
+  speed_scale_ = {1, 1, 1, 1, 1, 1};
+  bool moving = false;
+  for (double v : step) moving = moving || v != 0.0;
+  if (!moving) return;
+  Joints<double> next = commanded_;
+  for (std::size_t i = 0; i < 6; ++i) next[i] += step[i];
+  const SingularityDistance<double> now = distancesAt(arm_.arm, commanded_), then = distancesAt(arm_.arm, next);
+  const double floor = config_.singular_speed_floor;
+  // Moving away (the distance grows) is never slowed: that is the way out.
+  auto scale = [&](double d_now, double d_then, double stop, double slow) {
+    return d_then >= d_now ? 1.0 : ramp(std::min(d_now, d_then), stop, slow, floor);
+  };
+  const double wrist = scale(now.wrist, then.wrist, config_.wrist_stop, config_.wrist_slow);
+  const double elbow = scale(std::fabs(now.elbow), std::fabs(then.elbow), config_.elbow_stop, config_.elbow_slow);
+  const double shoulder = scale(now.shoulder, then.shoulder, config_.shoulder_stop, config_.shoulder_slow);
+  speed_scale_ = {shoulder, elbow, elbow, wrist, 1.0, wrist};
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double cap = speed_scale_[i] * vmax_[i] * dt;
+    step[i] = std::clamp(step[i], -cap, cap);
+  }
+}
+
 void Supervisor::tick(Clock::time_point now) {
   std::lock_guard lock(mutex_);
   if (shut_down_ || driver_ == nullptr) return;
@@ -374,6 +443,16 @@ void Supervisor::tick(Clock::time_point now) {
     return;
   }
   if (estop_ || kind_ == TargetKind::none || stale_) return;
+  if (kind_ == TargetKind::stream && deadman_ &&
+      !(enable_held_ && now - enable_at_ <= std::chrono::duration<double>(config_.deadman_timeout_s))) {
+    kind_ = TargetKind::none;
+    target_ = commanded_;
+    velocity_ = {};
+    if (enable_held_) emitLocked("DEADMAN_TIMEOUT", "dead-man enable not refreshed within " +
+                                                        std::to_string(config_.deadman_timeout_s) + " s: holding");
+    enable_held_ = false;
+    return;
+  }
   if (kind_ == TargetKind::stream && now - last_receive_ > std::chrono::duration<double>(config_.stale_timeout_s)) {
     stale_ = true;
     ++stale_holds_;
@@ -428,6 +507,9 @@ SupervisorSnapshot Supervisor::snapshot() const {
   s.refused_jumps = refused_jumps_;
   s.stale_holds = stale_holds_;
   s.move_timeouts = move_timeouts_;
+  s.deadman = deadman_;
+  s.enabled = deadman_ && enable_held_;
+  s.speed_scale = speed_scale_;
   if (driver_ != nullptr) s.driver = driver_->state();
   else s.driver.link = dxl::LinkState::stopped;
 

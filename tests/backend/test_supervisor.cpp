@@ -1,6 +1,8 @@
 #include "ik6r/server/supervisor.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -382,6 +384,117 @@ TEST_F(SupervisorTest, AMoveGetsTheJumpGuardAndADeadline) {
   bool event = false;
   for (const auto& e : sup->takeEvents()) event = event || e.code == "MOVE_TIMEOUT";
   EXPECT_TRUE(event);
+}
+
+// Fault matrix W4: after a stall, a burst of steps each under the jump threshold must not walk
+// the target away from the arm: the target's lead over the commanded joints is bounded too.
+TEST_F(SupervisorTest, ABurstOfSmallStepsCannotRunAwayFromTheArm) {
+  armFor("a");
+  ASSERT_TRUE(sup->streamTarget("a", offset(0.45), -1, t).ok());
+  const Verdict second = sup->streamTarget("a", offset(0.9), -1, t);  // a 0.45 step, but 0.9 ahead
+  EXPECT_EQ(second.refusal, Refusal::jump);
+  EXPECT_NE(second.message.find("lead"), std::string::npos) << second.message;
+  EXPECT_EQ(sup->streamTarget("a", offset(1.35), -1, t).refusal, Refusal::jump);
+  run(1);
+  for (const auto& g : driver.goals) EXPECT_LE(g[0] - kStart[0], 0.45 + 1e-12);
+  // As the arm catches up, the stream may go on.
+  for (int i = 0; i < 100; ++i) {
+    ASSERT_TRUE(sup->streamTarget("a", offset(0.45), -1, t).ok());
+    run(1);
+  }
+  EXPECT_TRUE(sup->streamTarget("a", offset(0.9), -1, t).ok());
+}
+
+// Fault matrix W8: with the dead-man engaged, live targets move the arm only while the enable
+// is held and fresh; a release holds within the cycle, a missed refresh at its timeout.
+TEST_F(SupervisorTest, DeadManHoldsOnReleaseAndOnAMissedRefresh) {
+  armFor("a");
+  EXPECT_EQ(sup->enable("b", true, t).refusal, Refusal::not_controller);
+  ASSERT_TRUE(sup->enable("a", true, t).ok());
+  ASSERT_TRUE(sup->streamTarget("a", offset(0.3), -1, t).ok());
+  run(5);
+  EXPECT_GT(driver.goalCount(), 0u);
+  ASSERT_TRUE(sup->enable("a", false, t).ok());
+  const std::size_t released = driver.goalCount();
+  run(20);
+  EXPECT_EQ(driver.goalCount(), released);  // not one more goal after the release
+  EXPECT_EQ(sup->streamTarget("a", offset(0.3), -1, t).refusal, Refusal::deadman);
+  const SupervisorSnapshot off = sup->snapshot();
+  EXPECT_TRUE(off.deadman);
+  EXPECT_FALSE(off.enabled);
+
+  // Held again: moves; the stream goes on but the enable is not refreshed: holds at 0.25 s.
+  ASSERT_TRUE(sup->enable("a", true, t).ok());
+  const Clock::time_point enabled_at = t;
+  for (int i = 0; i < 60; ++i) {
+    (void)sup->streamTarget("a", offset(0.3), -1, t);
+    run(1);
+  }
+  const std::size_t after = driver.goalCount();
+  EXPECT_GT(after, released);
+  run(20);
+  EXPECT_EQ(driver.goalCount(), after);
+  for (const auto& e : sup->takeEvents())
+    if (e.code == "DEADMAN_TIMEOUT") SUCCEED();
+  EXPECT_EQ(sup->streamTarget("a", offset(0.3), -1, t).refusal, Refusal::deadman);
+  EXPECT_GE(t - enabled_at, std::chrono::milliseconds(250));
+
+  // Required by configuration: refused until the first enable.
+  config.require_deadman = true;
+  sup = std::make_unique<Supervisor>(arm, &driver, config);
+  armFor("a");
+  EXPECT_EQ(sup->streamTarget("a", offset(0.1), -1, t).refusal, Refusal::deadman);
+  ASSERT_TRUE(sup->enable("a", true, t).ok());
+  EXPECT_TRUE(sup->streamTarget("a", offset(0.1), -1, t).ok());
+}
+
+// Fault matrix V13: near the wrist singularity only joints 4 and 6 are slowed, and only while
+// the arm approaches it; joint 1 keeps its pace (a global scale would slow it too).
+TEST_F(SupervisorTest, NearTheWristSingularityOnlyTheWristJointsSlow) {
+  const auto q5At = [&](double phi5) { return (phi5 - arm.arm.offset[4]) / arm.arm.direction[4]; };
+  Joints<double> start = kStart;
+  start[4] = q5At(0.05);  // |sin phi5| = 0.05: inside the slow band (0.01 .. 0.1)
+  auto peaks = [&](double phi5_target, bool slowdown) {
+    SupervisorConfig c = config;
+    if (!slowdown) c.wrist_slow = c.wrist_stop;  // no band: no scale
+    test::FakeArmDriver d;
+    d.setPresent(start);
+    Supervisor s(arm, &d, c);
+    EXPECT_TRUE(s.requestControl("a"));
+    EXPECT_TRUE(s.arm("a").ok());
+    Joints<double> target = start;
+    target[0] += 0.2;
+    target[3] += 0.45;
+    target[4] = q5At(phi5_target);
+    Clock::time_point now = t;
+    Joints<double> peak{}, prev = start, scale_seen{1, 1, 1, 1, 1, 1};
+    for (int i = 0; i < 80; ++i) {
+      EXPECT_TRUE(s.streamTarget("a", target, -1, now).ok());
+      now += kTick;
+      s.tick(now);
+      const SupervisorSnapshot snap = s.snapshot();
+      for (std::size_t k = 0; k < 6; ++k) {
+        peak[k] = std::max(peak[k], std::fabs(snap.commanded[k] - prev[k]) / 0.01);
+        scale_seen[k] = std::min(scale_seen[k], snap.speed_scale[k]);
+      }
+      prev = snap.commanded;
+    }
+    return std::make_pair(peak, scale_seen);
+  };
+  const auto [free_peak, free_scale] = peaks(0.03, false);
+  const auto [slow_peak, slow_scale] = peaks(0.03, true);  // towards phi5 = 0
+  const auto [away_peak, away_scale] = peaks(0.09, true);  // away from it
+  const auto [free_away_peak, free_away_scale] = peaks(0.09, false);
+  EXPECT_LT(slow_scale[3], 0.6);
+  EXPECT_EQ(slow_scale[0], 1.0);
+  EXPECT_EQ(slow_scale[1], 1.0);
+  EXPECT_LE(slow_peak[3], 0.5 * arm.max_velocity[3] * 1.0001);  // ramp(0.05) = 0.5 at most
+  EXPECT_LT(slow_peak[3], 0.6 * free_peak[3]);
+  // Joint 1 keeps its pace (within the acceleration bound's common scale: 5 % here), where a
+  // global scale would have cut it by the wrist's factor.
+  EXPECT_GT(slow_peak[0], 0.9 * free_peak[0]);
+  EXPECT_EQ(away_scale[3], 1.0);
+  EXPECT_NEAR(away_peak[3], free_away_peak[3], 1e-12);
 }
 
 TEST(ControlLoop, TicksUntilStopped) {

@@ -142,6 +142,40 @@ class SupervisedMotion(MockServerTestCase):
                 self.assertIn("LINK_LOST", st["reasons"])
         asyncio.run(asyncio.wait_for(go(), 90))
 
+    def test_dead_man_release_holds_within_a_cycle(self):
+        """Fault matrix W8: the controller streams while holding its enable, refreshed with
+        every target; `enable: false` holds the arm: at most one goal frame after the ack."""
+        start = self.state()["measured"]["position"]
+
+        async def go():
+            async with self.connect() as ws:
+                await self.take_control_and_arm(ws)
+                t0 = time.monotonic()
+                while time.monotonic() - t0 < 0.5:
+                    q = list(start)
+                    q[0] += 0.3 * (time.monotonic() - t0)
+                    await ws.send(json.dumps({"op": "enable", "held": True}))
+                    await ws.send(json.dumps({"op": "joints", "joint_state": {"position": q}, "live": True}))
+                    await asyncio.sleep(0.02)
+                await ws.send(json.dumps({"op": "enable", "id": "off", "held": False}))
+                await recv_op(ws, "ack", id="off")
+                t_release = time.monotonic()
+                # Targets after the release are refused until the enable is held again.
+                await ws.send(json.dumps({"op": "joints", "id": "x", "joint_state": {"position": start}, "live": True}))
+                reply = await recv_op(ws, "joints", id="x")
+                self.assertEqual(reply["refusal"]["code"], "deadman")
+                st = self.state()
+                self.assertEqual(st["deadman"], {"engaged": True, "held": False})
+                self.assertIn("DEADMAN_RELEASED", [w["code"] for w in st["warnings"]])
+                await asyncio.sleep(0.3)
+                return t_release
+        t_release = asyncio.run(asyncio.wait_for(go(), 60))
+        offset = self.mock_offset()
+        moved = changes(self.server.goal_frames())
+        self.assertGreater(len(moved), 10, "the arm should have followed while the enable was held")
+        after = [t + offset for t, _ in moved if t + offset > t_release + 2 * CYCLE_S]
+        self.assertLessEqual(len(after), 1, after)
+
     def test_a_motor_fault_is_cleared_by_a_reboot_and_never_moves_by_itself(self):
         """Fault matrix S8: a motor shuts down (overload); the arm holds; only the controller's
         reboot clears it (disarmed, goal := present, torque off) and only a new arm moves."""

@@ -27,6 +27,21 @@ struct SupervisorConfig {
   // most this long after it was received: a move not reached by then holds (MOVE_TIMEOUT), so
   // a silent REST client can never leave the arm going for longer. Re-posting renews it.
   double move_timeout_s = 3.0;
+  // Dead-man (fault matrix W8): once a controller sends an enable (WebSocket `enable`), or
+  // always with require_deadman, streamed targets move the arm only while the enable is held
+  // and refreshed at least every deadman_timeout_s; a release holds at once.
+  bool require_deadman = false;
+  double deadman_timeout_s = 0.25;
+  // Near a singularity only the joints whose rates blow up there are slowed (wrist: joints 4
+  // and 6 with |sin phi5|; elbow: joints 2 and 3 with the distance from stretched or folded;
+  // shoulder: joint 1 with the wrist point's distance from axis 1). Their speed limit scales
+  // linearly from 1 at the `slow` distance down to singular_speed_floor at the `stop` distance
+  // (never 0: a hold at a singularity would trap the arm there), and only while the step
+  // approaches the singularity; a step that moves away gets the full limit.
+  double wrist_slow = 0.1, wrist_stop = 0.01;        // |sin phi5|
+  double elbow_slow = 0.02, elbow_stop = 0.002;      // m
+  double shoulder_slow = 0.05, shoulder_stop = 0.005; // m
+  double singular_speed_floor = 0.1;
   double branch_flip_threshold_rad = 0.1;  // a branch change with a step above this is refused
   double default_velocity = 1.0;       // rad/s where the description gives none
   double default_acceleration = 4.0;   // rad/s^2 where the description gives none
@@ -46,6 +61,7 @@ enum class Refusal : std::uint8_t {
   no_link,         // no driver, link not connected, or a motor fault
   driver_error,    // the driver refused (message says why)
   armed,           // the op needs the arm disarmed first (a motor reboot)
+  deadman,         // dead-man mode: the enable is not held (or not refreshed)
 };
 const char* to_string(Refusal r) noexcept;
 
@@ -78,6 +94,9 @@ struct SupervisorSnapshot {
   std::uint64_t refused_jumps = 0;
   std::uint64_t stale_holds = 0;
   std::uint64_t move_timeouts = 0;
+  bool deadman = false;                // dead-man mode is engaged for the controller
+  bool enabled = false;                // ... and its enable is held and fresh
+  Joints<double> speed_scale{1, 1, 1, 1, 1, 1};  // the last step's per-joint singularity scale
 };
 
 class Supervisor {
@@ -111,6 +130,10 @@ class Supervisor {
   // shutdown): the controller only, disarmed, link up. Torque stays off and the goal becomes
   // the present position, so arming again moves nothing; arming is a separate, deliberate step.
   Verdict rebootMotors(const std::string& client);
+  // The dead-man enable of the controller (WebSocket `enable`): held = true engages dead-man
+  // mode for this arming and must be refreshed within deadman_timeout_s; held = false holds the
+  // arm at once (the stream stops as with stopStream) and refuses targets until held again.
+  Verdict enable(const std::string& client, bool held, Clock::time_point received);
   // Checks that a target would be accepted now, without changing anything (for 409/423 first).
   Verdict mayCommand(const std::string& client) const;
 
@@ -159,6 +182,11 @@ class Supervisor {
   std::uint64_t move_timeouts_ = 0;
   bool move_timed_out_ = false;  // the last move hit its deadline (a reason in the snapshot until the next command)
   Verdict jumpGuardLocked(const Joints<double>& q, const Joints<double>& reference, const char* what);
+  void singularityScaleLocked(Joints<double>& step, double dt);
+  bool deadman_ = false;        // engaged (by an enable, or required) for the current arming
+  bool enable_held_ = false;
+  Clock::time_point enable_at_{};
+  Joints<double> speed_scale_{1, 1, 1, 1, 1, 1};
 };
 
 // Calls Supervisor::tick at config.control_hz on its own thread until stopped.
