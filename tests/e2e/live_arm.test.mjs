@@ -59,6 +59,12 @@ run('live mode moves the measured arm toward the target', async () => {
     return Math.max(...m.map((v, i) => Math.abs(v - g[i]))) < 0.02;
   }, goal), STEP_MS);
   await page.screenshot({ path: path.join(screenshotDir(), 'live_arm.png') });
+  // Live is the dead-man: the server sees it held while live is on, and released when it is off.
+  const held = (await getJson(`${server.url}/api/v1/state`)).deadman;
+  assert.deepEqual(held, { engaged: true, held: true });
+  await page.evaluate(() => { const live = document.getElementById('live'); if (live.checked) live.click(); });
+  await until('the dead-man released when live is off', async () =>
+    !(await getJson(`${server.url}/api/v1/state`)).deadman.held, STEP_MS);
   await leaveLiveAndDisarm(page);
   assert.deepEqual(errors, []);
 });

@@ -6,7 +6,7 @@
 import { ArmView } from './scene.js';
 import { armFromRobot, linkPoints, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, jogMessage, jointJogMessage, branchOf, branchLabel, chosenIndex, slotReason } from './protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, branchOf, branchLabel, chosenIndex, slotReason } from './protocol.js';
 import { jogFromKey, isTypingTarget, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
 import { TargetCoalescer } from './coalesce.js';
@@ -101,10 +101,34 @@ function liveBlocker() {
   return commandBlocker('take control first') ?? (page.state.armed ? null : 'arm first');
 }
 
+// Live is the dead-man (docs/protocol.md `enable`): while it is on and the page is visible,
+// the enable is refreshed every DEADMAN_REFRESH_MS; turning Live off or hiding the tab releases
+// it, and the server holds the arm in the same cycle (a page that stops running stops
+// refreshing: the server holds at its dead-man timeout).
+const DEADMAN_REFRESH_MS = 50;
+let lastEnableAt = -Infinity;
+let enableHeld = false;
+function deadmanWanted() {
+  return page.live && document.visibilityState === 'visible';
+}
+function refreshDeadman(now) {
+  if (!conn || !connected()) { enableHeld = false; return; }
+  const want = deadmanWanted();
+  if (want && now - lastEnableAt >= DEADMAN_REFRESH_MS) {
+    conn.send(enableMessage(true));
+    lastEnableAt = now;
+    enableHeld = true;
+  } else if (!want && enableHeld) {
+    conn.send(enableMessage(false, newId('d')));
+    enableHeld = false;
+  }
+}
+
 function setLive(on, why) {
   const allowed = on && liveBlocker() === null;
   const changed = page.live !== allowed;
   page.live = allowed;
+  if (changed) refreshDeadman(performance.now());  // engage before the first live target, release at once
   if (!allowed) page.jog.live = false;
   $('live').checked = allowed;
   $('live-state').textContent = allowed ? 'LIVE: targets stream to the arm' : `preview: solve and show only${why ? ` (${why})` : ''}`;
@@ -718,7 +742,7 @@ function onMessage(msg) {
       if (msg.code === 'ESTOP' || msg.code === 'LINK_LOST' || msg.code === 'MOTOR_FAULT') setLive(false, msg.code.toLowerCase().replace('_', ' '));
       break;
     case 'ack':
-      if (msg.of) logEvent(`${String(msg.of).replace('_', ' ')} done`);
+      if (msg.of && msg.of !== 'enable') logEvent(`${String(msg.of).replace('_', ' ')} done`);  // enable: 20 a second
       break;
     case 'jog': onJog(msg); break;
     case 'joints':
@@ -797,6 +821,7 @@ function frame() {
 let lastPlot = 0;
 function tick() {
   const now = performance.now();
+  refreshDeadman(now);
   // No target keepalive during a live jog stream: the jogs are the stream (see jogging).
   coalescer.tick(now, page.live && !page.jog.live ? page.staleTimeoutS * 1000 / 4 : null);
   if (now - lastPlot > 100) {
@@ -923,6 +948,8 @@ async function main() {
   // The first frame is the arm's: nothing is drawn before the robot is known.
   requestAnimationFrame(frame);
   setInterval(tick, 20);
+  window.addEventListener('pagehide', () => refreshDeadman(performance.now()));
+  document.addEventListener('visibilitychange', () => refreshDeadman(performance.now()));
   setInterval(() => { if (conn && connected()) conn.send(pingMessage(newId('p'), performance.now())); }, 1000);
 }
 

@@ -79,6 +79,12 @@ export function simpleMessage(op, id) {
   return { op, id };
 }
 
+// The dead-man enable (docs/protocol.md `enable`): held while Live is on and the page is seen.
+export function enableMessage(held, id) {
+  if (typeof held !== 'boolean') throw new TypeError('held: must be true or false');
+  return id === undefined ? { op: 'enable', held } : { op: 'enable', id, held };
+}
+
 export function pingMessage(id, t0) {
   return { op: 'ping', id, t0 };
 }

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, parseServerMessage, branchOf, branchLabel, chosenIndex, slotReason } from '../js/protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, parseServerMessage, branchOf, branchLabel, chosenIndex, slotReason } from '../js/protocol.js';
 
 const pose = { position: { x: 0.6, y: 0.1, z: 0.4 }, orientation: { x: 0, y: 0, z: 0, w: 1 } };
 
@@ -26,6 +26,9 @@ test('joints, simple and ping messages', () => {
   assert.deepEqual(simpleMessage('estop', 9), { op: 'estop', id: 9 });
   assert.deepEqual(simpleMessage('jog_stop', 'k'), { op: 'jog_stop', id: 'k' });
   assert.throws(() => simpleMessage('self_destruct', 1), /unknown op/);
+  assert.deepEqual(enableMessage(true), { op: 'enable', held: true });
+  assert.deepEqual(enableMessage(false, 'd1'), { op: 'enable', id: 'd1', held: false });
+  assert.throws(() => enableMessage('yes'), /held/);
   assert.deepEqual(pingMessage(3, 12.5), { op: 'ping', id: 3, t0: 12.5 });
 });
 
