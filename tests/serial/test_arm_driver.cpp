@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <stdlib.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <fstream>
 
@@ -450,6 +454,40 @@ INSTANTIATE_TEST_SUITE_P(
                       OtherBoard{"another_model", {"--nonce", "1", "--model-number", "5=53768"},
                                  "joint 5 (ID 5): Model Number 53768, was 51200;"}),
     [](const ::testing::TestParamInfo<OtherBoard>& p) { return std::string(p.param.what); });
+
+// Another process takes the pty number the board had before an unplug (ptys are numbered
+// lowest-free-first, so the next one opened usually gets it). Through the --link the driver
+// reaches its board on the new pty, and nothing reaches the old number's new owner.
+TEST(ArmDriver, ReconnectGoesThroughTheLinkNotTheOldPtyNumber) {
+  MockBoardProcess mock;
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  const std::string old_slave = mock.endpoint();
+  ASSERT_EQ(mock.control("unplug"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link != LinkState::connected; })) << describe(driver->state());
+  std::vector<int> taken;  // kept open until the end
+  int thief = -1;
+  for (int k = 0; k < 8 && thief < 0; ++k) {
+    const int master = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
+    ASSERT_GE(master, 0);
+    ::grantpt(master);
+    ::unlockpt(master);
+    taken.push_back(master);
+    if (std::string(::ptsname(master)) == old_slave) thief = master;
+  }
+  ASSERT_EQ(mock.control("plug"), "ok");
+  const std::string new_slave = mock.readLine(std::chrono::seconds(10));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().link == LinkState::connected; }, std::chrono::seconds(20)))
+      << describe(driver->state());
+  EXPECT_EQ(driver->state().reconnects, 1u);
+  EXPECT_TRUE(driver->state().needs_rearm);
+  if (thief >= 0) {
+    EXPECT_NE(new_slave, old_slave);
+    std::uint8_t byte = 0;
+    EXPECT_EQ(::read(thief, &byte, 1), -1) << "the driver wrote to the old pty number";
+  }
+  for (int fd : taken) ::close(fd);
+}
 
 TEST(ArmDriver, SecondDriverOnTheSameBusIsRefused) {
   MockBoardProcess mock;
