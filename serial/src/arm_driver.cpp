@@ -206,7 +206,7 @@ bool DxlArmDriver::checkIdentity(const BusIdentity& found, bool with_information
   }
   if (changed == 0) return true;
   error = "bus identity changed on " + transport_->describe() + ": " + first +
-          (changed > 1 ? " (and " + std::to_string(changed - 1) + " more motors)" : "") +
+          (changed > 1 ? " (and " + std::to_string(changed - 1) + (changed > 2 ? " more motors)" : " more motor)") : "") +
           "; not the board this driver started on, nothing written";
   return false;
 }
