@@ -7,7 +7,7 @@ import { ArmView } from './scene.js';
 import { armFromRobot, linkPoints, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
 import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, branchOf, branchLabel, chosenIndex, slotReason } from './protocol.js';
-import { jogFromKey, isTypingTarget, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
+import { jogFromKey, isTypingTarget, isFormControl, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
 import { TargetCoalescer } from './coalesce.js';
 import { warningRows, singularityBars, rampColour, limitProximity, DEFAULT_NEAR } from './warnings.js';
@@ -371,7 +371,7 @@ function buildJogControls() {
     });
   }
   window.addEventListener('keydown', (e) => {
-    if (e.code === 'Escape' || e.code === 'Space') return;  // the e-stop's (bound in capture)
+    if (e.code === 'Escape' || e.code === 'Space') return;  // the e-stop's or the focused control's
     if (isTypingTarget(e.target)) return;
     const inc = jogFromKey(e, page.jog.steps);
     if (!inc) return;
@@ -861,9 +861,13 @@ async function loadRobot() {
 
 function bindControls() {
   $('estop').addEventListener('click', estop);
+  // Esc is the e-stop wherever the focus is; Space only where it does nothing else (not on a
+  // button, checkbox, slider or field, which keep Space for themselves: Live and the branch
+  // lock are switched from the keyboard that way).
   window.addEventListener('keydown', (e) => {
-    if (e.code === 'Escape' || e.code === 'Space') {
+    if (e.code === 'Escape' || (e.code === 'Space' && !isFormControl(e.target))) {
       e.preventDefault();
+      e.stopPropagation();
       if (!e.repeat) estop();
     }
   }, { capture: true });

@@ -47,6 +47,21 @@ export function isTypingTarget(el) {
   return false;
 }
 
+// True when Space belongs to the focused element (a button presses, a checkbox toggles, a
+// select opens, a field types a blank): then Space is not the e-stop, Esc still is. On the
+// page body, the 3D view or nothing, Space is the e-stop.
+const CONTROL_TAGS = new Set(['BUTTON', 'INPUT', 'SELECT', 'TEXTAREA', 'SUMMARY', 'OPTION']);
+const CONTROL_ROLES = new Set(['button', 'checkbox', 'switch', 'slider', 'tab', 'menuitem', 'option', 'radio', 'spinbutton', 'textbox', 'combobox']);
+export function isFormControl(el) {
+  if (!el || typeof el !== 'object') return false;
+  if (el.isContentEditable) return true;
+  const tag = String(el.tagName || '').toUpperCase();
+  if (CONTROL_TAGS.has(tag)) return true;
+  if (tag === 'A' && el.href) return true;
+  const role = typeof el.getAttribute === 'function' ? el.getAttribute('role') : el.role;
+  return CONTROL_ROLES.has(String(role || '').toLowerCase());
+}
+
 // Unit quaternion of a rotation vector (axis * angle, rad).
 export function quatFromRotationVector({ x, y, z }) {
   const t = Math.hypot(x, y, z);

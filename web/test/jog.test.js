@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { jogFromKey, isTypingTarget, applyJog, quatFromRotationVector, jointDelta, JOG_KEYS, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from '../js/jog.js';
+import { jogFromKey, isTypingTarget, isFormControl, applyJog, quatFromRotationVector, jointDelta, JOG_KEYS, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from '../js/jog.js';
 import { JOG_BOUNDS } from '../js/protocol.js';
 import { quatToMatrix, quatAngle, rpyToQuat } from '../js/pose.js';
 
@@ -105,4 +105,13 @@ test('rotation vector quaternion', () => {
 test('joint delta', () => {
   assert.deepEqual(jointDelta(2, -0.01), [0, 0, -0.01, 0, 0, 0]);
   assert.throws(() => jointDelta(6, 0.01), /joint/);
+});
+
+test('Space is the e-stop only when no form control has focus', () => {
+  for (const el of [{ tagName: 'BUTTON' }, { tagName: 'INPUT', type: 'checkbox' }, { tagName: 'INPUT', type: 'range' },
+    { tagName: 'SELECT' }, { tagName: 'TEXTAREA' }, { tagName: 'A', href: 'x' }, { tagName: 'DIV', getAttribute: () => 'button' },
+    { tagName: 'DIV', isContentEditable: true }]) assert.equal(isFormControl(el), true, JSON.stringify(el));
+  for (const el of [null, undefined, { tagName: 'BODY', getAttribute: () => null }, { tagName: 'CANVAS' }, { tagName: 'A' }, { tagName: 'DIV' }]) {
+    assert.equal(isFormControl(el), false, JSON.stringify(el));
+  }
 });
