@@ -13,6 +13,7 @@ import { TargetCoalescer } from './coalesce.js';
 import { warningRows, singularityBars, rampColour, limitProximity, DEFAULT_NEAR } from './warnings.js';
 import { displayNumber, fromDisplay, displayStep, formatLength, formatAngle, formatMs, LENGTH_UNITS, ANGLE_UNITS } from './units.js';
 import { JointHistory } from './history.js';
+import { statusSummary } from './status.js';
 import { drawJointPlot, JOINT_COLOURS } from './plot.js';
 
 const $ = (id) => document.getElementById(id);
@@ -46,6 +47,10 @@ const page = {
   linkStatus: 'connecting',
   live: false,
   rttMs: null,
+  // The last live reply's refusal ({code, message} of an ik, joints or jog reply), until a
+  // live reply is accepted or live goes off: the status says the arm is not following.
+  refusal: null,
+  warningLabels: [],
   staleTimeoutS: 0.15,
   near: { ...DEFAULT_NEAR },
   pendingLatencyInput: null,
@@ -131,10 +136,51 @@ function setLive(on, why) {
   if (changed) refreshDeadman(performance.now());  // engage before the first live target, release at once
   if (!allowed) page.jog.live = false;
   $('live').checked = allowed;
-  $('live-state').textContent = allowed ? 'LIVE: targets stream to the arm' : `preview: solve and show only${why ? ` (${why})` : ''}`;
-  $('live-state').className = allowed ? 'live-on' : 'muted';
+  if (!allowed) page.refusal = null;
+  page.previewWhy = why || '';
   if (changed && allowed) submitTarget();  // the current target goes out live at once
   updateButtons();
+  renderStatus();
+}
+
+// One summary of the server's mode for the top bar, the overlay in the view and the Live
+// line (web/js/status.js): none of them says streaming unless the server's state does.
+let renderedStatus = '';
+function renderStatus() {
+  const now = performance.now();
+  const s = statusSummary({
+    link: page.linkStatus, state: page.state, stateAgeMs: page.lastStateAt === null ? 0 : now - page.lastStateAt, staleMs: STALE_STATE_MS,
+    live: page.live, you: page.you, refusal: page.refusal, ik: page.ik, units: page.units,
+  });
+  const warn = page.warningLabels.length ? `warnings: ${page.warningLabels.join(', ')}` : '';
+  const key = `${s.key}|${warn}|${page.previewWhy}`;
+  if (key === renderedStatus) return;
+  renderedStatus = key;
+  const mode = $('mode');
+  mode.textContent = s.pill;
+  mode.dataset.mode = page.state && page.linkStatus === 'connected' ? page.state.mode || '' : '';
+  mode.dataset.level = s.level;
+  mode.title = [s.headline, ...s.reasons, ...s.details].join('\n');
+  const dm = page.state && page.state.deadman;
+  const dmEl = $('deadman');
+  dmEl.textContent = !dm || !dm.engaged ? 'dead-man off' : dm.held ? 'dead-man held' : 'dead-man released';
+  dmEl.dataset.state = !dm || !dm.engaged ? 'off' : dm.held ? 'held' : 'released';
+  const box = $('view-status');
+  box.dataset.level = s.level;
+  setText($('view-headline'), s.headline);
+  setText($('view-reasons'), s.reasons.length > 1 || (s.reasons.length === 1 && !s.headline.includes(s.reasons[0])) ? s.reasons.join(' · ') : '');
+  const lines = warn ? [...s.details, warn] : s.details;
+  $('view-details').replaceChildren(...lines.map((t) => Object.assign(document.createElement('li'), { textContent: t })));
+  const ls = $('live-state');
+  ls.textContent = s.liveLine ?? `preview: solve and show only${page.previewWhy ? ` (${page.previewWhy})` : ''}`;
+  ls.className = !s.liveLine ? 'muted' : s.streaming ? 'live-on' : 'live-held';
+}
+
+function noteLiveReply(msg) {
+  if (!page.live) return;
+  if (msg.accepted === true) page.refusal = null;
+  else if (msg.accepted === false && msg.refusal) page.refusal = { code: msg.refusal.code, message: msg.refusal.message || '' };
+  renderStatus();
 }
 
 // ---------------------------------------------------------------- target input
@@ -310,6 +356,7 @@ function jointJog(i, sign) {
 function onJog(msg) {
   const j = page.jog;
   j.replies += 1;
+  noteLiveReply(msg);
   if (msg.accepted) {
     j.saturated = Boolean(msg.saturated);
     j.refusal = null;
@@ -521,6 +568,7 @@ function onIk(msg) {
   if (Number.isInteger(msg.seq) && msg.seq < page.ikSeq) return;  // an older answer overtaken
   page.ikSeq = msg.seq || page.ikSeq;
   page.ik = msg;
+  noteLiveReply(msg);
   let chosen = chosenIndex(msg);
   if (chosen < 0) {
     // Out of reach: draw the nearest approximation solid so the operator sees the best effort.
@@ -615,6 +663,8 @@ function renderWarnings() {
   const key = JSON.stringify(rows);
   if (key !== renderedWarnings) {
     renderedWarnings = key;
+    page.warningLabels = rows.map((r) => r.label);
+    renderStatus();
     $('warnings').replaceChildren(...rows.map((r) => {
       const li = document.createElement('li');
       li.dataset.code = r.code;
@@ -676,9 +726,7 @@ function onState(msg) {
   }
   if (page.live && liveBlocker() !== null) setLive(false, liveBlocker());
   rebaseAfterJog(msg);
-  const mode = $('mode');
-  mode.textContent = msg.mode || '—';
-  mode.dataset.mode = msg.mode || '';
+  renderStatus();
   $('estop').classList.toggle('latched', Boolean(msg.estop));
   const link = msg.link || {};
   const serial = $('serial-status');
@@ -687,7 +735,7 @@ function onState(msg) {
   serial.title = link.message || 'serial link to the motors';
   refreshControl();
   refreshJointValues();
-  if (page.state.warnings && page.state.warnings.length) renderWarnings();
+  renderWarnings();  // also when the state's warnings went away (it redraws only on a change)
 }
 
 function refreshControl() {
@@ -746,6 +794,7 @@ function onMessage(msg) {
       break;
     case 'jog': onJog(msg); break;
     case 'joints':
+      noteLiveReply(msg);
       if (page.live && msg.accepted === false) {
         const why = msg.refusal ? `${msg.refusal.code}: ${msg.refusal.message}` : 'not accepted';
         logEvent(`joint move refused (${why})`);
@@ -777,6 +826,7 @@ function onLinkStatus(status, detail) {
     setBanner('');
   }
   refreshControl();
+  renderStatus();
 }
 
 // ---------------------------------------------------------------- e-stop
@@ -829,6 +879,7 @@ function tick() {
     setText($('state-age'), page.lastStateAt === null ? '—' : formatMs((now - page.lastStateAt) / 1000));
     $('state-age').className = page.lastStateAt !== null && now - page.lastStateAt > STALE_STATE_MS ? 'stale' : '';
     refreshJogState();
+    renderStatus();
     setText($('rtt'), page.rttMs === null ? '—' : formatMs(page.rttMs / 1000));
     if (page.arm) drawJointPlot($('plot'), history, now / 1000, PLOT_WINDOW_S, page.units.angle);
   }
