@@ -88,6 +88,28 @@ TEST(Utf8, FindsTheFirstBadByte) {
   EXPECT_EQ(toWire(Json("\xc3")), "\"\xef\xbf\xbd\"");
 }
 
+// Integers are range-checked, never wrapped: 4294967299 read as an int was 3 (branch 3), and an
+// INT64_MAX seq poisoned the session's later targets.
+TEST(ParseInteger, RefusesWhatItWouldWrapOrTruncate) {
+  auto error = [](const char* text, std::int64_t lo, std::int64_t hi) {
+    try {
+      (void)parseInteger(Json::parse(text), "branch", lo, hi);
+    } catch (const ApiError& e) {
+      return e.field() + ": " + e.what();
+    }
+    return std::string();
+  };
+  EXPECT_EQ(parseInteger(Json::parse("7"), "branch", 0, 7), 7);
+  EXPECT_EQ(parseInteger(Json::parse("-3"), "x", -5, 5), -3);
+  EXPECT_EQ(error("4294967299", 0, 7), "branch: 4294967299 is outside an integer 0..7");
+  EXPECT_EQ(error("18446744073709551615", 0, 7), "branch: 18446744073709551615 is outside an integer 0..7");
+  EXPECT_EQ(error("-1", 0, 7), "branch: -1 is outside an integer 0..7");
+  EXPECT_EQ(error("2.5", 0, 7), "branch: must be an integer 0..7, not a fraction");
+  EXPECT_EQ(error("\"3\"", 0, 7), "branch: must be an integer 0..7, not string");
+  EXPECT_EQ(parseInteger(Json::parse("9007199254740991"), "seq", 0, kMaxSeq), kMaxSeq);
+  EXPECT_NE(error("9223372036854775807", 0, kMaxSeq), "");
+}
+
 TEST(ParseRequest, RefusesAKeyGivenTwice) {
   EXPECT_EQ(requestError(R"({"op":"target","live":false,"live":true})"), "live: key given twice in one object");
   EXPECT_EQ(requestError(R"({"pose":{"position":{"x":1,"x":2}}})"), "x: key given twice in one object");

@@ -434,8 +434,9 @@ TEST_F(SupervisorTest, DeadManHoldsOnReleaseAndOnAMissedRefresh) {
   EXPECT_GT(after, released);
   run(20);
   EXPECT_EQ(driver.goalCount(), after);
-  for (const auto& e : sup->takeEvents())
-    if (e.code == "DEADMAN_TIMEOUT") SUCCEED();
+  bool timeout_event = false;
+  for (const auto& e : sup->takeEvents()) timeout_event = timeout_event || e.code == "DEADMAN_TIMEOUT";
+  EXPECT_TRUE(timeout_event);
   EXPECT_EQ(sup->streamTarget("a", offset(0.3), -1, t).refusal, Refusal::deadman);
   EXPECT_GE(t - enabled_at, std::chrono::milliseconds(250));
 

@@ -210,9 +210,6 @@ class Deadlines(ServerTestCase):
         self.assertTrue(self.server.alive())
 
 
-if __name__ == "__main__":
-    unittest.main()
-
 
 class ConnectionFlood(ServerTestCase):
     """Fault matrix L10: more idle TCP connections than the server's limit (512 ordinary slots,
@@ -287,3 +284,7 @@ class ConnectionFlood(ServerTestCase):
             watcher.join(10)
         self.assertGreater(len(gaps), 50)
         self.assertLess(max(gaps), 0.15, "the WebSocket's state stream stalled during the flood")
+
+
+if __name__ == "__main__":
+    unittest.main()

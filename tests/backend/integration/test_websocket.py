@@ -93,6 +93,10 @@ class WebSocket(ServerTestCase):
                     (json.dumps({"op": "joints", "id": 8, "joint_state": {"positions": [0] * 6}}),
                      "joint_state.positions"),
                     (json.dumps({"op": "arm", "id": 9, "force": True}), "force"),
+                    # Integers out of range are errors, never wrapped (4294967299 was branch 3).
+                    (json.dumps({"op": "target", "id": 10, "pose": POSE, "branch": 4294967299}), "branch"),
+                    (json.dumps({"op": "target", "id": 11, "pose": POSE, "seq": 2 ** 63 - 1}), "seq"),
+                    ('{"op": "target", "id": 12, "live": false, "pose": %s, "live": true}' % json.dumps(POSE), "live"),
                 ]
                 for text, field in cases:
                     await ws.send(text)
@@ -107,6 +111,13 @@ class WebSocket(ServerTestCase):
                 await ws.send(json.dumps({"op": "estop", "id": "stop", "reason": "test"}))
                 ack = await recv_op(ws, "ack")
                 self.assertEqual((ack["id"], ack["estop"]), ("stop", True))
+                # Leave the shared server as found: the e-stop reset, control released.
+                await ws.send(json.dumps({"op": "request_control", "id": "c"}))
+                self.assertTrue((await recv_op(ws, "control", id="c"))["you"])
+                await ws.send(json.dumps({"op": "estop_reset", "id": "r"}))
+                self.assertFalse((await recv_op(ws, "ack", id="r"))["estop"])
+                await ws.send(json.dumps({"op": "release_control", "id": "rel"}))
+                await recv_op(ws, "control", id="rel")
         self.run_async(go())
 
     def test_any_client_text_leaves_the_server_serving(self):
@@ -221,14 +232,25 @@ class WebSocket(ServerTestCase):
             async with self.connect() as ws:
                 await recv_op(ws, "hello", timeout=60)
                 await ws.send(json.dumps({"op": "request_control", "id": i}))
-                await ws.send(json.dumps({"op": "target", "id": i, "pose": POSE}))
+                control = await recv_op(ws, "control", timeout=60, id=i)
+                await ws.send(json.dumps({"op": "target", "id": i, "pose": POSE, "live": True}))
                 ik = await recv_op(ws, "ik", timeout=60)
                 st = await recv_op(ws, "state", timeout=60)
+                granted.append(control["you"])
+                # Everyone but the holder is refused as an observer (fault matrix L2).
+                # (The holder keeps control until it leaves: a release here would let a
+                # client still connecting take it, and count twice.)
+                if not control["you"]:
+                    refused.append(ik["refusal"]["code"] == "not_controller")
                 return ik["id"] == i and st["op"] == "state"
+
+        granted, refused = [], []
 
         async def go():
             results = await asyncio.gather(*[client(i) for i in range(100)])
             self.assertEqual(sum(results), 100)
+            self.assertEqual(sum(granted), 1, "exactly one client holds control")
+            self.assertEqual((len(refused), all(refused)), (99, True))
         self.run_async(go())
         self.assertServing()
 
