@@ -6,7 +6,7 @@
 import { ArmView } from './scene.js';
 import { armFromRobot, linkPoints, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, branchOf, branchLabel, chosenIndex, slotReason } from './protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
 import { jogFromKey, isTypingTarget, isFormControl, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
 import { TargetCoalescer } from './coalesce.js';
@@ -590,10 +590,14 @@ function drawIk() {
   const ghosts = msg.solutions.map((s, i) => {
     const q = positionsInArmOrder(s.joint_state);
     if (!q) return null;
-    return { points: linkPoints(page.arm, q), valid: Boolean(s.valid), chosen: i === chosen, label: `${i} ${branchLabel(s.branch || branchOf(i))}` };
+    const label = slotLabel(s, i, { chosen: i === chosen });
+    return { points: linkPoints(page.arm, q), valid: Boolean(s.valid), chosen: i === chosen, label: label.text };
   });
   view.setGhosts(ghosts);
-  view.setSolid(chosen >= 0 && ghosts[chosen] ? ghosts[chosen].points : null);
+  // An invalid slot drawn as the chosen one (out of reach: the nearest approximation) has
+  // the invalid figure and a label saying why: it must not look like a valid arm.
+  const shown = chosen >= 0 && ghosts[chosen] ? ghosts[chosen] : null;
+  view.setSolid(shown ? shown.points : null, shown ? { valid: shown.valid, label: shown.label } : undefined);
   const reachable = !msg.workspace || msg.workspace.reachable !== false;
   view.setApproximate(!reachable && msg.approximate_pose ? msg.approximate_pose : null, page.targetPose);
 
@@ -641,7 +645,8 @@ function renderSolutionTable() {
     d.valid = String(Boolean(s.valid));
     d.chosen = String(i === page.chosen);
     d.locked = String(i === page.lockedBranch);
-    setText(row.status, s.valid ? (s.flags && s.flags.length ? s.flags.map(flagWord).join(', ') : 'ok') : slotReason(s));
+    setText(row.status, s.valid ? (s.flags && s.flags.length ? s.flags.map(flagWord).join(', ') : 'ok')
+      : `${slotReason(s)}${i === page.chosen ? ' · shown, not sent' : ''}`);
     setText(row.dq, Number.isFinite(s.distance_from_seed) ? formatAngle(s.distance_from_seed, page.units.angle) : '—');
     setText(row.use, i === page.lockedBranch ? 'locked' : 'use');
     row.use.disabled = !s.valid || page.live || i === page.lockedBranch;

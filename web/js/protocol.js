@@ -142,3 +142,12 @@ export function slotReason(slot) {
   if (words.length === 0 && slot.status) words.push(String(slot.status).replace(/_/g, ' '));
   return words.join(', ') || 'invalid';
 }
+
+// The label of a slot in the 3D view: {text, valid}. A slot that is not valid says why (and,
+// drawn as the chosen one, that it is not sent): it must never read like a valid arm.
+export function slotLabel(slot, index, { chosen = false } = {}) {
+  const name = `${index} ${branchLabel(slot.branch || branchOf(index))}`;
+  if (slot.valid) return { text: chosen ? `${name} · chosen` : name, valid: true };
+  const why = slotReason(slot) || 'invalid';
+  return { text: chosen ? `${name} · NOT VALID (${why}): not sent` : `${name} ✕ ${why}`, valid: false };
+}

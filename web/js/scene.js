@@ -64,6 +64,12 @@ class ArmFigure {
     }
   }
 
+  setMaterial(material) {
+    if (material === this.material) return;
+    this.material = material;
+    for (const m of [...this.joints, ...this.links]) m.material = material;
+  }
+
   set visible(v) { this.group.visible = v; }
   get visible() { return this.group.visible; }
 }
@@ -88,6 +94,9 @@ const GHOST_RADIUS = 0.012;
 const CHOSEN_COLOUR = 0x1f8fff, CHOSEN_EMISSIVE = 0x0b3470;  // saturated, lit from inside a little
 const MEASURED_COLOUR = 0xff8a1f;
 const GHOST_COLOUR = 0xcfd8e3;
+// An invalid slot drawn in the chosen one's place (the nearest approximation out of reach):
+// a red wire cage, nothing like the solid blue of a valid chosen arm.
+const INVALID_COLOUR = 0xff4d3a;
 
 export class ArmView {
   constructor(container) {
@@ -126,9 +135,18 @@ export class ArmView {
 
     // Hidden until setSolid/setMeasured give them points: unplaced, every link is the unit
     // cylinder (1 m radius) at the origin.
-    this.solid = new ArmFigure(new THREE.MeshLambertMaterial({ color: CHOSEN_COLOUR, emissive: CHOSEN_EMISSIVE }), CHOSEN_RADIUS);
+    this.validMaterial = new THREE.MeshLambertMaterial({ color: CHOSEN_COLOUR, emissive: CHOSEN_EMISSIVE });
+    this.invalidMaterial = new THREE.MeshBasicMaterial({ color: INVALID_COLOUR, wireframe: true, transparent: true, opacity: 0.9 });
+    this.solid = new ArmFigure(this.validMaterial, CHOSEN_RADIUS);
     this.solid.visible = false;
+    this.solidValid = true;
     this.scene.add(this.solid.group);
+    const chosenEl = document.createElement('div');
+    chosenEl.className = 'ghost-label chosen-label';
+    this.chosenLabel = new CSS2DObject(chosenEl);
+    this.chosenLabelEl = chosenEl;
+    this.chosenLabel.visible = false;
+    this.solid.group.add(this.chosenLabel);
     this.measured = new ArmFigure(outlineMaterial(MEASURED_COLOUR, 0.55), MEASURED_RADIUS);
     this.measured.visible = false;
     this.scene.add(this.measured.group);
@@ -270,9 +288,19 @@ export class ArmView {
     return { position: { x: p.x, y: p.y, z: p.z }, orientation: { x: q.x, y: q.y, z: q.z, w: q.w } };
   }
 
-  setSolid(points) {
+  // points: the chosen slot's link points (null hides it); valid false draws the invalid
+  // cage; label: the chosen slot's label (none before the first IK reply: the home arm).
+  setSolid(points, { valid = true, label = '' } = {}) {
     this.solid.visible = Boolean(points);
+    this.solidValid = valid;
+    this.solid.setMaterial(valid ? this.validMaterial : this.invalidMaterial);
     if (points) this.solid.setPoints(points);
+    this.chosenLabel.visible = Boolean(points && label);
+    if (points && label) {
+      this.chosenLabel.position.fromArray(points[Math.max(0, points.length - 3)]);
+      this.chosenLabelEl.textContent = label;
+      this.chosenLabelEl.classList.toggle('invalid', !valid);
+    }
     this.dirty = true;
   }
 

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, parseServerMessage, branchOf, branchLabel, chosenIndex, slotReason } from '../js/protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, parseServerMessage, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from '../js/protocol.js';
 
 const pose = { position: { x: 0.6, y: 0.1, z: 0.4 }, orientation: { x: 0, y: 0, z: 0, w: 1 } };
 
@@ -74,4 +74,12 @@ test('jog messages: the Cartesian and the joint form, within the server bounds',
   assert.throws(() => jointJogMessage({ id: 1, live: true, delta: [0, 0, -0.06, 0, 0, 0] }), /joint_delta.position\[2\]/);
   assert.throws(() => jointJogMessage({ id: 1, live: true, delta: [0, 0, 0] }), /position/);
   assert.equal(parseServerMessage('{"op":"jog","id":"g1","accepted":true}').op, 'jog');
+});
+
+test('slot labels: the chosen one says so, an invalid one says why and, chosen, that it is not sent', () => {
+  assert.deepEqual(slotLabel({ valid: true }, 0), { text: '0 front/up/noflip', valid: true });
+  assert.deepEqual(slotLabel({ valid: true }, 1, { chosen: true }), { text: '1 front/up/flip · chosen', valid: true });
+  assert.deepEqual(slotLabel({ valid: false, reasons: ['JOINT_LIMIT:j3'] }, 2), { text: '2 front/down/noflip ✕ joint 3 limit', valid: false });
+  assert.deepEqual(slotLabel({ valid: false, reasons: ['UNREACHABLE'], status: 'approximate' }, 0, { chosen: true }),
+    { text: '0 front/up/noflip · NOT VALID (unreachable): not sent', valid: false });
 });
