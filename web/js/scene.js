@@ -4,7 +4,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { TransformControls } from 'three/addons/controls/TransformControls.js';
-import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
+import { layoutLabels, leaderEnd } from './labels.js';
 
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 performance.mark('ik6r:three-evaluated');
@@ -111,9 +111,17 @@ export class ArmView {
     this.renderer.setPixelRatio(pixelRatio);
     this.renderer.setClearColor(0x1b1f24);
     container.appendChild(this.renderer.domElement);
-    this.labels = new CSS2DRenderer();
-    this.labels.domElement.className = 'label-layer';
-    container.appendChild(this.labels.domElement);
+    // The slot labels: HTML boxes over the canvas, placed by layoutLabels (web/js/labels.js)
+    // so that none covers another, each with a leader line to its slot's wrist.
+    this.labelLayer = document.createElement('div');
+    this.labelLayer.className = 'label-layer';
+    this.leaders = document.createElementNS('http://www.w3.org/2000/svg', 'svg');
+    this.leaders.setAttribute('class', 'leaders');
+    this.leaders.setAttribute('aria-hidden', 'true');
+    this.labelLayer.appendChild(this.leaders);
+    container.appendChild(this.labelLayer);
+    this.labelEntries = [];  // {el, line, anchor (Vector3), shown}; the chosen one first
+    this.projected = new THREE.Vector3();
 
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 50);
@@ -141,24 +149,16 @@ export class ArmView {
     this.solid.visible = false;
     this.solidValid = true;
     this.scene.add(this.solid.group);
-    const chosenEl = document.createElement('div');
-    chosenEl.className = 'ghost-label chosen-label';
-    this.chosenLabel = new CSS2DObject(chosenEl);
-    this.chosenLabelEl = chosenEl;
-    this.chosenLabel.visible = false;
-    this.solid.group.add(this.chosenLabel);
+    this.chosenLabel = this.addLabel('ghost-label chosen-label');
+    this.chosenLabelEl = this.chosenLabel.el;
     this.measured = new ArmFigure(outlineMaterial(MEASURED_COLOUR, 0.55), MEASURED_RADIUS);
     this.measured.visible = false;
     this.scene.add(this.measured.group);
     this.ghosts = [];
     for (let i = 0; i < 8; ++i) {
       const fig = new ArmFigure(ghostMaterial(GHOST_COLOUR, 0.3), GHOST_RADIUS, { withJoints: false });
-      const el = document.createElement('div');
-      el.className = 'ghost-label';
-      const label = new CSS2DObject(el);
-      fig.group.add(label);
-      fig.label = label;
-      fig.labelEl = el;
+      fig.label = this.addLabel('ghost-label');
+      fig.labelEl = fig.label.el;
       fig.visible = false;
       this.ghosts.push(fig);
       this.scene.add(fig.group);
@@ -195,6 +195,61 @@ export class ArmView {
     this.resize();
   }
 
+  addLabel(className) {
+    const el = document.createElement('div');
+    el.className = className;
+    el.hidden = true;
+    this.labelLayer.appendChild(el);
+    const line = document.createElementNS('http://www.w3.org/2000/svg', 'line');
+    this.leaders.appendChild(line);
+    const entry = { el, line, anchor: new THREE.Vector3(), shown: false, text: '', size: null };
+    this.labelEntries.push(entry);
+    return entry;
+  }
+
+  setLabel(entry, shown, anchor, text) {
+    entry.shown = shown;
+    if (!shown) return;
+    entry.anchor.fromArray(anchor);
+    if (entry.text !== text) { entry.text = text; entry.el.textContent = text; entry.size = null; }
+  }
+
+  // Places the shown labels on screen (after the camera moved or the figures changed).
+  layoutLabels() {
+    const { w, h } = this.size;
+    const items = [];
+    const box = this.container.getBoundingClientRect();
+    // Kept clear: the view's own tools and status overlay (children of the container).
+    const obstacles = [...this.container.querySelectorAll(':scope > .view-tools, :scope > #view-status, :scope > .camera-tools')]
+      .map((el) => el.getBoundingClientRect()).filter((r) => r.width > 0)
+      .map((r) => ({ x: r.left - box.left, y: r.top - box.top, w: r.width, h: r.height }));
+    this.labelEntries.forEach((e, id) => {
+      let show = e.shown;
+      if (show) {
+        this.projected.copy(e.anchor).project(this.camera);
+        show = this.projected.z > -1 && this.projected.z < 1;
+      }
+      if (e.el.hidden === show) e.el.hidden = !show;
+      e.line.style.display = show ? '' : 'none';
+      if (!show) return;
+      if (!e.size) e.size = { w: e.el.offsetWidth, h: e.el.offsetHeight };
+      items.push({ id, ax: (this.projected.x + 1) / 2 * w, ay: (1 - this.projected.y) / 2 * h, w: e.size.w, h: e.size.h });
+    });
+    for (const p of layoutLabels(items, { w, h }, obstacles)) {
+      const e = this.labelEntries[p.id];
+      e.el.style.transform = `translate(${p.x.toFixed(1)}px, ${p.y.toFixed(1)}px)`;
+      e.placed = p;
+      const end = leaderEnd(p, p.ax, p.ay);
+      const long = Math.hypot(end.x - p.ax, end.y - p.ay) > 4;
+      e.line.style.display = long ? '' : 'none';
+      if (long) {
+        e.line.setAttribute('x1', p.ax.toFixed(1)); e.line.setAttribute('y1', p.ay.toFixed(1));
+        e.line.setAttribute('x2', end.x.toFixed(1)); e.line.setAttribute('y2', end.y.toFixed(1));
+      }
+      e.line.setAttribute('class', e.el.className.replace('ghost-label', 'leader'));
+    }
+  }
+
   // Creates the TransformControls on the target (once); returns it.
   addGizmo() {
     if (this.gizmo) return this.gizmo;
@@ -221,7 +276,8 @@ export class ArmView {
     this.renderer.setSize(w, h, false);
     this.renderer.domElement.style.width = `${w}px`;
     this.renderer.domElement.style.height = `${h}px`;
-    this.labels.setSize(w, h);
+    this.leaders.setAttribute('width', String(w));
+    this.leaders.setAttribute('height', String(h));
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
     this.dirty = true;
@@ -295,12 +351,8 @@ export class ArmView {
     this.solidValid = valid;
     this.solid.setMaterial(valid ? this.validMaterial : this.invalidMaterial);
     if (points) this.solid.setPoints(points);
-    this.chosenLabel.visible = Boolean(points && label);
-    if (points && label) {
-      this.chosenLabel.position.fromArray(points[Math.max(0, points.length - 3)]);
-      this.chosenLabelEl.textContent = label;
-      this.chosenLabelEl.classList.toggle('invalid', !valid);
-    }
+    this.setLabel(this.chosenLabel, Boolean(points && label), points && points[Math.max(0, points.length - 3)], label);
+    this.chosenLabelEl.classList.toggle('invalid', !valid);
     this.dirty = true;
   }
 
@@ -315,12 +367,11 @@ export class ArmView {
     ghosts.forEach((g, i) => {
       const fig = this.ghosts[i];
       fig.visible = Boolean(g) && !g.chosen;
+      this.setLabel(fig.label, fig.visible, g && g.points[Math.max(0, g.points.length - 3)], g ? g.label : '');
       if (!g) return;
+      if (g.chosen) fig.labelEl.textContent = g.label;  // read by the tests; the chosen label shows it
       fig.setPoints(g.points);
       fig.material.opacity = g.valid ? 0.3 : 0.1;
-      const wrist = g.points[Math.max(0, g.points.length - 3)];
-      fig.label.position.fromArray(wrist);
-      fig.labelEl.textContent = g.label;
       fig.labelEl.classList.toggle('invalid', !g.valid);
     });
     this.dirty = true;
@@ -349,7 +400,7 @@ export class ArmView {
 
   render() {
     this.renderer.render(this.scene, this.camera);
-    this.labels.render(this.scene, this.camera);
+    this.layoutLabels();
     this.dirty = false;
   }
 }
