@@ -591,13 +591,13 @@ function drawIk() {
     const q = positionsInArmOrder(s.joint_state);
     if (!q) return null;
     const label = slotLabel(s, i, { chosen: i === chosen });
-    return { points: linkPoints(page.arm, q), valid: Boolean(s.valid), chosen: i === chosen, label: label.text };
+    return { points: linkPoints(page.arm, q), valid: Boolean(s.valid), chosen: i === chosen, label: label.text, short: label.short };
   });
   view.setGhosts(ghosts);
   // An invalid slot drawn as the chosen one (out of reach: the nearest approximation) has
   // the invalid figure and a label saying why: it must not look like a valid arm.
   const shown = chosen >= 0 && ghosts[chosen] ? ghosts[chosen] : null;
-  view.setSolid(shown ? shown.points : null, shown ? { valid: shown.valid, label: shown.label } : undefined);
+  view.setSolid(shown ? shown.points : null, shown ? { valid: shown.valid, label: shown.label, short: shown.short } : undefined);
   const reachable = !msg.workspace || msg.workspace.reachable !== false;
   view.setApproximate(!reachable && msg.approximate_pose ? msg.approximate_pose : null, page.targetPose);
 
@@ -959,6 +959,44 @@ function bindControls() {
   }
 }
 
+// Each card's title becomes the button that folds the card (on a phone the panels are below
+// the view and long). Collapsed by default there: the joint plot.
+function collapsibleCards() {
+  const narrow = window.matchMedia('(max-width: 760px)').matches;
+  for (const card of document.querySelectorAll('#panel > .card')) {
+    const h2 = card.querySelector(':scope > h2');
+    if (!h2) continue;
+    const btn = document.createElement('button');
+    btn.className = 'card-toggle';
+    btn.id = `${card.id}-toggle`;
+    btn.setAttribute('aria-controls', card.id);
+    btn.append(...h2.childNodes);
+    h2.append(btn);
+    const set = (open) => {
+      card.classList.toggle('collapsed', !open);
+      btn.setAttribute('aria-expanded', String(open));
+      btn.title = open ? 'fold this panel' : 'unfold this panel';
+    };
+    set(!(narrow && card.id === 'plot-card'));
+    btn.addEventListener('click', () => set(card.classList.contains('collapsed')));
+  }
+  // On a phone or a tablet the unit selects go to the Target card (whose fields they are):
+  // the top bar keeps to the status and the E-STOP.
+  const phone = window.matchMedia('(max-width: 1100px)');
+  const placeUnits = () => {
+    const units = document.querySelector('.units');
+    if (phone.matches) $('target').insertBefore(units, $('target-rows'));
+    else $('topbar').insertBefore(units, $('estop'));
+  };
+  phone.addEventListener('change', placeUnits);
+  placeUnits();
+  $('panel-toggle').addEventListener('click', () => {
+    const hidden = document.body.classList.toggle('panel-hidden');
+    $('panel-toggle').setAttribute('aria-expanded', String(!hidden));
+    $('panel-toggle').classList.toggle('on', hidden);
+  });
+}
+
 // What the arm's first frame does not need: the drag gizmo and the workspace shell.
 function afterFirstFrame() {
   view.addGizmo().addEventListener('objectChange', targetFromGizmo);
@@ -982,6 +1020,7 @@ async function main() {
   const q0 = home || [0, 0, 0, 0, 0, 0];
   page.targetPose = parsePose(flangePose(page.arm, q0));
   Object.assign(page.target, page.targetPose.position, quatToRpy(page.targetPose.orientation, page.target));
+  collapsibleCards();
   buildTargetRows();
   buildJointRows();
   buildSolutionRows();

@@ -28,8 +28,11 @@ function* candidates(ax, ay, w, h) {
 // (the view's own tools and status overlay). Returns [{id, x, y, w, h, ax, ay}] (top-left
 // corners), every box inside the bounds where it fits and none overlapping another when there
 // is room: after the rings, a scan of the whole view for the free place nearest the anchor.
+// The result's `crowded` is true when some label found no free place (the caller then tries
+// shorter texts).
 export function layoutLabels(items, bounds, obstacles = [], gap = GAP) {
   const placed = [];
+  placed.crowded = false;
   const blocked = obstacles.map((o) => ({ ...o }));
   const clamp = (c, w, h) => ({
     x: Math.min(Math.max(0, c.x), Math.max(0, bounds.w - w)),
@@ -54,7 +57,10 @@ export function layoutLabels(items, bounds, obstacles = [], gap = GAP) {
       }
     }
     // No room at all (a view smaller than its labels): next to the anchor, overlapping.
-    if (!best) best = { ...clamp({ x: it.ax + 8, y: it.ay - it.h / 2 }, it.w, it.h), w: it.w, h: it.h };
+    if (!best) {
+      placed.crowded = true;
+      best = { ...clamp({ x: it.ax + 8, y: it.ay - it.h / 2 }, it.w, it.h), w: it.w, h: it.h };
+    }
     blocked.push(best);
     placed.push({ id: it.id, ...best, ax: it.ax, ay: it.ay });
   }

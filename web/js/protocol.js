@@ -147,7 +147,9 @@ export function slotReason(slot) {
 // drawn as the chosen one, that it is not sent): it must never read like a valid arm.
 export function slotLabel(slot, index, { chosen = false } = {}) {
   const name = `${index} ${branchLabel(slot.branch || branchOf(index))}`;
-  if (slot.valid) return { text: chosen ? `${name} · chosen` : name, valid: true };
+  // short: for a view too small for the full labels (the table has the rest).
+  if (slot.valid) return { text: chosen ? `${name} · chosen` : name, short: chosen ? `${index} chosen` : `${index}`, valid: true };
   const why = slotReason(slot) || 'invalid';
-  return { text: chosen ? `${name} · NOT VALID (${why}): not sent` : `${name} ✕ ${why}`, valid: false };
+  return chosen ? { text: `${name} · NOT VALID (${why}): not sent`, short: `${index} NOT VALID: not sent`, valid: false }
+    : { text: `${name} ✕ ${why}`, short: `${index} ✕`, valid: false };
 }

@@ -202,16 +202,22 @@ export class ArmView {
     this.labelLayer.appendChild(el);
     const line = document.createElementNS('http://www.w3.org/2000/svg', 'line');
     this.leaders.appendChild(line);
-    const entry = { el, line, anchor: new THREE.Vector3(), shown: false, text: '', size: null };
+    const entry = { el, line, anchor: new THREE.Vector3(), shown: false, text: '', short: '', size: null, shortSize: null, isShort: false };
     this.labelEntries.push(entry);
     return entry;
   }
 
-  setLabel(entry, shown, anchor, text) {
+  // text: the label; short: what it shrinks to when the view has no room for all the labels.
+  setLabel(entry, shown, anchor, text, short = text) {
     entry.shown = shown;
     if (!shown) return;
     entry.anchor.fromArray(anchor);
-    if (entry.text !== text) { entry.text = text; entry.el.textContent = text; entry.size = null; }
+    if (entry.text !== text || entry.short !== short) {
+      entry.text = text; entry.short = short || text;
+      entry.size = null; entry.shortSize = null;
+      entry.el.textContent = entry.isShort ? entry.short : text;
+      entry.el.title = text;
+    }
   }
 
   // Places the shown labels on screen (after the camera moved or the figures changed).
@@ -220,7 +226,7 @@ export class ArmView {
     const items = [];
     const box = this.container.getBoundingClientRect();
     // Kept clear: the view's own tools and status overlay (children of the container).
-    const obstacles = [...this.container.querySelectorAll(':scope > .view-tools, :scope > #view-status, :scope > .camera-tools')]
+    const obstacles = [...this.container.querySelectorAll(':scope > .view-top > *, :scope > .legend, :scope > #banner:not([hidden])')]
       .map((el) => el.getBoundingClientRect()).filter((r) => r.width > 0)
       .map((r) => ({ x: r.left - box.left, y: r.top - box.top, w: r.width, h: r.height }));
     this.labelEntries.forEach((e, id) => {
@@ -232,10 +238,25 @@ export class ArmView {
       if (e.el.hidden === show) e.el.hidden = !show;
       e.line.style.display = show ? '' : 'none';
       if (!show) return;
-      if (!e.size) e.size = { w: e.el.offsetWidth, h: e.el.offsetHeight };
-      items.push({ id, ax: (this.projected.x + 1) / 2 * w, ay: (1 - this.projected.y) / 2 * h, w: e.size.w, h: e.size.h });
+      items.push({ id, ax: (this.projected.x + 1) / 2 * w, ay: (1 - this.projected.y) / 2 * h });
     });
-    for (const p of layoutLabels(items, { w, h }, obstacles)) {
+    // Full texts where they all fit; else the short ones (index, ✕, chosen / NOT VALID).
+    const sized = (short) => items.map((it) => {
+      const e = this.labelEntries[it.id];
+      const key = short ? 'shortSize' : 'size';
+      if (!e[key]) {
+        e.el.textContent = short ? e.short : e.text;
+        e[key] = { w: e.el.offsetWidth, h: e.el.offsetHeight };
+      }
+      if (e.isShort !== short || e.el.textContent !== (short ? e.short : e.text)) e.el.textContent = short ? e.short : e.text;
+      e.isShort = short;
+      e.el.classList.toggle('short', short);
+      return { ...it, w: e[key].w, h: e[key].h };
+    });
+    let placed = layoutLabels(sized(false), { w, h }, obstacles);
+    this.labelsShort = placed.crowded;
+    if (placed.crowded) placed = layoutLabels(sized(true), { w, h }, obstacles);
+    for (const p of placed) {
       const e = this.labelEntries[p.id];
       e.el.style.transform = `translate(${p.x.toFixed(1)}px, ${p.y.toFixed(1)}px)`;
       e.placed = p;
@@ -346,12 +367,12 @@ export class ArmView {
 
   // points: the chosen slot's link points (null hides it); valid false draws the invalid
   // cage; label: the chosen slot's label (none before the first IK reply: the home arm).
-  setSolid(points, { valid = true, label = '' } = {}) {
+  setSolid(points, { valid = true, label = '', short = label } = {}) {
     this.solid.visible = Boolean(points);
     this.solidValid = valid;
     this.solid.setMaterial(valid ? this.validMaterial : this.invalidMaterial);
     if (points) this.solid.setPoints(points);
-    this.setLabel(this.chosenLabel, Boolean(points && label), points && points[Math.max(0, points.length - 3)], label);
+    this.setLabel(this.chosenLabel, Boolean(points && label), points && points[Math.max(0, points.length - 3)], label, short);
     this.chosenLabelEl.classList.toggle('invalid', !valid);
     this.dirty = true;
   }
@@ -367,7 +388,7 @@ export class ArmView {
     ghosts.forEach((g, i) => {
       const fig = this.ghosts[i];
       fig.visible = Boolean(g) && !g.chosen;
-      this.setLabel(fig.label, fig.visible, g && g.points[Math.max(0, g.points.length - 3)], g ? g.label : '');
+      this.setLabel(fig.label, fig.visible, g && g.points[Math.max(0, g.points.length - 3)], g ? g.label : '', g ? g.short : '');
       if (!g) return;
       if (g.chosen) fig.labelEl.textContent = g.label;  // read by the tests; the chosen label shows it
       fig.setPoints(g.points);

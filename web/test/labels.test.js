@@ -12,6 +12,7 @@ test('eight labels on one anchor do not overlap and stay in the view', () => {
     assert.ok(a.x >= 0 && a.y >= 0 && a.x + a.w <= 640 && a.y + a.h <= 400, JSON.stringify(a));
     for (const b of out) if (a !== b) assert.ok(!overlap(a, b), `${a.id} and ${b.id} overlap`);
   }
+  assert.equal(out.crowded, false);
   // The first (the chosen one) gets the place right next to its anchor.
   assert.deepEqual([out[0].x, out[0].y], [308, 191]);
 });
@@ -30,4 +31,9 @@ test('obstacles are kept clear, also in a small view (the scan finds the room)',
 test('the leader ends on the box edge nearest the anchor', () => {
   assert.deepEqual(leaderEnd({ x: 10, y: 10, w: 20, h: 10 }, 0, 15), { x: 10, y: 15 });
   assert.deepEqual(leaderEnd({ x: 10, y: 10, w: 20, h: 10 }, 50, 50), { x: 30, y: 20 });
+});
+
+test('too little room is reported as crowded', () => {
+  const items = Array.from({ length: 9 }, (_, id) => ({ id, ax: 50, ay: 50, w: 90, h: 30 }));
+  assert.equal(layoutLabels(items, { w: 100, h: 100 }).crowded, true);
 });

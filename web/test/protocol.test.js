@@ -77,9 +77,9 @@ test('jog messages: the Cartesian and the joint form, within the server bounds',
 });
 
 test('slot labels: the chosen one says so, an invalid one says why and, chosen, that it is not sent', () => {
-  assert.deepEqual(slotLabel({ valid: true }, 0), { text: '0 front/up/noflip', valid: true });
-  assert.deepEqual(slotLabel({ valid: true }, 1, { chosen: true }), { text: '1 front/up/flip · chosen', valid: true });
-  assert.deepEqual(slotLabel({ valid: false, reasons: ['JOINT_LIMIT:j3'] }, 2), { text: '2 front/down/noflip ✕ joint 3 limit', valid: false });
+  assert.deepEqual(slotLabel({ valid: true }, 0), { text: '0 front/up/noflip', short: '0', valid: true });
+  assert.deepEqual(slotLabel({ valid: true }, 1, { chosen: true }), { text: '1 front/up/flip · chosen', short: '1 chosen', valid: true });
+  assert.deepEqual(slotLabel({ valid: false, reasons: ['JOINT_LIMIT:j3'] }, 2), { text: '2 front/down/noflip ✕ joint 3 limit', short: '2 ✕', valid: false });
   assert.deepEqual(slotLabel({ valid: false, reasons: ['UNREACHABLE'], status: 'approximate' }, 0, { chosen: true }),
-    { text: '0 front/up/noflip · NOT VALID (unreachable): not sent', valid: false });
+    { text: '0 front/up/noflip · NOT VALID (unreachable): not sent', short: '0 NOT VALID: not sent', valid: false });
 });
