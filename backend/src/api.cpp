@@ -609,17 +609,19 @@ std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json
 
 Json ikReplyJson(const ArmDescription& arm, const IkAnswer& a) { return Json::parse(ikReplyText(arm, a)); }
 
+Json measuredArmWarnings(const ArmDescription& arm, const Joints<double>& measured) {
+  Json w = singularityWarnings(slotOf(arm.arm, measured));
+  for (auto& item : w) item["message"] = "measured arm: " + item["message"].get<std::string>();
+  return w;
+}
+
 Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q) {
   const Pose<double> pose = forward(arm.arm, q);
   const JointFrames<double> frames = forwardFrames(arm.arm, q);
   Json frames_json = Json::array();
   for (const auto& f : frames.frame) frames_json.push_back(poseJson(f));
   // The singularity distances belong to the IK slot that reproduces q.
-  Options<double> options;
-  options.check_limits = false;
-  const Solutions<double> sol = inverse(arm.arm, pose, q, options);
-  const Nearest<double> self = nearestOf(sol, q);
-  const Slot<double> slot = self.index >= 0 ? self.solution : Slot<double>{};
+  const Slot<double> slot = slotOf(arm.arm, q);
   const Manipulability m = manipulability(arm.arm, q);
   Json warnings = singularityWarnings(slot);
   for (int i = 0; i < 6; ++i) {

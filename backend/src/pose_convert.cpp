@@ -52,6 +52,16 @@ std::string checkRotation(const Mat3<double>& R) {
   return {};
 }
 
+Slot<double> slotOf(const BasicArm<double>& arm, const Joints<double>& q) noexcept {
+  Options<double> o;
+  o.check_limits = false;
+  const Nearest<double> self = nearestOf(inverse(arm, forward(arm, q), q, o), q);
+  if (self.index >= 0) return self.solution;
+  Slot<double> none{};
+  none.distance.shoulder = none.distance.elbow = none.distance.wrist = 1e9;
+  return none;
+}
+
 Mat3<double> nearestRotation(const Mat3<double>& R) noexcept {
   const Eigen::Matrix3d m = toEigen(R);
   if ((m.transpose() * m - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= kRotationExact) return R;

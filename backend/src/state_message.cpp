@@ -84,6 +84,7 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
             {"message", s.has_driver ? s.driver.message : "no serial link (--serial none)"}}},
           {"motors", std::move(motors)},
           {"warnings", activeWarnings(s)},
+          {"measured_warnings", measuredArmWarnings(arm, measured)},
           {"deadman", {{"engaged", s.deadman}, {"held", s.enabled}}},
           {"speed_scale", s.speed_scale},
           {"counters",

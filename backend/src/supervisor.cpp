@@ -5,6 +5,7 @@
 
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
+#include "ik6r/server/pose_convert.hpp"
 
 namespace ik6r::server {
 namespace {
@@ -104,14 +105,20 @@ void Supervisor::releaseControl(const std::string& client) {
   std::lock_guard lock(mutex_);
   if (!controller_ || *controller_ != client) return;
   controller_.reset();
-  if (armed_) holdLocked(nullptr, "");
+  if (armed_) {
+    holdLocked(nullptr, "");
+    disarm_reason_ = "CONTROL_RELEASED";
+  }
 }
 
 void Supervisor::clientGone(const std::string& client) {
   std::lock_guard lock(mutex_);
   if (!controller_ || *controller_ != client) return;
   controller_.reset();
-  if (armed_) holdLocked("CONTROLLER_GONE", "the controlling client left: holding, disarmed");
+  if (armed_) {
+    holdLocked("CONTROLLER_GONE", "the controlling client left: holding, disarmed");
+    disarm_reason_ = "CONTROLLER_GONE";
+  }
 }
 
 std::optional<std::string> Supervisor::controller() const {
@@ -147,6 +154,7 @@ Verdict Supervisor::arm(const std::string& client) {
   move_timed_out_ = false;
   deadman_ = config_.require_deadman;
   enable_held_ = false;
+  disarm_reason_.clear();
   kind_ = TargetKind::none;
   velocity_ = {};
   commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
@@ -173,6 +181,7 @@ Verdict Supervisor::rebootMotors(const std::string& client) {
   commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
   target_ = commanded_;
   if (fault_hold_) fault_reason_ = "MOTOR_REBOOTED";  // the fault is gone; the hold lasts until armed
+  else disarm_reason_ = "MOTOR_REBOOTED";
   emitLocked("MOTOR_REBOOTED", "motors rebooted by " + client + ": torque off, arm again to move");
   return {};
 }
@@ -180,13 +189,17 @@ Verdict Supervisor::rebootMotors(const std::string& client) {
 Verdict Supervisor::disarm(const std::string&) {
   // Anyone may make the arm safer.
   std::lock_guard lock(mutex_);
-  if (armed_) holdLocked(nullptr, "");
+  if (armed_) {
+    holdLocked(nullptr, "");
+    disarm_reason_ = "DISARMED";
+  }
   return {};
 }
 
 void Supervisor::estop(const std::string& client, const std::string& why) {
   std::lock_guard lock(mutex_);
   const bool was = estop_;
+  if (armed_) disarm_reason_ = "ESTOP";  // after the reset the arm stays disarmed, and says why
   estop_ = true;
   holdLocked(nullptr, "");
   if (!was) emitLocked("ESTOP", "e-stop by " + client + (why.empty() ? "" : ": " + why));
@@ -386,16 +399,7 @@ Joints<double> Supervisor::boundedStepLocked(double dt) {
 }
 
 namespace {
-// The solver's own singularity distances for the slot that reproduces q (one definition for
-// the page's warnings and this scale).
-SingularityDistance<double> distancesAt(const Arm& arm, const Joints<double>& q) noexcept {
-  Options<double> o;
-  o.check_limits = false;
-  const Nearest<double> self = nearestOf(inverse(arm, forward(arm, q), q, o), q);
-  SingularityDistance<double> far;
-  far.shoulder = far.elbow = far.wrist = 1e9;
-  return self.index >= 0 ? self.solution.distance : far;
-}
+SingularityDistance<double> distancesAt(const Arm& arm, const Joints<double>& q) noexcept { return slotOf(arm, q).distance; }
 double ramp(double d, double stop, double slow, double floor) noexcept {
   if (!(slow > stop)) return 1.0;
   return floor + (1.0 - floor) * std::clamp((d - stop) / (slow - stop), 0.0, 1.0);
@@ -528,6 +532,7 @@ SupervisorSnapshot Supervisor::snapshot() const {
     s.reasons.push_back(fault_reason_);
   } else {
     s.mode = Mode::disarmed;
+    if (!disarm_reason_.empty()) s.reasons.push_back(disarm_reason_);
   }
   if (driver_ == nullptr) {
     s.reasons.push_back("NO_SERIAL_LINK");

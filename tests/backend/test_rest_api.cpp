@@ -1,5 +1,7 @@
 #include "ik6r/server/rest_api.hpp"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "fake_arm_driver.hpp"
@@ -104,6 +106,20 @@ TEST_F(RestApiTest, MoveNeedsControlArmingAndNoEstop) {
   EXPECT_EQ(call("POST", "/api/v1/control/release", "", "rest", lease).body["owner"], nullptr);
   // The old lease is gone with control; a new request gets a new one.
   EXPECT_NE(call("POST", "/api/v1/control/request").body["lease"], lease);
+}
+
+// Every client sees the measured arm's singularity warnings, whoever drove it there.
+TEST_F(RestApiTest, StateWarnsAboutTheMeasuredArm) {
+  EXPECT_EQ(call("GET", "/api/v1/state").body["measured_warnings"], Json::array());
+  Joints<double> q{0, 1.2, 1.5, 0, 0.4, 0};
+  q[4] = (0.05 - arm.arm.offset[4]) / arm.arm.direction[4];  // phi5 = 0.05: near the wrist singularity
+  driver.setPresent(q);
+  sup.tick(Supervisor::Clock::now());
+  const Json w = call("GET", "/api/v1/state").body["measured_warnings"];
+  ASSERT_EQ(w.size(), 1u) << w;
+  EXPECT_EQ(w[0]["code"], "NEAR_WRIST_SINGULARITY");
+  EXPECT_NEAR(w[0]["value"].get<double>(), std::sin(0.05), 1e-9);
+  EXPECT_EQ(w[0]["message"].get<std::string>().rfind("measured arm: ", 0), 0u);
 }
 
 // Every documented operation answers with one of its documented status codes.

@@ -386,6 +386,26 @@ TEST_F(SupervisorTest, AMoveGetsTheJumpGuardAndADeadline) {
   EXPECT_TRUE(event);
 }
 
+// Every disarm says why, until the next arming.
+TEST_F(SupervisorTest, EveryDisarmCarriesAReason) {
+  EXPECT_TRUE(sup->snapshot().reasons.empty());  // never armed: nothing to explain
+  armFor("a");
+  sup->clientGone("a");
+  EXPECT_EQ(sup->snapshot().reasons, std::vector<std::string>{"CONTROLLER_GONE"});
+  armFor("a");
+  EXPECT_TRUE(sup->snapshot().reasons.empty());
+  sup->releaseControl("a");
+  EXPECT_EQ(sup->snapshot().reasons, std::vector<std::string>{"CONTROL_RELEASED"});
+  armFor("a");
+  (void)sup->disarm("b");
+  EXPECT_EQ(sup->snapshot().reasons, std::vector<std::string>{"DISARMED"});
+  ASSERT_TRUE(sup->arm("a").ok());
+  sup->estop("b", "test");
+  ASSERT_TRUE(sup->resetEstop("a").ok());
+  EXPECT_EQ(sup->snapshot().mode, Mode::disarmed);
+  EXPECT_EQ(sup->snapshot().reasons, std::vector<std::string>{"ESTOP"});
+}
+
 // Fault matrix W4: after a stall, a burst of steps each under the jump threshold must not walk
 // the target away from the arm: the target's lead over the commanded joints is bounded too.
 TEST_F(SupervisorTest, ABurstOfSmallStepsCannotRunAwayFromTheArm) {

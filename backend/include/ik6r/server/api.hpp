@@ -165,6 +165,9 @@ Json ikReplyJson(const ArmDescription& arm, const IkAnswer& answer);
 // e.g. op, id, seq) appended. Throws std::logic_error on a non-finite number.
 std::string ikReplyText(const ArmDescription& arm, const IkAnswer& answer, const Json& extra = Json());
 Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q);
+// NEAR_*_SINGULARITY warnings of the measured arm (messages start "measured arm: "), for the
+// state every client gets: an observer sees a singularity another client drove the arm into.
+Json measuredArmWarnings(const ArmDescription& arm, const Joints<double>& measured);
 Json limitsJson(const ArmDescription& arm);
 Json robotJson(const ArmDescription& arm);
 

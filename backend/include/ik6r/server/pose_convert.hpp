@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ik6r/arm.hpp"
+#include "ik6r/inverse.hpp"
 #include "ik6r/pose.hpp"
 
 namespace ik6r::server {
@@ -48,5 +49,10 @@ struct Manipulability {
   double condition = 0;
 };
 Manipulability manipulability(const BasicArm<double>& arm, const Joints<double>& q) noexcept;
+
+// The IK slot (inverse.hpp, limits not checked) that reproduces q: its singularity flags and
+// distances are one definition for the /fk reply, the measured arm's warnings and the
+// supervisor's slow-down. Where no slot reproduces q, no flags and distances far (1e9).
+Slot<double> slotOf(const BasicArm<double>& arm, const Joints<double>& q) noexcept;
 
 }  // namespace ik6r::server

@@ -183,6 +183,10 @@ class Supervisor {
   bool move_timed_out_ = false;  // the last move hit its deadline (a reason in the snapshot until the next command)
   Verdict jumpGuardLocked(const Joints<double>& q, const Joints<double>& reference, const char* what);
   void singularityScaleLocked(Joints<double>& step, double dt);
+  // Why the arm is disarmed when no fault holds it (CONTROLLER_GONE, CONTROL_RELEASED,
+  // DISARMED, MOTOR_REBOOTED ...): a reason in the snapshot until the next arming, so that
+  // every disarm says why; empty only before the first arming.
+  std::string disarm_reason_;
   bool deadman_ = false;        // engaged (by an enable, or required) for the current arming
   bool enable_held_ = false;
   Clock::time_point enable_at_{};
