@@ -197,8 +197,10 @@ struct Shared {
     const auto owner = supervisor.controller();
     const int clients = wsClients();
     const bool owner_ws = owner && owner->rfind("ws-", 0) == 0;
+    const std::string owner_name = owner ? supervisor.nameOf(*owner) : std::string();
     return {{"op", "control"},
             {"owner", owner ? Json(*owner) : Json(nullptr)},
+            {"owner_name", owner_name.empty() ? Json(nullptr) : Json(owner_name)},
             {"you", owner && *owner == client},
             {"observers", std::max(0, clients - (owner_ws ? 1 : 0))}};
   }
@@ -303,7 +305,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                   {"version", PROJECT_VERSION_STRING},
                   {"session", id_},
                   {"robot", shared_.hello_robot},
-                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "reboot", "enable", "ping"}},
+                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "reboot", "enable",
+                                    "identify", "handover", "ping"}},
                   {"state_rate_hz", shared_.config.state_rate_hz},
                   {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
     queueEvent(std::make_shared<const std::string>(toWire(hello)));
@@ -401,6 +404,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (op == "jog") return allowOnly(msg, "", {"op", "id", "seq", "joint_delta", "cartesian", "frame", "live"});
     if (op == "ping") return allowOnly(msg, "", {"op", "id", "t0"});
     if (op == "enable") return allowOnly(msg, "", {"op", "id", "held"});
+    if (op == "identify") return allowOnly(msg, "", {"op", "id", "name"});
+    if (op == "handover") return allowOnly(msg, "", {"op", "id", "accept"});
+    if (op == "request_handover") return allowOnly(msg, "", {"op", "id"});
     if (op == "estop_reset" || op == "arm" || op == "reboot" || op == "request_control" || op == "release_control")
       return allowOnly(msg, "", {"op", "id"});
   }
@@ -458,6 +464,38 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         Json c = shared_.controlMessage(id_);
         c["id"] = id;
         sendJson(std::move(c));
+        return shared_.broadcastControl();
+      }
+      if (op == "identify") {
+        const auto n = msg.find("name");
+        if (n == msg.end() || !n->is_string()) throw ApiError("name", "must be a string");
+        const std::string& name = n->get_ref<const std::string&>();
+        if (name.empty() || name.size() > 40) throw ApiError("name", "must be 1 to 40 bytes");
+        for (const char c : name)
+          if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) throw ApiError("name", "must not hold control characters");
+        shared_.supervisor.nameClient(id_, name);
+        ack(id, "identify", {{"name", name}});
+        return shared_.broadcastControl();
+      }
+      if (op == "request_handover") {
+        const Verdict v = shared_.supervisor.requestHandover(id_, received);
+        if (v.ok()) {
+          Json c = shared_.controlMessage(id_);
+          c["id"] = id;
+          sendJson(std::move(c));
+          return shared_.broadcastControl();
+        }
+        const SupervisorSnapshot snap = shared_.supervisor.snapshot();
+        if (snap.handover_from && *snap.handover_from == id_)
+          return ack(id, "request_handover", {{"pending", true}, {"message", v.message}, {"expires_in_s", snap.handover_left_s}});
+        return refusal(id, "request_handover", v);
+      }
+      if (op == "handover") {
+        const auto a = msg.find("accept");
+        if (a == msg.end() || !a->is_boolean()) throw ApiError("accept", "must be true or false");
+        const Verdict v = shared_.supervisor.answerHandover(id_, a->get<bool>());
+        if (!v.ok()) return refusal(id, "handover", v);
+        ack(id, "handover", {{"accept", a->get<bool>()}});
         return shared_.broadcastControl();
       }
       if (op == "release_control") {

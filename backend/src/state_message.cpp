@@ -70,6 +70,11 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
           {"armed", s.armed},
           {"live", s.live},
           {"controller", s.controller ? Json(*s.controller) : Json(nullptr)},
+          {"controller_name", s.controller_name.empty() ? Json(nullptr) : Json(s.controller_name)},
+          {"handover", s.handover_from ? Json{{"from", *s.handover_from},
+                                              {"name", s.handover_name.empty() ? Json(nullptr) : Json(s.handover_name)},
+                                              {"expires_in_s", s.handover_left_s}}
+                                       : Json(nullptr)},
           {"you_control", s.controller && *s.controller == client},
           {"observers", std::max(0, c.ws_clients - (controller_is_ws ? 1 : 0))},
           {"commanded", jointStateJson(arm, s.commanded)},

@@ -109,16 +109,86 @@ void Supervisor::releaseControl(const std::string& client) {
     holdLocked(nullptr, "");
     disarm_reason_ = "CONTROL_RELEASED";
   }
+  if (handover_from_) handOverLocked(*handover_from_, "released by the holder");  // the asker is next
 }
 
 void Supervisor::clientGone(const std::string& client) {
   std::lock_guard lock(mutex_);
+  names_.erase(client);
+  if (handover_from_ && *handover_from_ == client) handover_from_.reset();
   if (!controller_ || *controller_ != client) return;
   controller_.reset();
   if (armed_) {
     holdLocked("CONTROLLER_GONE", "the controlling client left: holding, disarmed");
     disarm_reason_ = "CONTROLLER_GONE";
   }
+}
+
+void Supervisor::nameClient(const std::string& client, std::string name) {
+  std::lock_guard lock(mutex_);
+  if (names_.size() > 1024 && names_.find(client) == names_.end()) return;  // bounded: REST names are free-form
+  names_[client] = std::move(name);
+}
+
+std::string Supervisor::nameOf(const std::string& client) const {
+  std::lock_guard lock(mutex_);
+  const auto it = names_.find(client);
+  return it == names_.end() ? std::string() : it->second;
+}
+
+void Supervisor::handOverLocked(const std::string& to, const char* why) {
+  const std::string from = controller_ ? *controller_ : std::string();
+  if (armed_) {
+    holdLocked(nullptr, "");
+    disarm_reason_ = "HANDED_OVER";
+  }
+  controller_ = to;
+  handover_from_.reset();
+  const auto name = names_.find(to);
+  emitLocked("CONTROL_HANDED_OVER", "control passed from " + from + " to " + to +
+                                        (name == names_.end() || name->second.empty() ? "" : " (" + name->second + ")") +
+                                        ": " + why);
+}
+
+void Supervisor::expireHandoverLocked(Clock::time_point now) {
+  if (!handover_from_ || now - handover_at_ < std::chrono::duration<double>(config_.handover_timeout_s)) return;
+  if (!controller_ || !armed_) return handOverLocked(*handover_from_, "the holder did not answer and was disarmed");
+  emitLocked("HANDOVER_EXPIRED", *handover_from_ + " asked for control; the holder is armed and did not answer");
+  handover_from_.reset();
+}
+
+Verdict Supervisor::requestHandover(const std::string& requester, Clock::time_point now) {
+  std::lock_guard lock(mutex_);
+  if (shut_down_) return {Refusal::no_link, "server is shutting down"};
+  if (!controller_) {
+    controller_ = requester;
+    return {};
+  }
+  if (*controller_ == requester) return {};
+  if (handover_from_ && *handover_from_ != requester)
+    return {Refusal::not_controller, "another handover request (" + *handover_from_ + ") is pending"};
+  if (!handover_from_) {
+    const auto name = names_.find(requester);
+    emitLocked("HANDOVER_REQUESTED", requester + (name == names_.end() || name->second.empty() ? "" : " (" + name->second + ")") +
+                                         " asks " + *controller_ + " for control");
+  }
+  handover_from_ = requester;
+  handover_at_ = now;
+  return {Refusal::not_controller, "asked " + *controller_ + " to hand over control (decided within " +
+                                       std::to_string(static_cast<int>(config_.handover_timeout_s)) + " s)"};
+}
+
+Verdict Supervisor::answerHandover(const std::string& holder, bool accept) {
+  std::lock_guard lock(mutex_);
+  if (!controller_ || *controller_ != holder) return {Refusal::not_controller, "only the holder answers a handover request"};
+  if (!handover_from_) return {Refusal::not_controller, "no handover request is pending"};
+  if (accept) {
+    handOverLocked(*handover_from_, "accepted by the holder");
+  } else {
+    emitLocked("HANDOVER_DECLINED", holder + " keeps control (" + *handover_from_ + " asked)");
+    handover_from_.reset();
+  }
+  return {};
 }
 
 std::optional<std::string> Supervisor::controller() const {
@@ -431,6 +501,7 @@ void Supervisor::singularityScaleLocked(Joints<double>& step, double dt) {
 
 void Supervisor::tick(Clock::time_point now) {
   std::lock_guard lock(mutex_);
+  expireHandoverLocked(now);
   if (shut_down_ || driver_ == nullptr) return;
   const dxl::ArmState s = driver_->state();
   if (armed_ && (s.link != dxl::LinkState::connected || s.fault || s.needs_rearm)) {
@@ -514,6 +585,14 @@ SupervisorSnapshot Supervisor::snapshot() const {
   s.deadman = deadman_;
   s.enabled = deadman_ && enable_held_;
   s.speed_scale = speed_scale_;
+  if (controller_)
+    if (const auto n = names_.find(*controller_); n != names_.end()) s.controller_name = n->second;
+  if (handover_from_) {
+    s.handover_from = handover_from_;
+    if (const auto n = names_.find(*handover_from_); n != names_.end()) s.handover_name = n->second;
+    s.handover_left_s = std::max(0.0, config_.handover_timeout_s -
+                                          std::chrono::duration<double>(Clock::now() - handover_at_).count());
+  }
   if (driver_ != nullptr) s.driver = driver_->state();
   else s.driver.link = dxl::LinkState::stopped;
 

@@ -386,6 +386,52 @@ TEST_F(SupervisorTest, AMoveGetsTheJumpGuardAndADeadline) {
   EXPECT_TRUE(event);
 }
 
+// Handover: the holder decides; unanswered, a disarmed holder's control passes on and an armed
+// holder keeps it (an operator who is moving the arm is never displaced without consent).
+TEST_F(SupervisorTest, HandoverIsTheHoldersToGiveAndTimesOutSafely) {
+  sup->nameClient("b", "Bea");
+  EXPECT_TRUE(sup->requestHandover("a", t).ok());  // nobody held it: granted at once
+  EXPECT_EQ(sup->controller(), "a");
+  EXPECT_EQ(sup->requestHandover("b", t).refusal, Refusal::not_controller);  // pending
+  SupervisorSnapshot s = sup->snapshot();
+  ASSERT_TRUE(s.handover_from.has_value());
+  EXPECT_EQ((*s.handover_from + "/" + s.handover_name), "b/Bea");
+  EXPECT_EQ(sup->requestHandover("c", t).refusal, Refusal::not_controller);
+  EXPECT_EQ(sup->snapshot().handover_from, "b");  // one request at a time
+  EXPECT_EQ(sup->answerHandover("b", true).refusal, Refusal::not_controller);  // only the holder answers
+  ASSERT_TRUE(sup->answerHandover("a", false).ok());
+  EXPECT_EQ(sup->controller(), "a");
+  EXPECT_FALSE(sup->snapshot().handover_from.has_value());
+
+  // Accepted while armed: the arm holds and disarms before control passes.
+  ASSERT_TRUE(sup->arm("a").ok());
+  (void)sup->requestHandover("b", t);
+  ASSERT_TRUE(sup->answerHandover("a", true).ok());
+  s = sup->snapshot();
+  EXPECT_EQ(s.controller, "b");
+  EXPECT_FALSE(s.armed);
+  EXPECT_EQ(s.reasons, std::vector<std::string>{"HANDED_OVER"});
+  EXPECT_EQ(s.controller_name, "Bea");
+
+  // Unanswered: armed holder keeps control; disarmed holder's passes on at the timeout.
+  ASSERT_TRUE(sup->arm("b").ok());
+  (void)sup->requestHandover("a", t);
+  run(static_cast<int>(config.handover_timeout_s * 100) + 5);
+  EXPECT_EQ(sup->controller(), "b");
+  EXPECT_FALSE(sup->snapshot().handover_from.has_value());
+  (void)sup->disarm("b");
+  (void)sup->requestHandover("a", t);
+  run(static_cast<int>(config.handover_timeout_s * 100) - 5);
+  EXPECT_EQ(sup->controller(), "b");
+  run(10);
+  EXPECT_EQ(sup->controller(), "a");
+
+  // Released with a request pending: the asker is next.
+  (void)sup->requestHandover("b", t);
+  sup->releaseControl("a");
+  EXPECT_EQ(sup->controller(), "b");
+}
+
 // Every disarm says why, until the next arming.
 TEST_F(SupervisorTest, EveryDisarmCarriesAReason) {
   EXPECT_TRUE(sup->snapshot().reasons.empty());  // never armed: nothing to explain

@@ -203,6 +203,44 @@ class WebSocket(ServerTestCase):
                 await a.send(json.dumps({"op": "release_control"}))
         self.run_async(go())
 
+    def test_named_clients_and_a_handover(self):
+        async def go():
+            async with self.connect() as a, self.connect() as b:
+                await recv_op(a, "hello")
+                hb = await recv_op(b, "hello")
+                await a.send(json.dumps({"op": "identify", "id": "n", "name": "Ada"}))
+                self.assertEqual((await recv_op(a, "ack", id="n"))["name"], "Ada")
+                await b.send(json.dumps({"op": "identify", "id": "n", "name": "Bea"}))
+                await recv_op(b, "ack", id="n")
+                await a.send(json.dumps({"op": "request_control", "id": "c"}))
+                self.assertTrue((await recv_op(a, "control", id="c"))["you"])
+                # The observer sees who holds control by name, and asks for it.
+                await b.send(json.dumps({"op": "request_control", "id": "c"}))
+                c = await recv_op(b, "control", id="c")
+                self.assertEqual((c["you"], c["owner_name"]), (False, "Ada"))
+                await b.send(json.dumps({"op": "request_handover", "id": "h"}))
+                pending = await recv_op(b, "ack", id="h")
+                self.assertTrue(pending["pending"])
+                self.assertGreater(pending["expires_in_s"], 5)
+                st = await recv_op(a, "state")
+                while st["handover"] is None:
+                    st = await recv_op(a, "state")
+                self.assertEqual((st["handover"]["from"], st["handover"]["name"], st["controller_name"]),
+                                 (hb["session"], "Bea", "Ada"))
+                await a.send(json.dumps({"op": "handover", "id": "yes", "accept": True}))
+                self.assertTrue((await recv_op(a, "ack", id="yes"))["accept"])
+                deadline = time.monotonic() + 20
+                while True:
+                    c = await recv_op(b, "control")
+                    if c["you"]:
+                        break
+                    self.assertLess(time.monotonic(), deadline)
+                self.assertEqual(c["owner_name"], "Bea")
+                await b.send(json.dumps({"op": "identify", "id": "bad", "name": "x" * 41}))
+                self.assertEqual((await recv_op(b, "error", id="bad"))["error"]["field"], "name")
+                await b.send(json.dumps({"op": "release_control"}))
+        self.run_async(go())
+
     def test_controller_vanishing_releases_control(self):
         async def go():
             ws = await self.connect()

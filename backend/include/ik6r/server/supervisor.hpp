@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <unordered_map>
 #include <vector>
 
 #include "ik6r/arm_description.hpp"
@@ -42,6 +43,11 @@ struct SupervisorConfig {
   double elbow_slow = 0.02, elbow_stop = 0.002;      // m
   double shoulder_slow = 0.05, shoulder_stop = 0.005; // m
   double singular_speed_floor = 0.1;
+  // A handover request (another client asks the holder for control) waits this long for the
+  // holder's answer. Unanswered, control passes to the asker only if the holder is disarmed
+  // (nothing moves, and the new holder must arm deliberately); an armed holder is never
+  // displaced without consent: the request expires.
+  double handover_timeout_s = 10.0;
   double branch_flip_threshold_rad = 0.1;  // a branch change with a step above this is refused
   double default_velocity = 1.0;       // rad/s where the description gives none
   double default_acceleration = 4.0;   // rad/s^2 where the description gives none
@@ -97,6 +103,10 @@ struct SupervisorSnapshot {
   bool deadman = false;                // dead-man mode is engaged for the controller
   bool enabled = false;                // ... and its enable is held and fresh
   Joints<double> speed_scale{1, 1, 1, 1, 1, 1};  // the last step's per-joint singularity scale
+  std::string controller_name;         // the holder's display name ("" when none given)
+  std::optional<std::string> handover_from;  // a pending handover request: who asks
+  std::string handover_name;
+  double handover_left_s = 0;          // until it is decided by the timeout rule
 };
 
 class Supervisor {
@@ -134,6 +144,15 @@ class Supervisor {
   // mode for this arming and must be refreshed within deadman_timeout_s; held = false holds the
   // arm at once (the stream stops as with stopStream) and refuses targets until held again.
   Verdict enable(const std::string& client, bool held, Clock::time_point received);
+  // Display names (WebSocket `identify`, REST X-Ik6r-Client): shown instead of session ids.
+  void nameClient(const std::string& client, std::string name);
+  std::string nameOf(const std::string& client) const;
+  // Another client asks the holder for control: granted at once when nobody holds it, else
+  // pending until the holder answers (answerHandover) or handover_timeout_s passes (see there).
+  Verdict requestHandover(const std::string& requester, Clock::time_point now);
+  // The holder's answer to the pending request: accept hands control over (the arm holds and
+  // disarms first, reason HANDED_OVER); decline drops the request.
+  Verdict answerHandover(const std::string& holder, bool accept);
   // Checks that a target would be accepted now, without changing anything (for 409/423 first).
   Verdict mayCommand(const std::string& client) const;
 
@@ -187,6 +206,11 @@ class Supervisor {
   // DISARMED, MOTOR_REBOOTED ...): a reason in the snapshot until the next arming, so that
   // every disarm says why; empty only before the first arming.
   std::string disarm_reason_;
+  std::unordered_map<std::string, std::string> names_;
+  std::optional<std::string> handover_from_;
+  Clock::time_point handover_at_{};
+  void handOverLocked(const std::string& to, const char* why);
+  void expireHandoverLocked(Clock::time_point now);
   bool deadman_ = false;        // engaged (by an enable, or required) for the current arming
   bool enable_held_ = false;
   Clock::time_point enable_at_{};
