@@ -364,7 +364,9 @@ IkAnswer solveIk(const ArmDescription& arm, const Pose<double>& pose, const Join
   IkAnswer a;
   a.seed = seed;
   a.solutions = inverse(arm.arm, pose, seed, options);
-  a.best = nearest(arm.arm, pose, seed, options);  // the solver's pick (paper section 6.2)
+  // The solver's pick (paper section 6.2) from the slots just solved: one solve, and the best
+  // index is a slot of this reply by construction.
+  a.best = nearest(a.solutions, seed, options);
   return a;
 }
 

@@ -734,6 +734,24 @@ template Solutions<float> inverse(const BasicArm<float>&, const Pose<float>&, co
 template Solutions<double> inverse(const BasicArm<double>&, const Pose<double>&, const Joints<double>&, const Options<double>&) noexcept;
 template Nearest<float> nearest(const BasicArm<float>&, const Pose<float>&, const Joints<float>&, const Options<float>&) noexcept;
 template Nearest<double> nearest(const BasicArm<double>&, const Pose<double>&, const Joints<double>&, const Options<double>&) noexcept;
+template <class S>
+Nearest<S> nearest(const Solutions<S>& solutions, const Joints<S>& current, const Options<S>& opt) noexcept {
+  if (!finiteJoints(current)) {
+    Nearest<S> n{};
+    n.status = n.solution.status = Status::invalid_seed;
+    return n;
+  }
+  // A pose inverse() refused: every slot carries the reason, as nearest() would return it.
+  if (solutions.status == Status::invalid_pose || solutions.status == Status::invalid_seed) {
+    Nearest<S> n{};
+    n.status = n.solution.status = solutions.status;
+    return n;
+  }
+  return nearestInSubgroupOrder(solutions, current, opt);
+}
+
+template Nearest<float> nearest(const Solutions<float>&, const Joints<float>&, const Options<float>&) noexcept;
+template Nearest<double> nearest(const Solutions<double>&, const Joints<double>&, const Options<double>&) noexcept;
 template Nearest<float> nearestOf(const Solutions<float>&, const Joints<float>&) noexcept;
 template Nearest<double> nearestOf(const Solutions<double>&, const Joints<double>&) noexcept;
 #ifdef IK6R_SOLVER_EXTENDED

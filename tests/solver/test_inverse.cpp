@@ -317,6 +317,54 @@ TEST(Nearest, AgreesWithExhaustiveSearchOnRandomSeeds) {
 
 // ---- float ------------------------------------------------------------------------------
 
+// nearest(solutions, current) picks from 8 slots already solved and returns what the pruned
+// nearest(arm, pose, current) returns, bit for bit (joints, status, flags, index), on both
+// paths (SIMD lanes and the portable one), limits on and off, at singular and unreachable
+// poses too: a caller that needs all 8 slots and the chosen one solves once.
+template <class S>
+void expectNearestFromSlotsIsNearest(const Arm& arm_d) {
+  const BasicArm<S> arm = arm_d.cast<S>();
+  paper::Rng rng(7);
+  int compared = 0;
+  for (int n = 0; n < 4000; ++n) {
+    Joints<S> q = test::randomWithinLimits(arm, rng);
+    if (n % 7 == 1) q[4] = S(0);                       // wrist singular
+    if (n % 7 == 2) q[4] = S(1e-7);                    // near it
+    const Joints<S> seed = test::randomWithinLimits(arm, rng);
+    Pose<S> pose = forward(arm, q);
+    if (n % 7 == 3) pose.p = S(3) * pose.p;            // outside the workspace
+    for (const bool simd : {true, false})
+      for (const bool limits : {true, false}) {
+        Options<S> o;
+        o.simd = simd;
+        o.check_limits = limits;
+        const Nearest<S> pruned = nearest(arm, pose, seed, o);
+        const Solutions<S> all = inverse(arm, pose, seed, o);
+        const Nearest<S> picked = nearest(all, seed, o);
+        ASSERT_EQ(picked.index, pruned.index) << n << " simd " << simd << " limits " << limits;
+        ASSERT_EQ(picked.status, pruned.status) << n;
+        ASSERT_EQ(picked.solution.flags, pruned.solution.flags) << n;
+        for (std::size_t i = 0; i < 6; ++i) ASSERT_EQ(picked.solution.q[i], pruned.solution.q[i]) << n << " joint " << i;
+        if (picked.index >= 0) {
+          for (std::size_t i = 0; i < 6; ++i)
+            ASSERT_EQ(all.slot[static_cast<std::size_t>(picked.index)].q[i], picked.solution.q[i]);
+        }
+        ++compared;
+      }
+  }
+  EXPECT_EQ(compared, 16000);
+}
+
+TEST(Nearest, FromSolvedSlotsEqualsThePrunedSearch) {
+  expectNearestFromSlotsIsNearest<double>(paperArm<double>());
+  expectNearestFromSlotsIsNearest<double>(kukaKr6R700<double>());
+  expectNearestFromSlotsIsNearest<float>(paperArm<double>());
+  Joints<double> bad{};
+  bad[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(nearest(inverse(paperArm<double>(), forward(paperArm<double>(), Joints<double>{}), Joints<double>{}), bad).status,
+            Status::invalid_seed);
+}
+
 TEST(Float, RoundTripWithinFloatTolerances) {
   const BasicArm<float> arm = paperArm<float>();
   paper::Rng rng(5);

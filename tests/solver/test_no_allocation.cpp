@@ -45,7 +45,7 @@ void exercise(const BasicArm<S>& arm) {
       o.variant = v;
       const Solutions<S> all = inverse(arm, pose, q, o);
       const Nearest<S> best = nearest(arm, pose, q, o);
-      sink = sink + all.slot[3].q[2] + best.solution.q[1] + nearestOf(all, q).solution.q[0];
+      sink = sink + all.slot[3].q[2] + best.solution.q[1] + nearestOf(all, q).solution.q[0] + nearest(all, q, o).solution.q[3];
     }
     sink = sink + forwardFrames(arm, q).frame[4].p.x;
   }

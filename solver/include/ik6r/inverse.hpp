@@ -133,6 +133,14 @@ template <class S>
 Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
                    const Options<S>& options = {}) noexcept;
 
+// nearest()'s choice made from 8 slots already solved by inverse() with the same `current`
+// and options: the same subgroup order and the same stop at the first exact solution, so it
+// returns what nearest(arm, pose, current, options) returns, and its index is a slot of
+// `solutions` by construction. For a caller that needs both (a reply with all 8 slots and the
+// chosen one): one solve instead of two.
+template <class S>
+Nearest<S> nearest(const Solutions<S>& solutions, const Joints<S>& current, const Options<S>& options = {}) noexcept;
+
 // Nearest by exhaustive search over inverse(): the reference nearest() is tested against.
 template <class S>
 Nearest<S> nearestOf(const Solutions<S>& solutions, const Joints<S>& current) noexcept;
@@ -149,6 +157,8 @@ extern template Solutions<float> inverse(const BasicArm<float>&, const Pose<floa
 extern template Solutions<double> inverse(const BasicArm<double>&, const Pose<double>&, const Joints<double>&, const Options<double>&) noexcept;
 extern template Nearest<float> nearest(const BasicArm<float>&, const Pose<float>&, const Joints<float>&, const Options<float>&) noexcept;
 extern template Nearest<double> nearest(const BasicArm<double>&, const Pose<double>&, const Joints<double>&, const Options<double>&) noexcept;
+extern template Nearest<float> nearest(const Solutions<float>&, const Joints<float>&, const Options<float>&) noexcept;
+extern template Nearest<double> nearest(const Solutions<double>&, const Joints<double>&, const Options<double>&) noexcept;
 extern template Nearest<float> nearestOf(const Solutions<float>&, const Joints<float>&) noexcept;
 extern template Nearest<double> nearestOf(const Solutions<double>&, const Joints<double>&) noexcept;
 
