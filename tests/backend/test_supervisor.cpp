@@ -8,6 +8,8 @@
 
 #include "fake_arm_driver.hpp"
 #include "ik6r/forward.hpp"
+#include "ik6r/server/pose_convert.hpp"
+#include "ik6r/server/state_message.hpp"
 
 using namespace ik6r;
 using namespace ik6r::server;
@@ -562,6 +564,62 @@ TEST_F(SupervisorTest, NearTheWristSingularityOnlyTheWristJointsSlow) {
   EXPECT_GT(slow_peak[0], 0.9 * free_peak[0]);
   EXPECT_EQ(away_scale[3], 1.0);
   EXPECT_NEAR(away_peak[3], free_away_peak[3], 1e-12);
+}
+
+// The elbow (arm stretched: joints 2 and 3) and the shoulder (wrist point on axis 1: joint 1)
+// slow down their own joints only. The start poses are found by search with the solver's own
+// distances (slotOf), inside each slow band, moving towards the singularity.
+TEST_F(SupervisorTest, NearTheElbowAndShoulderSingularitiesTheirOwnJointsSlow) {
+  struct Case {
+    std::size_t joint;        // the joint scanned to reach the singularity
+    double SingularityDistance<double>::*distance;
+    double slow;
+    std::vector<std::size_t> slowed;
+  };
+  const Case cases[] = {{2, &SingularityDistance<double>::elbow, config.elbow_slow, {1, 2}},
+                        {1, &SingularityDistance<double>::shoulder, config.shoulder_slow, {0}}};
+  for (const Case& c : cases) {
+    // The value of the joint nearest the singularity, on a fine scan within its limits.
+    Joints<double> q = kStart;
+    double best = 1e9, at = q[c.joint];
+    for (double v = arm.arm.lower[c.joint]; v <= arm.arm.upper[c.joint]; v += 1e-4) {
+      q[c.joint] = v;
+      const double d = std::fabs(slotOf(arm.arm, q).distance.*c.distance);
+      if (d < best) best = d, at = v;
+    }
+    ASSERT_LT(best, 1e-3) << "joint " << c.joint + 1;
+    // Start where the distance is half the slow band, and aim past the singularity.
+    Joints<double> start = kStart;
+    start[c.joint] = at;
+    for (double step = 1e-4; std::fabs(slotOf(arm.arm, start).distance.*c.distance) < 0.5 * c.slow; step += 1e-4)
+      start[c.joint] = at - step;
+    const double towards = at - start[c.joint];
+    test::FakeArmDriver d;
+    d.setPresent(start);
+    Supervisor s(arm, &d, config);
+    ASSERT_TRUE(s.requestControl("a"));
+    ASSERT_TRUE(s.arm("a").ok());
+    Joints<double> target = start;
+    target[c.joint] += 1.5 * towards;
+    target[3] += 0.2;  // a wrist joint moving too, far from its own singularity
+    Joints<double> scale_seen{1, 1, 1, 1, 1, 1};
+    bool warned = false;
+    Clock::time_point now = t;
+    for (int i = 0; i < 30; ++i) {
+      ASSERT_TRUE(s.streamTarget("a", target, -1, now).ok());
+      now += kTick;
+      s.tick(now);
+      const SupervisorSnapshot snap = s.snapshot();
+      for (std::size_t k = 0; k < 6; ++k) scale_seen[k] = std::min(scale_seen[k], snap.speed_scale[k]);
+      for (const auto& w : activeWarnings(snap)) warned = warned || w["code"] == "SINGULARITY_SLOWDOWN";
+    }
+    for (std::size_t k = 0; k < 6; ++k) {
+      const bool slowed = std::find(c.slowed.begin(), c.slowed.end(), k) != c.slowed.end();
+      if (slowed) EXPECT_LT(scale_seen[k], 0.8) << "joint " << k + 1;
+      else EXPECT_EQ(scale_seen[k], 1.0) << "joint " << k + 1;
+    }
+    EXPECT_TRUE(warned);
+  }
 }
 
 TEST(ControlLoop, TicksUntilStopped) {
