@@ -38,7 +38,8 @@ run('ghost labels do not overlap and the chosen slot is labelled', async () => {
     assert.ok(s.labels.length >= 4, `${vp.name}: labels shown (${s.labels.length})`);
     const chosen = s.labels.filter((l) => l.chosen);
     assert.equal(chosen.length, 1, `${vp.name}: one chosen label`);
-    assert.ok(chosen[0].text.startsWith(`${s.chosen} `) && /· chosen$/.test(chosen[0].text), `${vp.name}: ${chosen[0].text}`);
+    // (a phone-sized view has the short labels: "0 chosen", the full one in the title)
+    assert.ok(chosen[0].text.startsWith(`${s.chosen} `) && /chosen$/.test(chosen[0].text), `${vp.name}: ${chosen[0].text}`);
     for (const [i, a] of s.labels.entries()) {
       assert.equal(a.strike, 'none', `${vp.name}: '${a.text}' struck through`);
       assert.ok(a.fontPx >= 12, `${vp.name}: '${a.text}' ${a.fontPx} px`);

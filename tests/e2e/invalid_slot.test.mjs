@@ -9,6 +9,7 @@ import { VIEWPORTS, openAt, inViewport } from './lib/viewports.mjs';
 
 const look = (page) => page.evaluate(() => {
   const v = window.ik6r.view, p = window.ik6r.page;
+  v.render();
   const el = document.querySelector('.chosen-label');
   const r = el.getBoundingClientRect();
   const row = document.querySelector('#solutions tr[data-chosen="true"]');
@@ -19,7 +20,7 @@ const look = (page) => page.evaluate(() => {
     materials: [...new Set(meshes.map((m) => (m.material === v.invalidMaterial ? 'invalid' : m.material === v.validMaterial ? 'valid' : 'other')))],
     wireframe: meshes.every((m) => m.material.wireframe === true),
     colour: meshes[0] ? meshes[0].material.color.getHexString() : null,
-    label: el.textContent, labelInvalid: el.classList.contains('invalid'), labelShown: getComputedStyle(el).display !== 'none' && r.width > 0,
+    label: el.textContent, title: el.title, labelInvalid: el.classList.contains('invalid'), labelShown: getComputedStyle(el).display !== 'none' && r.width > 0,
     labelBox: { left: r.left, top: r.top, right: r.right, bottom: r.bottom, width: r.width, height: r.height },
     rowValid: row ? row.dataset.valid : null, rowStatus: row ? row.querySelector('td.status').textContent : null,
     vw: innerWidth, vh: innerHeight,
@@ -32,10 +33,11 @@ run('an invalid slot is never drawn like the valid chosen arm', async () => {
   const { context } = await launchBrowser();
   for (const vp of VIEWPORTS) {
     const { page, errors } = await openAt(context, `${server.url}/`, vp);
+    await page.waitForFunction(() => window.ik6r.page.drawnSeq === window.ik6r.page.ikSeq && window.ik6r.page.chosen >= 0, null, { timeout: STEP_MS });
     const x0 = await page.evaluate(() => window.ik6r.page.target.x);
     let s = await look(page);
     assert.deepEqual([s.slotValid, s.solidValid, s.materials], [true, true, ['valid']], `${vp.name}: at home the chosen arm is valid and solid`);
-    assert.match(s.label, /· chosen$/, vp.name);
+    assert.match(s.label, /chosen$/, `${vp.name}: ${s.label}`);
 
     const far = robot.workspace.center.x + 2 * robot.workspace.reach_max;
     await page.fill('#num-x', String(far * 1000));
@@ -53,7 +55,8 @@ run('an invalid slot is never drawn like the valid chosen arm', async () => {
     assert.ok(s.wireframe, 'a wire cage');
     assert.notEqual(s.colour, '1f8fff', 'not the chosen blue');
     assert.ok(s.labelShown && s.labelInvalid, `${vp.name}: the label is shown and marked invalid`);
-    assert.match(s.label, /NOT VALID \((unreachable|approximate)[^)]*\): not sent/, `${vp.name}: ${s.label}`);
+    assert.match(s.label, /NOT VALID( \((unreachable|approximate)[^)]*\))?: not sent/, `${vp.name}: ${s.label}`);
+    assert.match(s.title, /NOT VALID \((unreachable|approximate)[^)]*\): not sent/, `${vp.name}: the full label ${s.title}`);
     assert.ok(inViewport(s.labelBox, s.vw, s.vh), `${vp.name}: the label is on screen`);
     assert.equal(s.rowValid, 'false');
     assert.match(s.rowStatus, /shown, not sent/);
@@ -69,7 +72,7 @@ run('an invalid slot is never drawn like the valid chosen arm', async () => {
     }, null, { timeout: STEP_MS });
     s = await look(page);
     assert.deepEqual([s.solidValid, s.materials, s.labelInvalid], [true, ['valid'], false], vp.name);
-    assert.match(s.label, /· chosen$/);
+    assert.match(s.label, /chosen$/);
     assert.deepEqual(errors, [], vp.name);
     await page.close();
   }

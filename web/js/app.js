@@ -192,19 +192,21 @@ function buildTargetRows() {
     x: [c.x - r, c.x + r], y: [c.y - r, c.y + r], z: [Math.min(0, c.z - r), c.z + r],
     roll: [-Math.PI, Math.PI], pitch: [-Math.PI / 2, Math.PI / 2], yaw: [-Math.PI, Math.PI],
   };
+  page.sliderBounds = ranges;
   const rows = AXES.map(({ key, kind }) => {
     const row = document.createElement('div');
     row.className = 'axis-row';
     row.innerHTML = `<label for="slider-${key}">${key}</label>
-      <input type="range" id="slider-${key}" min="${ranges[key][0]}" max="${ranges[key][1]}" step="${kind === 'length' ? 0.0005 : 0.001}">
+      <input type="range" id="slider-${key}" step="any" title="drag: ${kind === 'length' ? '0.5 mm' : '0.1°'} per pixel around the current value; with Shift a tenth of that">
       <input type="number" id="num-${key}">
       <span class="unit" id="unit-${key}"></span>`;
     const slider = row.querySelector('input[type=range]');
     const num = row.querySelector('input[type=number]');
     slider.addEventListener('input', () => {
-      page.target[key] = Number(slider.value);
+      page.target[key] = clampAxis(key, Number(slider.value));
       targetFromFields();
     });
+    bindFineDrag(slider, key, kind);
     num.addEventListener('change', () => {
       try {
         page.target[key] = fromDisplay(kind, num.value, page.units[kind]);
@@ -221,10 +223,64 @@ function buildTargetRows() {
   refreshTargetFields();
 }
 
+// Fine control: a target slider spans a window around the current value (at least ±100 mm or
+// ±15 deg) and is re-centred on the value whenever it is not being dragged; a drag moves the
+// value by the pointer's travel at SLIDER_PER_PX (0.5 mm or 0.1 deg per pixel), a tenth of it
+// with Shift held (also when Shift goes down mid-drag). The whole reach is a few drags away;
+// the number field takes any value at once.
+const SLIDER_PER_PX = { length: 0.0005, angle: 0.1 * Math.PI / 180 };
+// The window is at least this either side (a value set on the slider itself, as a script or
+// an assistive tool does, can go that far at once); the thumb then moves a little slower than
+// the pointer.
+const SLIDER_HALF_SPAN = { length: 0.1, angle: 15 * Math.PI / 180 };
+const FINE_FACTOR = 0.1;
+const sliderDrag = {};
+
+function clampAxis(key, v) {
+  const [lo, hi] = page.sliderBounds[key];
+  return Math.min(hi, Math.max(lo, v));
+}
+
+function recentreSlider(key, kind) {
+  const slider = $(`slider-${key}`);
+  const half = Math.max(SLIDER_HALF_SPAN[kind], (Math.max(120, slider.clientWidth || 200) / 2) * SLIDER_PER_PX[kind]);
+  const v = page.target[key];
+  const min = String(v - half), max = String(v + half);
+  if (slider.min !== min) slider.min = min;
+  if (slider.max !== max) slider.max = max;
+}
+
+function bindFineDrag(slider, key, kind) {
+  slider.addEventListener('pointerdown', (e) => {
+    if (e.button !== 0) return;
+    e.preventDefault();  // not the native drag: its rate is the window's, and a click would jump
+    slider.focus();
+    try { slider.setPointerCapture(e.pointerId); } catch { /* moves still come while over it */ }
+    sliderDrag[key] = { id: e.pointerId, lastX: e.clientX };
+  });
+  slider.addEventListener('pointermove', (e) => {
+    const d = sliderDrag[key];
+    if (!d || d.id !== e.pointerId) return;
+    const dx = e.clientX - d.lastX;
+    d.lastX = e.clientX;
+    if (dx === 0) return;
+    page.target[key] = clampAxis(key, page.target[key] + dx * SLIDER_PER_PX[kind] * (e.shiftKey ? FINE_FACTOR : 1));
+    targetFromFields();
+  });
+  const end = (e) => {
+    const d = sliderDrag[key];
+    if (!d || (e.pointerId !== undefined && d.id !== e.pointerId)) return;
+    delete sliderDrag[key];
+    refreshTargetFields();
+  };
+  for (const ev of ['pointerup', 'pointercancel', 'lostpointercapture']) slider.addEventListener(ev, end);
+}
+
 // Writes only what changed: a drag calls this per pointer event.
 function refreshTargetFields() {
   for (const { key, kind } of AXES) {
     const unit = page.units[kind];
+    if (!sliderDrag[key]) recentreSlider(key, kind);
     setValue($(`slider-${key}`), String(page.target[key]));
     const num = $(`num-${key}`);
     if (document.activeElement !== num) setValue(num, displayNumber(kind, page.target[key], unit));
@@ -598,6 +654,12 @@ function drawIk() {
   // the invalid figure and a label saying why: it must not look like a valid arm.
   const shown = chosen >= 0 && ghosts[chosen] ? ghosts[chosen] : null;
   view.setSolid(shown ? shown.points : null, shown ? { valid: shown.valid, label: shown.label, short: shown.short } : undefined);
+  // The first reply is for the arm's real pose (the first state's): frame that, unless the
+  // operator has moved the camera already.
+  if (!page.framedReply && shown) {
+    page.framedReply = true;
+    if (view.framed) view.frameArm(framedPoints(shown.points), view.preset || 'iso');
+  }
   const reachable = !msg.workspace || msg.workspace.reachable !== false;
   view.setApproximate(!reachable && msg.approximate_pose ? msg.approximate_pose : null, page.targetPose);
 
@@ -997,6 +1059,29 @@ function collapsibleCards() {
   });
 }
 
+// What the camera frames: the arm's joints, the target and (out of reach) the nearest pose.
+function framedPoints(armPoints) {
+  const pts = (armPoints || []).map((p) => [p[0], p[1], p[2]]);
+  if (page.targetPose) pts.push([page.targetPose.position.x, page.targetPose.position.y, page.targetPose.position.z]);
+  const ap = page.ik && page.ik.workspace && page.ik.workspace.reachable === false && page.ik.approximate_pose;
+  if (ap) pts.push([ap.position.x, ap.position.y, ap.position.z]);
+  return pts;
+}
+
+function bindCamera() {
+  for (const preset of ['reset', 'front', 'side', 'top', 'iso']) {
+    $(`cam-${preset}`).addEventListener('click', () => {
+      const shown = page.chosen >= 0 && page.ik && positionsInArmOrder(page.ik.solutions[page.chosen].joint_state);
+      const meas = page.state && positionsInArmOrder(page.state.measured);
+      const q = shown || meas;
+      view.frameArm(q ? framedPoints(linkPoints(page.arm, q)) : null, preset === 'reset' ? 'iso' : preset);
+      for (const p of ['front', 'side', 'top', 'iso']) $(`cam-${p}`).classList.toggle('on', p === view.preset);
+    });
+  }
+  $('cam-iso').classList.add('on');
+  view.orbit.addEventListener('start', () => { for (const p of ['front', 'side', 'top', 'iso']) $(`cam-${p}`).classList.remove('on'); });
+}
+
 // What the arm's first frame does not need: the drag gizmo and the workspace shell.
 function afterFirstFrame() {
   view.addGizmo().addEventListener('objectChange', targetFromGizmo);
@@ -1040,10 +1125,11 @@ async function main() {
   mark('ws-opening');
   view = new ArmView($('view'));
   mark('view-created');
-  view.frameWorkspace(robot.workspace);
   view.setTargetPose(page.targetPose);
   view.setSolid(linkPoints(page.arm, q0));
+  view.frameArm(framedPoints(linkPoints(page.arm, q0)));
   mark('arm-set');
+  bindCamera();
   // The first frame is the arm's: nothing is drawn before the robot is known.
   requestAnimationFrame(frame);
   setInterval(tick, 20);

@@ -98,6 +98,12 @@ const GHOST_COLOUR = 0xcfd8e3;
 // a red wire cage, nothing like the solid blue of a valid chosen arm.
 const INVALID_COLOUR = 0xff4d3a;
 
+// Camera presets: the direction from the framed centre to the camera (Z up). front: from +x
+// (the side the arm reaches to), side: from -y (the arm's profile, x to the right), top: from
+// above (x to the right, y up; a hair off the pole so the orbit keeps its up), iso: front-right
+// and above, the default and the reset.
+export const CAMERA_PRESETS = { iso: [1, -1.1, 0.75], front: [1, 0, 0], side: [0, -1, 0], top: [0, -0.001, 1] };
+
 export class ArmView {
   constructor(container) {
     this.container = container;
@@ -190,6 +196,7 @@ export class ArmView {
 
     this.dirty = true;
     this.orbit.addEventListener('change', () => { this.dirty = true; });
+    this.orbit.addEventListener('start', () => { this.framed = false; this.preset = null; });
     this.size = null;
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
@@ -240,7 +247,8 @@ export class ArmView {
       if (!show) return;
       items.push({ id, ax: (this.projected.x + 1) / 2 * w, ay: (1 - this.projected.y) / 2 * h });
     });
-    // Full texts where they all fit; else the short ones (index, ✕, chosen / NOT VALID).
+    // Full texts where they all fit; else the short ones (index, ✕, chosen / NOT VALID; the
+    // full text is the label's title, and the table has it all).
     const sized = (short) => items.map((it) => {
       const e = this.labelEntries[it.id];
       const key = short ? 'shortSize' : 'size';
@@ -253,9 +261,11 @@ export class ArmView {
       e.el.classList.toggle('short', short);
       return { ...it, w: e[key].w, h: e[key].h };
     });
-    let placed = layoutLabels(sized(false), { w, h }, obstacles);
-    this.labelsShort = placed.crowded;
-    if (placed.crowded) placed = layoutLabels(sized(true), { w, h }, obstacles);
+    // A phone-sized view starts short: full labels there would cover most of the arm.
+    const narrow = w < 480;
+    let placed = layoutLabels(sized(narrow), { w, h }, obstacles);
+    this.labelsShort = narrow || placed.crowded;
+    if (placed.crowded && !narrow) placed = layoutLabels(sized(true), { w, h }, obstacles);
     for (const p of placed) {
       const e = this.labelEntries[p.id];
       e.el.style.transform = `translate(${p.x.toFixed(1)}px, ${p.y.toFixed(1)}px)`;
@@ -267,7 +277,7 @@ export class ArmView {
         e.line.setAttribute('x1', p.ax.toFixed(1)); e.line.setAttribute('y1', p.ay.toFixed(1));
         e.line.setAttribute('x2', end.x.toFixed(1)); e.line.setAttribute('y2', end.y.toFixed(1));
       }
-      e.line.setAttribute('class', e.el.className.replace('ghost-label', 'leader'));
+      e.line.setAttribute('class', `leader${e === this.chosenLabel ? ' chosen' : ''}${e.el.classList.contains('invalid') ? ' invalid' : ''}`);
     }
   }
 
@@ -300,26 +310,95 @@ export class ArmView {
     this.leaders.setAttribute('width', String(w));
     this.leaders.setAttribute('height', String(h));
     this.camera.aspect = w / h;
-    this.camera.updateProjectionMatrix();
+    this.applyViewOffset();
+    // A rotated phone or a folded panel: the preset's framing, fitted to the new shape.
+    if (this.framed) this.frameArm(null, this.preset);
     this.dirty = true;
   }
 
-  // Frames the whole reach sphere (GET /robot "workspace") from the front-right, slightly above.
-  frameWorkspace(ws) {
-    if (!ws || !Number.isFinite(ws.reach_max)) return;
-    const c = ws.center || { x: 0, y: 0, z: 0 };
-    const r = ws.reach_max;
-    this.orbit.target.set(c.x + r * 0.25, c.y, c.z + r * 0.2);
-    this.camera.position.set(c.x + r * 1.9, c.y - r * 1.7, c.z + r * 1.2);
-    this.camera.far = r * 20;
+  measureInsets() {
+    const box = this.container.getBoundingClientRect();
+    // The tools and the status headline (its detail lines come and go: not framed around).
+    const tools = this.container.querySelector(':scope > .view-top > .view-tools');
+    const legend = this.container.querySelector(':scope > .legend');
+    const t = tools ? tools.getBoundingClientRect().bottom - box.top + 40 : 0;
+    const lr = legend ? legend.getBoundingClientRect() : null;
+    const b = lr && lr.height > 0 ? box.bottom - lr.top : 0;
+    this.insets = { top: Math.max(0, Math.min(t, box.height / 2)), bottom: Math.max(0, Math.min(b, box.height / 4)) };
+    this.applyViewOffset();
+  }
+
+  applyViewOffset() {
+    const { w, h } = this.size;
+    const dy = ((this.insets ? this.insets.top - this.insets.bottom : 0) / 2);
+    if (Math.abs(dy) < 0.5) this.camera.clearViewOffset();
+    else this.camera.setViewOffset(w, h, 0, -dy, w, h);
+    this.camera.updateProjectionMatrix();
+  }
+
+  // Frames the given points (the arm's joints, the target) from one of the preset directions:
+  // the view is about the arm, not the reach sphere (which would leave it a few % of the
+  // screen). points: [[x, y, z], ...]; keeps them as the subject of later presets and resets.
+  frameArm(points, preset = 'iso') {
+    if (points && points.length) this.subject = points.map((p) => p.slice());
+    const pts = this.subject;
+    if (!pts || !pts.length) return;
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (const p of pts) for (let k = 0; k < 3; ++k) { lo[k] = Math.min(lo[k], p[k]); hi[k] = Math.max(hi[k], p[k]); }
+    const c = new THREE.Vector3((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2);
+    let r = 0.12;
+    for (const p of pts) r = Math.max(r, c.distanceTo(new THREE.Vector3(p[0], p[1], p[2])));
+    const dir = new THREE.Vector3(...(CAMERA_PRESETS[preset] || CAMERA_PRESETS.iso)).normalize();
+    // The tools and the status overlay cover the top of the view (on a phone a third of it),
+    // the legend its bottom: the arm is framed in the band between them (the camera's centre
+    // is moved down by half the difference).
+    this.measureInsets();
+    const { top, bottom } = this.insets;
+    const h = this.size.h;
+    const yc = (bottom - top) / h, band = Math.max(0.3, 1 - (top + bottom) / h);
+    // The sphere about the points fits the narrower of the two fields of view.
+    const vfov = THREE.MathUtils.degToRad(this.camera.fov);
+    const hfov = 2 * Math.atan(Math.tan(vfov / 2) * this.camera.aspect);
+    let dist = (r * 1.08) / Math.sin(Math.min(vfov, hfov) / 2);
+    this.orbit.target.copy(c);
+    this.camera.position.copy(c).addScaledVector(dir, dist);
+    this.camera.lookAt(c);
+    // The sphere is loose for a long thin arm: centre the points' projection in the band and
+    // come closer until they span 78 % of it (a few steps: the projection scales about as
+    // 1 / distance).
+    const q = new THREE.Vector3(), right = new THREE.Vector3(), up = new THREE.Vector3();
+    for (let step = 0; step < 10; ++step) {
+      this.camera.updateMatrixWorld();
+      let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+      for (const p of pts) {
+        q.set(p[0], p[1], p[2]).project(this.camera);
+        x0 = Math.min(x0, q.x); x1 = Math.max(x1, q.x); y0 = Math.min(y0, q.y); y1 = Math.max(y1, q.y);
+      }
+      if (!Number.isFinite(x0)) break;
+      const halfH = dist * Math.tan(vfov / 2), halfW = halfH * this.camera.aspect;
+      right.setFromMatrixColumn(this.camera.matrixWorld, 0);
+      up.setFromMatrixColumn(this.camera.matrixWorld, 1);
+      c.addScaledVector(right, ((x0 + x1) / 2) * halfW).addScaledVector(up, ((y0 + y1) / 2 - yc) * halfH);
+      const m = Math.max((x1 - x0) / 2, (y1 - y0) / 2 / band);
+      const k = m > 0 ? Math.min(2, Math.max(0.5, m / 0.78)) : 1;
+      dist = Math.max(r * 1.05, dist * k);
+      this.orbit.target.copy(c);
+      this.camera.position.copy(c).addScaledVector(dir, dist);
+      this.camera.lookAt(c);
+      if (Math.abs(k - 1) < 0.01 && Math.abs((x0 + x1) / 2) < 0.01 && Math.abs((y0 + y1) / 2 - yc) < 0.01) break;
+    }
+    this.camera.near = Math.max(0.005, dist / 100);
+    this.camera.far = dist * 30;
     this.camera.updateProjectionMatrix();
     this.orbit.update();
+    this.preset = preset;
+    this.framed = true;  // until the operator orbits: a resize frames the same way again
     this.dirty = true;
   }
 
   // Outer and inner reach spheres about the shoulder (GET /robot "workspace"), drawn as a
   // few latitude and meridian circles: a full wireframe sphere over the whole view costs
-  // more per frame than the arms. Frames the view as frameWorkspace does.
+  // more per frame than the arms. The framing stays on the arm (frameArm).
   setWorkspace(ws) {
     this.shell.clear();
     if (!ws || !Number.isFinite(ws.reach_max)) return;
@@ -351,7 +430,9 @@ export class ArmView {
     };
     this.shell.add(sphere(ws.reach_max, 0x5f8fbf, 0.22));
     if (Number.isFinite(ws.reach_min) && ws.reach_min > 0) this.shell.add(sphere(ws.reach_min, 0xbf6f5f, 0.4));
-    this.frameWorkspace(ws);
+    this.camera.far = Math.max(this.camera.far, ws.reach_max * 20);
+    this.camera.updateProjectionMatrix();
+    this.dirty = true;
   }
 
   setTargetPose(pose) {
