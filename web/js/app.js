@@ -51,6 +51,7 @@ const page = {
   // live reply is accepted or live goes off: the status says the arm is not following.
   refusal: null,
   warningLabels: [],
+  announcedEstop: null,  // the e-stop state last announced (null: none yet)
   staleTimeoutS: 0.15,
   near: { ...DEFAULT_NEAR },
   pendingLatencyInput: null,
@@ -81,6 +82,14 @@ function setBanner(text) {
   const b = $('banner');
   b.hidden = !text;
   b.textContent = text || '';
+}
+
+// Screen readers: the e-stop assertively (the role alert region in index.html).
+function announce(text) {
+  const el = $('announce');
+  el.textContent = '';
+  // A new text node each time: the alert is read even when the words are the same as before.
+  requestAnimationFrame(() => { el.textContent = text; });
 }
 
 function logEvent(text) {
@@ -286,7 +295,10 @@ function refreshTargetFields() {
     if (document.activeElement !== num) setValue(num, displayNumber(kind, page.target[key], unit));
     const step = String(displayStep(kind, unit));
     if (num.step !== step) num.step = step;
-    setText($(`unit-${key}`), kind === 'length' ? LENGTH_UNITS[unit].label : ANGLE_UNITS[unit].label);
+    const unitLabel = kind === 'length' ? LENGTH_UNITS[unit].label : ANGLE_UNITS[unit].label;
+    setText($(`unit-${key}`), unitLabel);
+    const name = `target ${key} in ${unit === 'deg' ? 'degrees' : unit === 'rad' ? 'radians' : unitLabel}`;
+    if (num.getAttribute('aria-label') !== name) num.setAttribute('aria-label', name);
   }
 }
 
@@ -532,6 +544,7 @@ function refreshJogState() {
     for (const b of document.querySelectorAll('button.jog')) {
       b.disabled = blocker !== null;
       b.title = blocker || b.dataset.what;
+      b.setAttribute('aria-label', b.dataset.what);
     }
   }
 }
@@ -683,6 +696,7 @@ function buildSolutionRows() {
     tr.dataset.index = String(i);
     tr.innerHTML = `<td>${i}</td><td>${branchLabel(branchOf(i))}</td><td class="status"></td><td></td><td><button class="use-branch">use</button></td>`;
     const use = tr.querySelector('button');
+    use.setAttribute('aria-label', `use slot ${i} (${branchLabel(branchOf(i))}) and lock its branch`);
     use.addEventListener('click', () => {
       page.lockedBranch = i;
       $('branch-lock').checked = true;
@@ -730,7 +744,12 @@ function renderWarnings() {
   const key = JSON.stringify(rows);
   if (key !== renderedWarnings) {
     renderedWarnings = key;
-    page.warningLabels = rows.map((r) => r.label);
+    const labels = rows.map((r) => r.label);
+    // Announced (politely) when the set of warnings changes, not on each new distance.
+    if (labels.join('|') !== page.warningLabels.join('|')) {
+      setText($('warnings-live'), labels.length ? `Warnings: ${labels.join(', ')}` : 'No warnings');
+    }
+    page.warningLabels = labels;
     renderStatus();
     $('warnings').replaceChildren(...rows.map((r) => {
       const li = document.createElement('li');
@@ -794,6 +813,11 @@ function onState(msg) {
   if (page.live && liveBlocker() !== null) setLive(false, liveBlocker());
   rebaseAfterJog(msg);
   renderStatus();
+  if (Boolean(msg.estop) !== page.announcedEstop) {
+    if (msg.estop) announce('E-STOP latched: the arm is stopped');
+    else if (page.announcedEstop !== null) announce('E-stop reset: arm again to move');
+    page.announcedEstop = Boolean(msg.estop);
+  }
   $('estop').classList.toggle('latched', Boolean(msg.estop));
   const link = msg.link || {};
   const serial = $('serial-status');
@@ -901,6 +925,7 @@ async function estop() {
   if (page.live) setLive(false, 'e-stop');
   const sentWs = conn ? conn.send(simpleMessage('estop', newId('e'))) : false;
   logEvent(`E-STOP pressed${sentWs ? '' : ' (WebSocket down: sent by REST)'}`);
+  announce('E-STOP pressed');
   // REST as well: it reaches the server even when the WebSocket is the thing that failed.
   try {
     await fetch('/api/v1/estop', { method: 'POST' });

@@ -13,14 +13,14 @@ export function drawJointPlot(canvas, history, now, windowS, angleUnit) {
   const ctx = canvas.getContext('2d');
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   ctx.clearRect(0, 0, w, h);
-  const left = 34, right = 4, top = 4, bottom = 14;
+  const left = 38, right = 4, top = 6, bottom = 16;
   const pw = w - left - right, ph = h - top - bottom;
   const yMax = toDisplay('angle', Math.PI, angleUnit);
   const y = (v) => top + ph * (0.5 - toDisplay('angle', v, angleUnit) / (2 * yMax));
   const x = (t) => left + pw * (1 - (now - t) / windowS);
   ctx.strokeStyle = '#3a4149';
   ctx.fillStyle = '#8b949e';
-  ctx.font = '10px system-ui, sans-serif';
+  ctx.font = '12px system-ui, sans-serif';
   ctx.lineWidth = 1;
   for (const frac of [-1, -0.5, 0, 0.5, 1]) {
     const yy = y(frac * Math.PI);
