@@ -73,6 +73,11 @@ class FakeArmDriver : public dxl::ArmDriver {
     state_.fault = f;
     state_.needs_rearm = f || state_.needs_rearm;
   }
+  // A motor rebooted or shut down on its own (torque off): the driver asks for a re-arm.
+  void setNeedsRearm(bool v) {
+    std::lock_guard lock(mutex_);
+    state_.needs_rearm = v;
+  }
   std::size_t goalCount() const {
     std::lock_guard lock(mutex_);
     return goals.size();

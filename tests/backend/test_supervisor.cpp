@@ -293,6 +293,26 @@ TEST_F(SupervisorTest, MotorFaultHolds) {
   EXPECT_EQ(sup->arm("a").refusal, Refusal::no_link);
 }
 
+// Fault matrix S3: a motor (or the board) reboots by itself while armed: torque is off, the
+// driver asks for a re-arm. The arm holds with the reason, and nothing resumes by itself.
+TEST_F(SupervisorTest, ASpontaneousRebootHoldsUntilArmedAgain) {
+  armFor("a");
+  ASSERT_TRUE(sup->moveTarget("a", offset(0.3), t).ok());
+  run(3);
+  driver.setNeedsRearm(true);
+  run(1);
+  const std::size_t before = driver.goalCount();
+  run(20);
+  EXPECT_EQ(driver.goalCount(), before);
+  const SupervisorSnapshot s = sup->snapshot();
+  EXPECT_EQ(s.mode, Mode::holding);
+  EXPECT_EQ(s.reasons, std::vector<std::string>{"MOTOR_REBOOTED"});
+  EXPECT_FALSE(s.armed);
+  EXPECT_EQ(sup->moveTarget("a", offset(0.3), t).refusal, Refusal::disarmed);
+  ASSERT_TRUE(sup->arm("a").ok());  // the deliberate re-arm: goal := present
+  EXPECT_EQ(sup->commanded(), sup->snapshot().commanded);
+}
+
 // A motor fault needs a reboot: the controller's, disarmed; then goal := present, torque off,
 // and only a deliberate arm moves again (nothing is sent by the reboot itself).
 TEST_F(SupervisorTest, RebootClearsAFaultWithoutMoving) {

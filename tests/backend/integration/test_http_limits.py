@@ -128,6 +128,46 @@ class Deadlines(ServerTestCase):
             s.close()
         self.assertGreater(n, 10)
 
+    def test_a_client_that_never_reads_is_cut_at_the_write_deadline(self):
+        """Fault matrix L4 (HTTP): pipelined requests for a 17 KB document from a client that
+        never reads. Once the socket buffers are full the server's write waits, and the 1 s
+        write deadline closes the connection; the server does not queue the rest, and others
+        are served meanwhile."""
+        s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # no autotuning: buffers fill soon
+        s.settimeout(10)
+        s.connect(("127.0.0.1", self.server.port))
+        req = ("GET /api/v1/openapi.json HTTP/1.1\r\nHost: %s\r\n\r\n" % self.server.host).encode()
+        n = 600
+        try:
+            s.setblocking(False)
+            sent, data = 0, req * n
+            t0 = time.monotonic()
+            while sent < len(data) and time.monotonic() - t0 < 5:
+                try:
+                    sent += s.send(data[sent:])
+                except BlockingIOError:
+                    time.sleep(0.01)
+            time.sleep(3.0)  # never read: the server's write deadline (1 s) passes
+            self.assertEqual(requests.get(self.server.url("/api/v1/info"), timeout=10).status_code, 200)
+            s.settimeout(10)
+            s.setblocking(True)
+            got, closed = 0, False
+            try:
+                while True:
+                    chunk = s.recv(1 << 20)
+                    if not chunk:
+                        closed = True
+                        break
+                    got += len(chunk)
+            except ConnectionResetError:
+                closed = True  # closed with our unread requests still queued: a reset
+        finally:
+            s.close()
+        self.assertTrue(closed)
+        self.assertLess(got, n * 17000 // 2, "the server kept writing to a client that does not read")
+        self.assertTrue(self.server.alive())
+
     def test_slow_header_is_cut_at_the_deadline(self):
         s = socket.create_connection(("127.0.0.1", self.server.port), timeout=30)
         try:

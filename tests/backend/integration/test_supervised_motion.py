@@ -142,6 +142,43 @@ class SupervisedMotion(MockServerTestCase):
                 self.assertIn("LINK_LOST", st["reasons"])
         asyncio.run(asyncio.wait_for(go(), 90))
 
+    def test_sigterm_while_streaming_holds_then_exits(self):
+        """Fault matrix L9: SIGTERM while a live stream moves the arm: the arm holds first (at
+        most one goal frame after the signal), every WebSocket closes with 1001, the server
+        exits 0 within 2 s."""
+        import signal
+        import websockets
+        start = self.state()["measured"]["position"]
+
+        async def go():
+            async with self.connect() as ws:
+                await self.take_control_and_arm(ws)
+
+                async def stop_later():
+                    await asyncio.sleep(0.4)
+                    self.server.proc.send_signal(signal.SIGTERM)
+                    return time.monotonic()
+                stopper = asyncio.ensure_future(stop_later())
+                code = None
+                try:
+                    await self.stream(ws, start, 1.5)
+                    while True:
+                        await asyncio.wait_for(ws.recv(), 10)
+                except websockets.ConnectionClosed as e:
+                    code = e.code if e.rcvd is not None else None
+                return await stopper, code
+        offset = self.mock_offset()
+        t_sig, code = asyncio.run(asyncio.wait_for(go(), 60))
+        self.assertEqual(code, 1001)
+        rc = self.server.proc.wait(10)
+        t_exit = time.monotonic()
+        self.assertEqual(rc, 0)
+        self.assertLess(t_exit - t_sig, 2.0)
+        moved = changes(self.server.goal_frames())
+        self.assertGreater(len(moved), 5, "the arm should have followed before the signal")
+        after = [t + offset for t, _ in moved if t + offset > t_sig + 2 * CYCLE_S]
+        self.assertLessEqual(len(after), 1, after)
+
     def test_dead_man_release_holds_within_a_cycle(self):
         """Fault matrix W8: the controller streams while holding its enable, refreshed with
         every target; `enable: false` holds the arm: at most one goal frame after the ack."""

@@ -97,6 +97,10 @@ class WebSocket(ServerTestCase):
                     (json.dumps({"op": "target", "id": 10, "pose": POSE, "branch": 4294967299}), "branch"),
                     (json.dumps({"op": "target", "id": 11, "pose": POSE, "seq": 2 ** 63 - 1}), "seq"),
                     ('{"op": "target", "id": 12, "live": false, "pose": %s, "live": true}' % json.dumps(POSE), "live"),
+                    # W6: no client clock is read; a time stamp is an unknown field, not a hint.
+                    (json.dumps({"op": "target", "id": 13, "pose": POSE, "t": time.time() - 3600}), "t"),
+                    (json.dumps({"op": "joints", "id": 14, "joint_state": {"position": [0] * 6,
+                                                                          "header": {"stamp": -1}}, "stamp": 0}), "stamp"),
                 ]
                 for text, field in cases:
                     await ws.send(text)
