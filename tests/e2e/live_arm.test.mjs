@@ -62,6 +62,17 @@ run('live mode moves the measured arm toward the target', async () => {
   // Live is the dead-man: the server sees it held while live is on, and released when it is off.
   const held = (await getJson(`${server.url}/api/v1/state`)).deadman;
   assert.deepEqual(held, { engaged: true, held: true });
+  // A hidden tab (fault matrix W9) releases it, and showing the tab again holds it again.
+  const setVisibility = (state) => page.evaluate((v) => {
+    Object.defineProperty(document, 'visibilityState', { value: v, configurable: true });
+    document.dispatchEvent(new Event('visibilitychange'));
+  }, state);
+  await setVisibility('hidden');
+  await until('the dead-man released when the tab hides', async () =>
+    !(await getJson(`${server.url}/api/v1/state`)).deadman.held, STEP_MS);
+  await setVisibility('visible');
+  await until('the dead-man held again when the tab shows', async () =>
+    (await getJson(`${server.url}/api/v1/state`)).deadman.held, STEP_MS);
   await page.evaluate(() => { const live = document.getElementById('live'); if (live.checked) live.click(); });
   await until('the dead-man released when live is off', async () =>
     !(await getJson(`${server.url}/api/v1/state`)).deadman.held, STEP_MS);
