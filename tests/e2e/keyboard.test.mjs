@@ -1,7 +1,7 @@
 // Keyboard (at 390x844, 1280x800 and 1920x1080): Esc e-stops wherever the focus is, also in a
 // number field; Space e-stops only when no form control has focus, so Space on the focused
-// Live switch, the branch lock and a button does what it does there; the e-stop reset and the
-// other buttons work with Enter.
+// Live switch, the branch lock and a button does what it does there; a focused slider steps
+// with the arrow keys; the e-stop reset and the other buttons work with Enter.
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { run, startServer, launchBrowser, screenshotDir, getJson, until, STEP_MS } from './lib/harness.mjs';
@@ -34,6 +34,20 @@ run('keyboard: Esc always e-stops, Space only off form controls', async () => {
     assert.equal(await page.evaluate(() => document.getElementById('gizmo-rotate').classList.contains('on')), true, `${vp.name}: Space presses a button`);
     await page.keyboard.press('Enter');
     assert.equal(await estopped(), false, `${vp.name}: no e-stop from Space or Enter on controls`);
+
+    // A focused slider keeps its arrow keys (a fine step), not the jog's 5 mm along y.
+    const before = await page.evaluate(() => ({ ...window.ik6r.page.target, j3: Number(document.getElementById('joint-2').value) }));
+    await page.focus('#slider-z');
+    await page.keyboard.press('ArrowRight');
+    let after = await page.evaluate(() => ({ ...window.ik6r.page.target }));
+    assert.ok(after.z - before.z > 0.0001 && after.z - before.z < 0.001, `${vp.name}: ArrowRight on the z slider moved z by ${((after.z - before.z) * 1000).toFixed(2)} mm`);
+    assert.ok(Math.abs(after.y - before.y) < 1e-9, `${vp.name}: and not the jog along y`);
+    await page.focus('#joint-2');
+    const j3 = await page.evaluate(() => Number(document.getElementById('joint-2').value));
+    await page.keyboard.press('ArrowRight');
+    const j3after = await page.evaluate(() => Number(document.getElementById('joint-2').value));
+    assert.ok(Math.abs(j3after - j3 - 0.001) < 1e-6, `${vp.name}: ArrowRight on the joint 3 slider stepped it by ${j3after - j3}`);
+    assert.equal(await estopped(), false);
 
     // Space with nothing focused is the e-stop.
     await page.evaluate(() => document.activeElement && document.activeElement.blur());

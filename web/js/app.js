@@ -206,7 +206,7 @@ function buildTargetRows() {
     const row = document.createElement('div');
     row.className = 'axis-row';
     row.innerHTML = `<label for="slider-${key}">${key}</label>
-      <input type="range" id="slider-${key}" step="any" title="drag: ${kind === 'length' ? '0.5 mm' : '0.1°'} per pixel around the current value; with Shift a tenth of that">
+      <input type="range" id="slider-${key}" step="${kind === 'length' ? 0.0005 : 0.001}" title="drag: ${kind === 'length' ? '0.5 mm' : '0.1°'} per pixel around the current value; with Shift a tenth of that">
       <input type="number" id="num-${key}">
       <span class="unit" id="unit-${key}"></span>`;
     const slider = row.querySelector('input[type=range]');
@@ -488,6 +488,9 @@ function buildJogControls() {
   window.addEventListener('keydown', (e) => {
     if (e.code === 'Escape' || e.code === 'Space') return;  // the e-stop's or the focused control's
     if (isTypingTarget(e.target)) return;
+    // A focused slider keeps its keys: arrows step that slider (a joint, or a target axis by
+    // its fine step), so every slider is operable from the keyboard.
+    if (e.target && e.target.tagName === 'INPUT' && e.target.type === 'range') return;
     const inc = jogFromKey(e, page.jog.steps);
     if (!inc) return;
     e.preventDefault();  // no scrolling, and a focused slider does not step as well
