@@ -20,6 +20,7 @@ add_library(ik6r_backend
   src/supervisor.cpp
   src/state_message.cpp
   src/rest_api.cpp
+  src/ws_api.cpp
   src/openapi.cpp
   src/static_files.cpp
   src/child_process.cpp

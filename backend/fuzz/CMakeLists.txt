@@ -11,11 +11,11 @@ get_filename_component(root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 include(${root}/solver/sources.cmake)
 add_executable(ik6r-fuzz-api fuzz_api.cpp ${IK6R_SOLVER_PORTABLE_SOURCES}
   ${root}/solver/src/arm_description.cpp
-  ${root}/backend/src/api.cpp ${root}/backend/src/rest_api.cpp ${root}/backend/src/openapi.cpp
+  ${root}/backend/src/api.cpp ${root}/backend/src/rest_api.cpp ${root}/backend/src/ws_api.cpp ${root}/backend/src/openapi.cpp
   ${root}/backend/src/pose_convert.cpp ${root}/backend/src/state_message.cpp ${root}/backend/src/supervisor.cpp)
 target_include_directories(ik6r-fuzz-api PRIVATE ${root}/solver/include ${root}/backend/include
   ${root}/serial/include ${root}/tests/backend)
-target_compile_definitions(ik6r-fuzz-api PRIVATE IK6R_ARMS_DIR="${root}/solver/arms")
+target_compile_definitions(ik6r-fuzz-api PRIVATE IK6R_ARMS_DIR="${root}/solver/arms" PROJECT_VERSION_STRING="fuzz")
 target_link_libraries(ik6r-fuzz-api PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(ik6r-fuzz-api PRIVATE -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 target_link_options(ik6r-fuzz-api PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -1,6 +1,7 @@
 // libFuzzer target for everything a client can send the server as text: the REST routes (with
-// a supervisor over a fake driver, so /arm and /move reach a real goal path), the WebSocket
-// message parsers, and the arm-description loader. Checked beyond "no crash and no sanitizer
+// a supervisor over a fake driver, so /arm and /move reach a real goal path), the WebSocket ops
+// through WsApi's dispatch (target, joints, jog, the safety and control ops), and the
+// arm-description loader. Checked beyond "no crash and no sanitizer
 // report": every reply (and every WebSocket error frame) serialises strictly to a JSON object
 // with finite numbers, a 400 names its field, and no goal reaches the driver with a non-finite
 // joint.
@@ -17,6 +18,7 @@
 #include "ik6r/server/api.hpp"
 #include "ik6r/server/rest_api.hpp"
 #include "ik6r/server/supervisor.hpp"
+#include "ik6r/server/ws_api.hpp"
 
 namespace {
 
@@ -28,6 +30,8 @@ struct World {
   test::FakeArmDriver driver;
   Supervisor supervisor{arm, &driver, SupervisorConfig{}};
   RestApi api{arm, supervisor, Json{{"name", "fuzz"}}, [] { return StateContext{}; }};
+  WsApi ws{arm, supervisor, [](const std::string& c) { return Json{{"op", "control"}, {"you", c == "ws-fuzz"}}; },
+           [] { return 0.0; }};
 };
 
 struct Route {
@@ -79,30 +83,33 @@ void checkReply(const RestReply& r) {
   }
 }
 
-// What a WebSocket session does with a text frame before it reaches the supervisor.
-void parseLikeWebSocket(const World& w, std::string_view text) {
+// Every frame a WebSocket reply holds must parse (strictly serialised: toWire already ran, so
+// a stray byte would show as U+FFFD, not as a failure; what is checked is that it is JSON).
+void checkFrames(const WsReply& r) {
+  for (const std::string& e : r.events) {
+    const Json j = Json::parse(e, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("op")) fail("a WebSocket event that is not an op object");
+    if (j["op"] == "error" && (!j["error"].contains("field") || j["error"]["field"].get<std::string>().empty()))
+      fail("an error frame without the field it is about");
+    if (firstInvalidUtf8(e) != std::string_view::npos) fail("a WebSocket event that is not UTF-8");
+  }
+  for (const std::string* slot : {&r.ik, &r.motion})
+    if (!slot->empty() && Json::parse(*slot, nullptr, false).is_discarded()) fail("a latest-wins frame that is not JSON");
+}
+
+// A WebSocket session's op dispatch, the coalesced target included, on the controller's session.
+void throughWebSocket(World& w, WsSessionState& session, std::string_view text) {
+  const auto now = Supervisor::Clock::now();
+  WsReply r = w.ws.handle(session, text, now);
+  checkFrames(r);
+  if (r.target) checkFrames(w.ws.solveTarget(session, *r.target, now));
+  // The ApiError path of the parsers, serialised strictly (nlohmann's default throws on a
+  // byte that is not UTF-8): an error message that quotes a client's bytes is found here.
   try {
-    const Json msg = parseRequest(text);
-    if (const auto p = msg.find("pose"); p != msg.end()) {
-      const Pose<double> pose = parsePose(*p, "pose");
-      const auto o = msg.find("options");
-      const Options<double> options = parseIkOptions(o == msg.end() ? nullptr : &*o, "options");
-      Joints<double> seed{};
-      if (const auto s = msg.find("seed"); s != msg.end()) seed = parseJointState(*s, "seed", w.arm);
-      const IkAnswer answer = solveIk(w.arm, pose, seed, options);
-      const Json reply = Json::parse(ikReplyText(w.arm, answer), nullptr, false);
-      if (reply.is_discarded()) fail("ik reply text is not JSON");
-    }
-    if (const auto js = msg.find("joint_state"); js != msg.end()) (void)parseJointState(*js, "joint_state", w.arm);
-    if (msg.contains("joint_delta") || msg.contains("cartesian")) {
-      const JogRequest jog = parseJog(msg, w.arm);
-      const JogResult r = applyJog(w.arm, jog, w.supervisor.commanded(), nullptr);
-      for (double q : r.q)
-        if (!std::isfinite(q)) fail("jog result with a non-finite joint");
-    }
+    (void)parseRequest(text);
   } catch (const ApiError& e) {
     if (e.field().empty()) fail("ApiError without a field");
-    Json reply = errorJson(e.field(), e.what());  // the session's error frame
+    Json reply = errorJson(e.field(), e.what());
     reply["op"] = "error";
     (void)serialiseStrictly(reply);
   }
@@ -137,7 +144,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!std::isfinite(q)) fail("a non-finite goal reached the driver");
     w.driver.goals.clear();
   } else if (pick == kRouteCount) {
-    parseLikeWebSocket(w, body);
+    static WsSessionState session = [] {
+      WsSessionState s;
+      s.id = "ws-fuzz";
+      return s;
+    }();
+    throughWebSocket(w, session, body);
+    for (int i = 0; i < 2; ++i) w.supervisor.tick(Supervisor::Clock::now());
+    for (const auto& goal : w.driver.goals)
+      for (double q : goal)
+        if (!std::isfinite(q)) fail("a non-finite goal reached the driver");
+    w.driver.goals.clear();
   } else {
     try {
       (void)parseArmDescription(std::string(body));

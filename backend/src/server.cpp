@@ -26,6 +26,7 @@
 
 #include "ik6r/server/api.hpp"
 #include "ik6r/server/rest_api.hpp"
+#include "ik6r/server/ws_api.hpp"
 #include "ik6r/server/state_message.hpp"
 #include "ik6r/server/static_files.hpp"
 
@@ -152,6 +153,7 @@ struct Shared {
   const ArmDescription& arm;
   Supervisor& supervisor;
   std::unique_ptr<RestApi> rest;
+  std::unique_ptr<WsApi> ws;
   Json hello_robot;
   net::io_context ioc;
   // Connection accounting (ServerConfig's limits), under limits_mutex.
@@ -252,7 +254,9 @@ ConnectionSlot::~ConnectionSlot() {
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(tcp::socket&& socket, Shared& shared, ConnectionSlot slot)
-      : ws_(std::move(socket)), shared_(shared), slot_(std::move(slot)), id_("ws-" + randomHex(6)) {}
+      : ws_(std::move(socket)), shared_(shared), slot_(std::move(slot)), id_("ws-" + randomHex(6)) {
+    state_.id = id_;
+  }
 
   const std::string& id() const noexcept { return id_; }
 
@@ -301,15 +305,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       shared_.sessions[id_] = weak_from_this();
     }
     registered_ = true;
-    Json hello = {{"op", "hello"},
-                  {"version", PROJECT_VERSION_STRING},
-                  {"session", id_},
-                  {"robot", shared_.hello_robot},
-                  {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm", "reboot", "enable",
-                                    "identify", "handover", "ping"}},
-                  {"state_rate_hz", shared_.config.state_rate_hz},
-                  {"stale_timeout_s", shared_.supervisor.config().stale_timeout_s}};
-    queueEvent(std::make_shared<const std::string>(toWire(hello)));
+    queueEvent(std::make_shared<const std::string>(shared_.ws->hello(state_, shared_.hello_robot, shared_.config.state_rate_hz)));
     shared_.broadcastControl();
     doRead();
   }
@@ -322,10 +318,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (ec) return finish();
     const Clock::time_point received = Clock::now();
     if (!ws_.got_text()) {
-      sendError(nullptr, "frame", "binary frames are not accepted: send JSON text");
+      queueEvent(std::make_shared<const std::string>(WsApi::binaryFrameError()));
     } else {
       const std::string text = beast::buffers_to_string(buffer_.data());
-      guarded("WebSocket message", [&] { handleText(text, received); });
+      guarded("WebSocket message", [&] { apply(shared_.ws->handle(state_, text, received), received); });
     }
     buffer_.consume(buffer_.size());
     if (!closing_) doRead();
@@ -370,152 +366,15 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     pending_state_.reset();
   }
 
-  void sendJson(Json j) {
-    requireFinite(j);
-    queueEvent(std::make_shared<const std::string>(toWire(j)));
-  }
-  void sendError(const Json* id, const std::string& field, const std::string& message) {
-    Json e = errorJson(field, message);
-    e["op"] = "error";
-    e["id"] = id ? *id : Json(nullptr);
-    sendJson(std::move(e));
-  }
-  void ack(const Json& id, const char* of, Json extra = Json::object()) {
-    extra["op"] = "ack";
-    extra["id"] = id;
-    extra["of"] = of;
-    sendJson(std::move(extra));
-  }
-  void refusal(const Json& id, const char* of, const Verdict& v) {
-    Json e = errorJson("op", v.message);
-    e["op"] = "error";
-    e["id"] = id;
-    e["of"] = of;
-    e["error"]["code"] = to_string(v.refusal);
-    sendJson(std::move(e));
-  }
-
-  // Each op's keys (docs/protocol.md); anything else is an error naming it (fault matrix V6),
-  // checked before the op acts. The ops that stop (estop, jog_stop, disarm) are not checked: they
-  // act whatever else their message holds. An unknown op is left to its own error below.
-  static void allowOpFields(const Json& msg, const std::string& op) {
-    if (op == "target") return allowOnly(msg, "", {"op", "id", "seq", "pose", "seed", "branch", "options", "live"});
-    if (op == "joints") return allowOnly(msg, "", {"op", "id", "joint_state", "live"});
-    if (op == "jog") return allowOnly(msg, "", {"op", "id", "seq", "joint_delta", "cartesian", "frame", "live"});
-    if (op == "ping") return allowOnly(msg, "", {"op", "id", "t0"});
-    if (op == "enable") return allowOnly(msg, "", {"op", "id", "held"});
-    if (op == "identify") return allowOnly(msg, "", {"op", "id", "name"});
-    if (op == "handover") return allowOnly(msg, "", {"op", "id", "accept"});
-    if (op == "request_handover") return allowOnly(msg, "", {"op", "id"});
-    if (op == "estop_reset" || op == "arm" || op == "reboot" || op == "request_control" || op == "release_control")
-      return allowOnly(msg, "", {"op", "id"});
-  }
-
-  void handleText(const std::string& text, Clock::time_point received) {
-    Json msg;
-    try {
-      msg = parseRequest(text);
-    } catch (const ApiError& e) {
-      return sendError(nullptr, e.field(), e.what());
-    }
-    const Json id = msg.contains("id") ? msg["id"] : Json(nullptr);
-    if (!id.is_null() && !id.is_string() && !id.is_number_integer()) return sendError(nullptr, "id", "must be a string or an integer");
-    const auto op_it = msg.find("op");
-    if (op_it == msg.end() || !op_it->is_string()) return sendError(&id, "op", "missing or not a string");
-    const std::string& op = op_it->get_ref<const std::string&>();
-    try {
-      allowOpFields(msg, op);
-      if (op == "target") return acceptTarget(std::move(msg), received);
-      if (op == "joints") return joints(msg, id, received);
-      if (op == "jog") return jog(msg, id, received);
-      if (op == "jog_stop") {
-        jog_anchor_.reset();
-        const Verdict v = shared_.supervisor.stopStream(id_);
-        return v.ok() ? ack(id, "jog_stop") : refusal(id, "jog_stop", v);
-      }
-      if (op == "estop") {
-        shared_.supervisor.estop(id_, "WebSocket estop");
-        return ack(id, "estop", {{"estop", true}});
-      }
-      if (op == "estop_reset") {
-        const Verdict v = shared_.supervisor.resetEstop(id_);
-        return v.ok() ? ack(id, "estop_reset", {{"estop", false}}) : refusal(id, "estop_reset", v);
-      }
-      if (op == "arm") {
-        const Verdict v = shared_.supervisor.arm(id_);
-        return v.ok() ? ack(id, "arm", {{"armed", true}}) : refusal(id, "arm", v);
-      }
-      if (op == "enable") {
-        const auto held = msg.find("held");
-        if (held == msg.end() || !held->is_boolean()) throw ApiError("held", "must be true or false");
-        const Verdict v = shared_.supervisor.enable(id_, held->get<bool>(), received);
-        return v.ok() ? ack(id, "enable", {{"held", held->get<bool>()}}) : refusal(id, "enable", v);
-      }
-      if (op == "reboot") {
-        const Verdict v = shared_.supervisor.rebootMotors(id_);
-        return v.ok() ? ack(id, "reboot", {{"rebooted", true}}) : refusal(id, "reboot", v);
-      }
-      if (op == "disarm") {
-        shared_.supervisor.disarm(id_);
-        return ack(id, "disarm", {{"armed", false}});
-      }
-      if (op == "request_control") {
-        shared_.supervisor.requestControl(id_);
-        Json c = shared_.controlMessage(id_);
-        c["id"] = id;
-        sendJson(std::move(c));
-        return shared_.broadcastControl();
-      }
-      if (op == "identify") {
-        const auto n = msg.find("name");
-        if (n == msg.end() || !n->is_string()) throw ApiError("name", "must be a string");
-        const std::string& name = n->get_ref<const std::string&>();
-        if (name.empty() || name.size() > 40) throw ApiError("name", "must be 1 to 40 bytes");
-        for (const char c : name)
-          if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) throw ApiError("name", "must not hold control characters");
-        shared_.supervisor.nameClient(id_, name);
-        ack(id, "identify", {{"name", name}});
-        return shared_.broadcastControl();
-      }
-      if (op == "request_handover") {
-        const Verdict v = shared_.supervisor.requestHandover(id_, received);
-        if (v.ok()) {
-          Json c = shared_.controlMessage(id_);
-          c["id"] = id;
-          sendJson(std::move(c));
-          return shared_.broadcastControl();
-        }
-        const SupervisorSnapshot snap = shared_.supervisor.snapshot();
-        if (snap.handover_from && *snap.handover_from == id_)
-          return ack(id, "request_handover", {{"pending", true}, {"message", v.message}, {"expires_in_s", snap.handover_left_s}});
-        return refusal(id, "request_handover", v);
-      }
-      if (op == "handover") {
-        const auto a = msg.find("accept");
-        if (a == msg.end() || !a->is_boolean()) throw ApiError("accept", "must be true or false");
-        const Verdict v = shared_.supervisor.answerHandover(id_, a->get<bool>());
-        if (!v.ok()) return refusal(id, "handover", v);
-        ack(id, "handover", {{"accept", a->get<bool>()}});
-        return shared_.broadcastControl();
-      }
-      if (op == "release_control") {
-        shared_.supervisor.releaseControl(id_);
-        Json c = shared_.controlMessage(id_);
-        c["id"] = id;
-        sendJson(std::move(c));
-        return shared_.broadcastControl();
-      }
-      if (op == "ping") {
-        Json pong = {{"op", "pong"}, {"id", id}, {"t0", nullptr}, {"t_server", shared_.stamp()}};
-        if (const auto t0 = msg.find("t0"); t0 != msg.end() && t0->is_number()) pong["t0"] = *t0;
-        return sendJson(std::move(pong));
-      }
-      return sendError(&id, "op", "unknown op \"" + op + "\"");
-    } catch (const ApiError& e) {
-      return sendError(&id, e.field(), e.what());
-    } catch (const std::logic_error& e) {
-      return sendError(&id, "reply", e.what());  // a non-finite number caught before sending
-    }
+  // What WsApi produced for one message: events in order, the latest-wins slots, a target to
+  // coalesce, and a control broadcast.
+  void apply(WsReply r, Clock::time_point received) {
+    for (auto& e : r.events) queueEvent(std::make_shared<const std::string>(std::move(e)));
+    if (!r.ik.empty()) pending_ik_ = std::make_shared<const std::string>(std::move(r.ik));
+    if (!r.motion.empty()) pending_motion_ = std::make_shared<const std::string>(std::move(r.motion));
+    if (r.target) acceptTarget(std::move(*r.target), received);
+    if (r.control_changed) shared_.broadcastControl();
+    maybeWrite();
   }
 
   // Coalescing: the newest target replaces one that has not been solved yet.
@@ -533,137 +392,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (!pending_target_ || finished_) return;
     Json msg = std::move(*pending_target_);
     pending_target_.reset();
-    const Json id = msg.contains("id") ? msg["id"] : Json(nullptr);
-    guarded("target", [&] {
-      try {
-        solveTarget(msg, id, pending_received_);
-      } catch (const ApiError& e) {
-        sendError(&id, e.field(), e.what());
-      }
-    });
-  }
-
-  bool liveFlag(const Json& msg) {
-    const auto live = msg.find("live");
-    if (live == msg.end() || live->is_null()) return false;
-    if (!live->is_boolean()) throw ApiError("live", "must be true or false");
-    return live->get<bool>();
-  }
-
-  void solveTarget(const Json& msg, const Json& id, Clock::time_point received) {
-    const auto t0 = Clock::now();
-    std::optional<std::int64_t> seq;
-    if (const auto s = msg.find("seq"); s != msg.end() && !s->is_null()) {
-      seq = parseInteger(*s, "seq", 0, kMaxSeq);
-      if (last_seq_ && *seq <= *last_seq_) {
-        ++stale_seq_;
-        throw ApiError("seq", "not newer than " + std::to_string(*last_seq_) + ": ignored");
-      }
-    }
-    const auto pose_it = msg.find("pose");
-    if (pose_it == msg.end()) throw ApiError("pose", "missing");
-    const Pose<double> pose = parsePose(*pose_it, "pose");
-    const bool live = liveFlag(msg);
-    int branch = -1;
-    if (const auto b = msg.find("branch"); b != msg.end() && !b->is_null()) {
-      branch = static_cast<int>(parseInteger(*b, "branch", 0, 7));
-    }
-    Joints<double> seed{};
-    if (const auto s = msg.find("seed"); s != msg.end() && !s->is_null()) seed = parseJointState(*s, "seed", shared_.arm);
-    else seed = live || !last_solution_ ? shared_.supervisor.commanded() : *last_solution_;
-    const auto o = msg.find("options");
-    const Options<double> options = parseIkOptions(o == msg.end() ? nullptr : &*o, "options");
-    if (seq) last_seq_ = seq;
-
-    IkAnswer answer = solveIk(shared_.arm, pose, seed, options);
-    if (branch >= 0) {
-      const auto& slot = answer.solutions.slot[static_cast<std::size_t>(branch)];
-      if (slot.valid()) {
-        answer.best.index = branch;
-        answer.best.solution = slot;
-        answer.best.status = slot.status;
-      }
-    }
-    Json extra = Json::object();
-    bool accepted = false;
-    if (live) {
-      Verdict v;
-      if (!usable(answer)) v = {Refusal::jump, "no valid IK solution: not sent"};
-      else v = shared_.supervisor.streamTarget(id_, answer.best.solution.q, answer.best.index, received);
-      accepted = v.ok();
-      if (!accepted) extra["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
-    }
-    if (usable(answer)) last_solution_ = answer.best.solution.q;
-    extra["op"] = "ik";
-    extra["id"] = id;
-    extra["seq"] = seq ? Json(*seq) : Json(nullptr);
-    extra["accepted"] = accepted;
-    extra["solve_us"] = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-    pending_ik_ = std::make_shared<const std::string>(ikReplyText(shared_.arm, answer, extra));
-    maybeWrite();
-  }
-
-  void joints(const Json& msg, const Json& id, Clock::time_point received) {
-    const auto js = msg.find("joint_state");
-    if (js == msg.end()) throw ApiError("joint_state", "missing");
-    const Joints<double> q = parseJointState(*js, "joint_state", shared_.arm);
-    const bool live = liveFlag(msg);
-    Json reply = {{"op", "joints"}, {"id", id}, {"accepted", false}, {"joint_state", jointStateJson(shared_.arm, q)}};
-    if (live) {
-      const Verdict v = shared_.supervisor.streamTarget(id_, q, -1, received);
-      reply["accepted"] = v.ok();
-      if (!v.ok()) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
-    }
-    // Latest wins (a slot shared with `jog`, apart from `ik`): a client streaming at 1 kHz
-    // that reads slowly gets the newest.
-    requireFinite(reply);
-    pending_motion_ = std::make_shared<const std::string>(toWire(reply));
-    maybeWrite();
-  }
-
-  // A bounded increment (docs/protocol.md `jog`): never a velocity, and the same path to the
-  // arm as `joints` (control, arming, e-stop, stale hold, jump guard and speed limits all
-  // apply). Not coalesced: each increment is solved as it arrives (one FK and at most one IK),
-  // and the reply is latest-wins in the slot it shares with `joints`.
-  void jog(const Json& msg, const Json& id, Clock::time_point received) {
-    std::optional<std::int64_t> seq;
-    if (const auto s = msg.find("seq"); s != msg.end() && !s->is_null()) {
-      seq = parseInteger(*s, "seq", 0, kMaxSeq);
-      if (last_jog_seq_ && *seq <= *last_jog_seq_)
-        throw ApiError("seq", "not newer than " + std::to_string(*last_jog_seq_) + ": ignored");
-    }
-    const JogRequest request = parseJog(msg, shared_.arm);
-    const bool live = liveFlag(msg);
-    if (seq) last_jog_seq_ = seq;
-    const SupervisorSnapshot snap = shared_.supervisor.snapshot();
-    // Cartesian increments add up from the previous jog's pose while the supervisor still
-    // follows exactly that target for this session; anything else (stale, another target,
-    // disarm, e-stop) starts again from the commanded joints.
-    if (jog_anchor_ && !(snap.live && snap.controller == id_ && snap.target == jog_anchor_->q)) jog_anchor_.reset();
-    const JogAnchor* anchor = request.cartesian && jog_anchor_ ? &*jog_anchor_ : nullptr;
-    const JogResult r = applyJog(shared_.arm, request, snap.commanded, anchor);
-    Json reply = {{"op", "jog"},
-                  {"id", id},
-                  {"seq", seq ? Json(*seq) : Json(nullptr)},
-                  {"accepted", false},
-                  {"saturated", r.saturated},
-                  {"error_code", r.ok ? errorCodeJson(kSuccess) : errorCodeJson(kNoIkSolution, r.message)},
-                  {"best_index", r.branch},
-                  {"from", jointStateJson(shared_.arm, anchor ? anchor->q : snap.commanded)},
-                  {"joint_state", jointStateJson(shared_.arm, r.q)},
-                  {"pose", poseJson(r.pose)}};
-    if (live) {
-      // A refusal for who is asking comes first (an observer hears not_controller, not limits).
-      Verdict v = shared_.supervisor.mayCommand(id_);
-      if (v.ok()) v = r.ok ? shared_.supervisor.streamTarget(id_, r.q, r.branch, received) : Verdict{Refusal::limits, r.message};
-      reply["accepted"] = v.ok();
-      if (!v.ok()) reply["refusal"] = {{"code", to_string(v.refusal)}, {"message", v.message}};
-      if (v.ok() && request.cartesian) jog_anchor_ = JogAnchor{r.pose, r.q, r.branch};
-      else jog_anchor_.reset();
-    }
-    requireFinite(reply);
-    pending_motion_ = std::make_shared<const std::string>(toWire(reply));
-    maybeWrite();
+    guarded("target", [&] { apply(shared_.ws->solveTarget(state_, msg, pending_received_), pending_received_); });
   }
 
   void queueEvent(std::shared_ptr<const std::string> msg) {
@@ -739,12 +468,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::optional<Json> pending_target_;
   Clock::time_point pending_received_{};
   bool solve_posted_ = false;
-  std::optional<std::int64_t> last_seq_;
-  std::optional<std::int64_t> last_jog_seq_;
-  std::optional<JogAnchor> jog_anchor_;
-  std::optional<Joints<double>> last_solution_;
+  WsSessionState state_;
   std::uint64_t coalesced_targets_ = 0;
-  std::uint64_t stale_seq_ = 0;
 };
 
 void Shared::broadcastControl() {
@@ -1161,6 +886,8 @@ Server::Server(ServerConfig config, const ArmDescription& arm, Supervisor& super
                {"tcp_speed_max", supervisor.config().tcp_speed_max},
                {"token_required", !s.config.token.empty()}};
   s.rest = std::make_unique<RestApi>(arm, supervisor, std::move(info), [&s] { return s.stateContext(0); });
+  s.ws = std::make_unique<WsApi>(arm, supervisor, [&s](const std::string& client) { return s.controlMessage(client); },
+                                 [&s] { return s.stamp(); });
 }
 
 Server::~Server() = default;
