@@ -13,8 +13,8 @@ const shown = (page) => page.evaluate(() => {
   const t = (id) => document.getElementById(id).textContent;
   return {
     pill: t('mode'), level: document.getElementById('mode').dataset.level, headline: t('view-headline'),
-    details: t('view-details'), reasons: t('view-reasons'), live: t('live-state'), deadman: t('deadman'),
-    overlay: r('view-status'), view: r('view'), vw: innerWidth, vh: innerHeight,
+    details: t('view-details'), reach: t('view-reach'), reasons: t('view-reasons'), live: t('live-state'), deadman: t('deadman'),
+    overlay: r('view-status'), reachBox: r('view-reach'), view: r('view'), vw: innerWidth, vh: innerHeight,
     aria: document.getElementById('view-headline').getAttribute('aria-live'),
     mode: window.ik6r.page.state.mode, refusal: window.ik6r.page.refusal,
   };
@@ -52,7 +52,7 @@ run('the page shows the server mode and why, in the top bar and the view', async
     await page.locator('#num-x').blur();
     await until('the server to hold the arm', async () => (await getJson(`${server.url}/api/v1/state`)).mode === 'holding', STEP_MS);
     await page.waitForFunction(() => window.ik6r.page.state.mode === 'holding' && window.ik6r.page.refusal !== null
-      && /out of reach/.test(document.getElementById('view-details').textContent), null, { timeout: STEP_MS });
+      && /out of reach/.test(document.getElementById('view-reach').textContent), null, { timeout: STEP_MS });
     s = await shown(page);
     assert.doesNotMatch(s.live, /targets stream/, `${vp.name}: no streaming claim while holding (${s.live})`);
     assert.match(s.live, /HOLDS/, vp.name);
@@ -61,7 +61,8 @@ run('the page shows the server mode and why, in the top bar and the view', async
     assert.match(s.pill, /stale command/, vp.name);
     assert.match(s.headline, /HOLDING: stale command/, vp.name);
     assert.ok(s.details.includes(`last target refused: ${s.refusal.code}`), `${vp.name}: ${s.details}`);
-    assert.match(s.details, /nearest reachable pose x [-\d.]+ mm, y [-\d.]+ mm, z [-\d.]+ mm/, vp.name);
+    assert.match(s.reach, /out of reach by [\d.]+ mm; nearest reachable pose x [-\d.]+, y [-\d.]+, z [-\d.]+ mm/, vp.name);
+    assert.ok(inViewport(s.reachBox, s.vw, s.vh) && s.reachBox.height >= 12, `${vp.name}: the nearest reachable pose is on screen, whole`);
     assert.match(s.details, /Outside workspace/, `${vp.name}: the warnings are in the view: ${s.details}`);
     overlayOnScreen(s, `${vp.name} holding`);
     await page.screenshot({ path: path.join(screenshotDir(), `mode_status_holding_${vp.name}.png`) });

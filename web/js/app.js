@@ -178,8 +178,9 @@ function renderStatus() {
   box.dataset.level = s.level;
   setText($('view-headline'), s.headline);
   setText($('view-reasons'), s.reasons.length > 1 || (s.reasons.length === 1 && !s.headline.includes(s.reasons[0])) ? s.reasons.join(' · ') : '');
+  setText($('view-reach'), s.reach || '');
   const lines = warn ? [...s.details, warn] : s.details;
-  $('view-details').replaceChildren(...lines.map((t) => Object.assign(document.createElement('li'), { textContent: t })));
+  $('view-details').replaceChildren(...lines.map((t) => Object.assign(document.createElement('li'), { textContent: t, title: t })));
   const ls = $('live-state');
   ls.textContent = s.liveLine ?? `preview: solve and show only${page.previewWhy ? ` (${page.previewWhy})` : ''}`;
   ls.className = !s.liveLine ? 'muted' : s.streaming ? 'live-on' : 'live-held';
@@ -672,10 +673,14 @@ function drawIk() {
   view.setSolid(shown ? shown.points : null, shown ? { valid: shown.valid, label: shown.label, short: shown.short } : undefined);
   // The first reply is for the arm's real pose (the first state's): frame that, unless the
   // operator has moved the camera already.
-  if (!page.framedReply && shown) {
-    page.framedReply = true;
-    if (view.framed) view.frameArm(framedPoints(shown.points), view.preset || 'iso');
+  // Later, while the camera is still on a preset (not orbited) and nothing is being dragged, it
+  // follows when the arm, the target or the nearest pose would leave the view (a typed target
+  // far away): the operator never loses the arm off screen.
+  if (shown && view.framed && !view.dragging && Object.keys(sliderDrag).length === 0) {
+    const pts = framedPoints(shown.points);
+    if (!page.framedReply || !view.pointsInView(pts)) view.frameArm(pts, view.preset || 'iso');
   }
+  if (shown) page.framedReply = true;
   const reachable = !msg.workspace || msg.workspace.reachable !== false;
   view.setApproximate(!reachable && msg.approximate_pose ? msg.approximate_pose : null, page.targetPose);
 

@@ -316,6 +316,16 @@ export class ArmView {
     this.dirty = true;
   }
 
+  // Whether all the points project inside the view (with a small margin).
+  pointsInView(points) {
+    this.camera.updateMatrixWorld();
+    const q = new THREE.Vector3();
+    return points.every((p) => {
+      q.set(p[0], p[1], p[2]).project(this.camera);
+      return q.z > -1 && q.z < 1 && Math.abs(q.x) <= 0.97 && Math.abs(q.y) <= 0.97;
+    });
+  }
+
   measureInsets() {
     const box = this.container.getBoundingClientRect();
     // The tools and the status headline (its detail lines come and go: not framed around).

@@ -2,7 +2,7 @@
 // reasons, warnings and dead-man, the last live reply's refusal and the page's link. One
 // summary feeds the top bar, the overlay in the 3D view and the Live line, so none of them can
 // claim streaming while the server holds the arm. Pure (no DOM).
-import { formatLength } from './units.js';
+import { formatLength, displayNumber } from './units.js';
 
 // Reasons (state.reasons) and warning codes in the operator's words.
 const REASONS = {
@@ -49,7 +49,8 @@ function uniq(list) { return [...new Set(list)]; }
 //      live (the page's Live switch), you (control), refusal (last live refusal or null),
 //      ik (last ik reply), units}
 // out: {key, level ('ok'|'live'|'warn'|'bad'|'idle'), headline, pill, reasons [str],
-//       details [str], liveLine, streaming}
+//       details [str], reach (out of reach: by how much and the nearest reachable pose, or
+//       null), liveLine, streaming}
 export function statusSummary({ link, state, stateAgeMs = 0, staleMs = 500, live = false, you = false, refusal = null, ik = null, units = { length: 'mm' } }) {
   const details = [];
   let level = 'idle', headline, pill, reasons = [];
@@ -103,14 +104,16 @@ export function statusSummary({ link, state, stateAgeMs = 0, staleMs = 500, live
   if (state && link === 'connected') {
     for (const c of STATE_WARNINGS) if (warnCodes.includes(c) && !codes.includes(c)) details.push(reasonText(c));
     const dm = state.deadman;
-    if (dm && dm.engaged) details.push(`dead-man ${dm.held ? 'held' : 'released'}`);
+    const said = warnCodes.includes('DEADMAN_RELEASED') || codes.includes('DEADMAN_RELEASED');
+    if (dm && dm.engaged && (dm.held || !said)) details.push(`dead-man ${dm.held ? 'held' : 'released'}`);
   }
+  let reach = null;
   const ws = ik && ik.workspace;
   if (ws && ws.reachable === false) {
     const p = ik.approximate_pose && ik.approximate_pose.position;
     const by = Number.isFinite(ws.margin) ? ` by ${formatLength(Math.abs(ws.margin), units.length)}` : '';
-    const at = p ? `: nearest reachable pose x ${formatLength(p.x, units.length)}, y ${formatLength(p.y, units.length)}, z ${formatLength(p.z, units.length)} (red frame)` : '';
-    details.push(`target out of reach${by}${at}`);
+    const at = p ? `; nearest reachable pose x ${displayNumber('length', p.x, units.length)}, y ${displayNumber('length', p.y, units.length)}, z ${formatLength(p.z, units.length)} (red frame)` : '';
+    reach = `out of reach${by}${at}`;
   }
   let liveLine;
   if (!live) liveLine = null;
@@ -118,6 +121,6 @@ export function statusSummary({ link, state, stateAgeMs = 0, staleMs = 500, live
   else if (state && state.mode === 'holding') liveLine = `LIVE on, but the server HOLDS the arm (${reasons.join('; ') || 'holding'})${refusal ? `; last target refused: ${refusalText(refusal)}` : ''}`;
   else if (refusal) liveLine = `LIVE on, target REFUSED: ${refusalText(refusal)}`;
   else liveLine = `LIVE on, not streaming (${headline.toLowerCase()})`;
-  const key = JSON.stringify([level, headline, pill, reasons, details, liveLine]);
-  return { key, level, headline, pill, reasons, details, liveLine, streaming };
+  const key = JSON.stringify([level, headline, pill, reasons, details, reach, liveLine]);
+  return { key, level, headline, pill, reasons, details, reach, liveLine, streaming };
 }

@@ -41,9 +41,12 @@ test('e-stop, link lost, stale state, waiting', () => {
 test('dead-man and the new state warnings are listed', () => {
   const s = statusSummary({ link: 'connected', state: state({ mode: 'armed', armed: true, deadman: { engaged: true, held: false },
     warnings: [{ code: 'DEADMAN_RELEASED' }, { code: 'SINGULARITY_SLOWDOWN' }, { code: 'MOTOR_REBOOTED' }, { code: 'MOVE_TIMEOUT' }] }) });
-  for (const t of ['dead-man released: live targets are refused', 'slowed near a singularity', 'motors rebooted: arm again to continue', 'move timeout: the move was not reached in time', 'dead-man released']) {
+  for (const t of ['dead-man released: live targets are refused', 'slowed near a singularity', 'motors rebooted: arm again to continue', 'move timeout: the move was not reached in time']) {
     assert.ok(s.details.includes(t), t);
   }
+  assert.ok(!s.details.includes('dead-man released'), 'said once');
+  const held = statusSummary({ link: 'connected', state: state({ mode: 'armed', armed: true, live: true, deadman: { engaged: true, held: true } }), live: true });
+  assert.ok(held.details.includes('dead-man held'));
   assert.match(reasonText('MOVE_TIMEOUT'), /move timeout/);
   assert.equal(refusalText(null), '');
 });
@@ -51,5 +54,6 @@ test('dead-man and the new state warnings are listed', () => {
 test('out of reach gives the nearest reachable pose', () => {
   const s = statusSummary({ link: 'connected', state: state(), units: { length: 'mm' },
     ik: { workspace: { reachable: false, margin: -0.25 }, approximate_pose: { position: { x: 1, y: 0, z: 0.5 } } } });
-  assert.ok(s.details.includes('target out of reach by 250.0 mm: nearest reachable pose x 1000.0 mm, y 0.0 mm, z 500.0 mm (red frame)'), s.details.join('|'));
+  assert.equal(s.reach, 'out of reach by 250.0 mm; nearest reachable pose x 1000.0, y 0.0, z 500.0 mm (red frame)');
+  assert.equal(statusSummary({ link: 'connected', state: state(), ik: { workspace: { reachable: true, margin: 0.1 } } }).reach, null);
 });
