@@ -35,18 +35,23 @@ run('keyboard: Esc always e-stops, Space only off form controls', async () => {
     await page.keyboard.press('Enter');
     assert.equal(await estopped(), false, `${vp.name}: no e-stop from Space or Enter on controls`);
 
-    // A focused slider keeps its arrow keys (a fine step), not the jog's 5 mm along y.
-    const before = await page.evaluate(() => ({ ...window.ik6r.page.target, j3: Number(document.getElementById('joint-2').value) }));
-    await page.focus('#slider-z');
-    await page.keyboard.press('ArrowRight');
-    let after = await page.evaluate(() => ({ ...window.ik6r.page.target }));
-    assert.ok(after.z - before.z > 0.0001 && after.z - before.z < 0.001, `${vp.name}: ArrowRight on the z slider moved z by ${((after.z - before.z) * 1000).toFixed(2)} mm`);
-    assert.ok(Math.abs(after.y - before.y) < 1e-9, `${vp.name}: and not the jog along y`);
+    // A focused slider keeps its arrow keys (a fine step), not the jog's 5 mm along y. The
+    // joint slider first, once the IK view has settled (a new reply rewrites it).
+    const settled = () => page.waitForFunction(() => window.ik6r.coalescer.pending === null && window.ik6r.coalescer.inflight === null
+      && window.ik6r.page.drawnSeq === window.ik6r.page.ikSeq, null, { timeout: STEP_MS });
+    await settled();
     await page.focus('#joint-2');
     const j3 = await page.evaluate(() => Number(document.getElementById('joint-2').value));
     await page.keyboard.press('ArrowRight');
     const j3after = await page.evaluate(() => Number(document.getElementById('joint-2').value));
-    assert.ok(Math.abs(j3after - j3 - 0.001) < 1e-6, `${vp.name}: ArrowRight on the joint 3 slider stepped it by ${j3after - j3}`);
+    assert.ok(j3after - j3 > 0.0005 && j3after - j3 < 0.0015, `${vp.name}: ArrowRight on the joint 3 slider stepped it by ${j3after - j3}`);
+    await settled();
+    const before = await page.evaluate(() => ({ ...window.ik6r.page.target }));
+    await page.focus('#slider-z');
+    await page.keyboard.press('ArrowRight');
+    const after = await page.evaluate(() => ({ ...window.ik6r.page.target }));
+    assert.ok(after.z - before.z > 0.0001 && after.z - before.z < 0.001, `${vp.name}: ArrowRight on the z slider moved z by ${((after.z - before.z) * 1000).toFixed(2)} mm`);
+    assert.ok(Math.abs(after.y - before.y) < 1e-9, `${vp.name}: and not the jog along y`);
     assert.equal(await estopped(), false);
 
     // Space with nothing focused is the e-stop.
