@@ -16,6 +16,7 @@ add_subdirectory(cli)
 find_package(Boost 1.81 REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
 add_library(ik6r_backend
+  src/access.cpp
   src/api.cpp
   src/supervisor.cpp
   src/state_message.cpp

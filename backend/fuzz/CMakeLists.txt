@@ -11,7 +11,7 @@ get_filename_component(root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 include(${root}/solver/sources.cmake)
 add_executable(ik6r-fuzz-api fuzz_api.cpp ${IK6R_SOLVER_PORTABLE_SOURCES}
   ${root}/solver/src/arm_description.cpp
-  ${root}/backend/src/api.cpp ${root}/backend/src/rest_api.cpp ${root}/backend/src/ws_api.cpp ${root}/backend/src/openapi.cpp
+  ${root}/backend/src/access.cpp ${root}/backend/src/api.cpp ${root}/backend/src/rest_api.cpp ${root}/backend/src/ws_api.cpp ${root}/backend/src/openapi.cpp
   ${root}/backend/src/pose_convert.cpp ${root}/backend/src/state_message.cpp ${root}/backend/src/supervisor.cpp)
 target_include_directories(ik6r-fuzz-api PRIVATE ${root}/solver/include ${root}/backend/include
   ${root}/serial/include ${root}/tests/backend)

@@ -1,5 +1,6 @@
 #include "ik6r/server/rest_api.hpp"
 
+#include "ik6r/server/access.hpp"
 #include "ik6r/server/openapi.hpp"
 
 #include <cstdio>
@@ -26,13 +27,6 @@ std::string newLease() {
   std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(rng()),
                 static_cast<unsigned long long>(rng()));
   return buf;
-}
-
-bool sameSecret(std::string_view a, std::string_view b) noexcept {
-  if (a.size() != b.size()) return false;
-  unsigned char d = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) d |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return d == 0;
 }
 
 Json parseBody(std::string_view body) {

@@ -24,6 +24,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "ik6r/server/access.hpp"
 #include "ik6r/server/api.hpp"
 #include "ik6r/server/rest_api.hpp"
 #include "ik6r/server/ws_api.hpp"
@@ -59,67 +60,6 @@ std::string randomHex(std::size_t bytes) {
     out.push_back(digits[b & 15u]);
   }
   return out;
-}
-
-std::string_view stripQuery(std::string_view target) {
-  const auto q = target.find_first_of("?#");
-  return q == std::string_view::npos ? target : target.substr(0, q);
-}
-
-// Constant-time comparison: the token must not leak through timing.
-bool sameSecret(std::string_view a, std::string_view b) noexcept {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) diff = static_cast<unsigned char>(diff | (a[i] ^ b[i]));
-  return diff == 0;
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-std::optional<std::string> cookieValue(std::string_view header, std::string_view name) {
-  while (!header.empty()) {
-    const auto semi = header.find(';');
-    std::string_view part = trim(header.substr(0, semi));
-    const auto eq = part.find('=');
-    if (eq != std::string_view::npos && part.substr(0, eq) == name) return std::string(part.substr(eq + 1));
-    if (semi == std::string_view::npos) break;
-    header.remove_prefix(semi + 1);
-  }
-  return std::nullopt;
-}
-
-std::optional<std::string> queryValue(std::string_view target, std::string_view name) {
-  const auto q = target.find('?');
-  if (q == std::string_view::npos) return std::nullopt;
-  std::string_view rest = target.substr(q + 1);
-  while (!rest.empty()) {
-    const auto amp = rest.find('&');
-    std::string_view part = rest.substr(0, amp);
-    const auto eq = part.find('=');
-    if (eq != std::string_view::npos && part.substr(0, eq) == name) return std::string(part.substr(eq + 1));
-    if (amp == std::string_view::npos) break;
-    rest.remove_prefix(amp + 1);
-  }
-  return std::nullopt;
-}
-
-// The client names a REST caller may give itself are prefixed, so that no REST call can take
-// the identity of a WebSocket session ("ws-...").
-std::string restClient(std::string_view header) {
-  if (header.empty() || header.size() > 64) return "rest";
-  for (const char c : header)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) return "rest";
-  return "rest:" + std::string(header);
 }
 
 }  // namespace
@@ -166,8 +106,7 @@ struct Shared {
   std::atomic<std::uint64_t> internal_errors{0};
   std::atomic<bool> stopping{false};
   unsigned short bound_port = 0;
-  std::vector<std::string> origins;  // allowlist, filled once the port is known
-  std::vector<std::string> hosts;    // Host allowlist (loopback binding only)
+  AccessPolicy access;  // token, and the Origin and Host allowlists (filled once the port is known)
   Clock::time_point started = Clock::now();
 
   std::mutex sessions_mutex;
@@ -206,13 +145,7 @@ struct Shared {
             {"you", owner && *owner == client},
             {"observers", std::max(0, clients - (owner_ws ? 1 : 0))}};
   }
-  bool tokenRequired() const { return !config.token.empty(); }
-  bool originAllowed(std::string_view origin) const {
-    return std::find(origins.begin(), origins.end(), lower(origin)) != origins.end();
-  }
-  bool hostAllowed(std::string_view host) const {
-    return hosts.empty() || std::find(hosts.begin(), hosts.end(), lower(host)) != hosts.end();
-  }
+  bool tokenRequired() const { return !access.token.empty(); }
   void broadcastControl();
 
   // A slot for a new connection from `address`: ordinary within the limits, else reserved while
@@ -650,43 +583,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     return finish(std::move(res), req);
   }
 
-  // Token from "Authorization: Bearer T", the ik6r_token cookie, or (WebSocket) a
-  // subprotocol "ik6r.token.T".
-  bool tokenOk(const http::request<http::string_body>& req) const {
-    if (!shared_.tokenRequired()) return true;
-    const std::string& token = shared_.config.token;
-    if (const auto a = req.find(http::field::authorization); a != req.end()) {
-      const std::string_view v = a->value();
-      if (v.size() > 7 && lower(v.substr(0, 7)) == "bearer " && sameSecret(trim(v.substr(7)), token)) return true;
-    }
-    if (const auto c = req.find(http::field::cookie); c != req.end())
-      if (const auto t = cookieValue(c->value(), "ik6r_token"); t && sameSecret(*t, token)) return true;
-    if (const auto p = req.find(http::field::sec_websocket_protocol); p != req.end()) {
-      std::string_view list = p->value();
-      while (!list.empty()) {
-        const auto comma = list.find(',');
-        const std::string_view item = trim(list.substr(0, comma));
-        if (item.substr(0, 11) == "ik6r.token." && sameSecret(item.substr(11), token)) return true;
-        if (comma == std::string_view::npos) break;
-        list.remove_prefix(comma + 1);
-      }
-    }
-    return false;
+  static std::optional<std::string_view> header(const http::request<http::string_body>& req, http::field f) {
+    const auto it = req.find(f);
+    return it == req.end() ? std::nullopt : std::optional<std::string_view>(it->value());
   }
-
-  // Host allowlist against DNS rebinding (loopback binding); Origin allowlist for browsers.
-  std::optional<std::pair<unsigned, std::string>> guard(const http::request<http::string_body>& req, bool state_changing) const {
-    if (const auto h = req.find(http::field::host); h == req.end() || !shared_.hostAllowed(h->value()))
-      return std::make_pair(421u, std::string("Host is not one of this server's names"));
-    if (state_changing)
-      if (const auto o = req.find(http::field::origin); o != req.end() && !shared_.originAllowed(o->value())) {
-        // Same origin (the page this server served, under whatever name the Host allowlist
-        // or, off loopback, the token admits) is fine.
-        const auto h = req.find(http::field::host);
-        if (lower(o->value()) != "http://" + lower(h->value()))
-          return std::make_pair(403u, "Origin " + std::string(o->value()) + " is not allowed");
-      }
-    return std::nullopt;
+  bool tokenOk(const http::request<http::string_body>& req) const {
+    return tokenAccepted(shared_.access, header(req, http::field::authorization), header(req, http::field::cookie),
+                         header(req, http::field::sec_websocket_protocol));
+  }
+  std::optional<AccessRefusal> guard(const http::request<http::string_body>& req, bool state_changing) const {
+    return hostOriginRefusal(shared_.access, header(req, http::field::host), header(req, http::field::origin), state_changing);
   }
 
   void upgrade() {
@@ -697,24 +603,14 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       queueWrite(jsonReply(req, status, errorJson(field, message)));
     };
     if (path != "/ws") return reject(404, "path", "WebSocket endpoint is /ws");
-    if (auto g = guard(req, true)) return reject(g->first, g->first == 421 ? "Host" : "Origin", g->second);
+    if (auto g = guard(req, true)) return reject(g->status, g->field, g->message);
     const auto origin = req.find(http::field::origin);
     if (origin == req.end() && shared_.tokenRequired() && !tokenOk(req))
       return reject(401, "token", "a client without Origin needs the token");
     if (!tokenOk(req)) return reject(401, "token", "missing or wrong token");
-    bool offered = false, other = false;
-    if (const auto p = req.find(http::field::sec_websocket_protocol); p != req.end()) {
-      std::string_view list = p->value();
-      while (!list.empty()) {
-        const auto comma = list.find(',');
-        const std::string_view item = trim(list.substr(0, comma));
-        if (item == "ik6r.v1") offered = true;
-        else if (item.substr(0, 11) != "ik6r.token.") other = true;
-        if (comma == std::string_view::npos) break;
-        list.remove_prefix(comma + 1);
-      }
-      if (!offered && other) return reject(400, "Sec-WebSocket-Protocol", "subprotocol ik6r.v1 required");
-    }
+    const SubprotocolOffer offer = parseSubprotocols(header(req, http::field::sec_websocket_protocol).value_or(""));
+    if (!offer.v1 && offer.other) return reject(400, "Sec-WebSocket-Protocol", "subprotocol ik6r.v1 required");
+    const bool offered = offer.v1;
     if (shared_.stopping) return reject(503, "server", "shutting down");
     if (slot_.reserved()) return reject(503, "server", "at its connection limit: a reserved slot takes no WebSocket");
     stream_.expires_never();  // the WebSocket has its own timeouts
@@ -731,7 +627,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const std::string_view target = req.target();
     const std::string_view path = stripQuery(target);
     const bool get = req.method() == http::verb::get || req.method() == http::verb::head;
-    if (auto g = guard(req, !get)) return jsonReply(req, g->first, errorJson(g->first == 421 ? "Host" : "Origin", g->second));
+    if (auto g = guard(req, !get)) return jsonReply(req, g->status, errorJson(g->field, g->message));
 
     if (RestApi::isApiPath(path)) {
       if (!RestApi::isPublicPath(path) && !tokenOk(req)) return jsonReply(req, 401, errorJson("token", "missing or wrong token"));
@@ -873,6 +769,7 @@ struct Server::Impl {
 Server::Server(ServerConfig config, const ArmDescription& arm, Supervisor& supervisor)
     : impl_(std::make_unique<Impl>(std::move(config), arm, supervisor)) {
   Shared& s = impl_->shared;
+  s.access.token = s.config.token;
   s.hello_robot = {{"name", arm.name}, {"joint_names", arm.joint_names}, {"limits", limitsJson(arm)}};
   Json info = {{"name", "ik6r-server"},
                {"version", PROJECT_VERSION_STRING},
@@ -907,14 +804,14 @@ void Server::listen() {
   s.bound_port = acc.local_endpoint().port();
   const std::string port = std::to_string(s.bound_port);
   for (const char* host : {"127.0.0.1", "localhost", "[::1]"}) {
-    s.origins.push_back(std::string("http://") + host + ":" + port);
-    s.hosts.push_back(std::string(host) + ":" + port);
+    s.access.origins.push_back(std::string("http://") + host + ":" + port);
+    s.access.hosts.push_back(std::string(host) + ":" + port);
   }
   if (!isLoopback(s.config.bind)) {
-    s.hosts.clear();  // reachable under names we cannot know; the token protects it instead
-    if (s.config.bind != "0.0.0.0" && s.config.bind != "::") s.origins.push_back("http://" + s.config.bind + ":" + port);
+    s.access.hosts.clear();  // reachable under names we cannot know; the token protects it instead
+    if (s.config.bind != "0.0.0.0" && s.config.bind != "::") s.access.origins.push_back("http://" + s.config.bind + ":" + port);
   }
-  for (const auto& o : s.config.allowed_origins) s.origins.push_back(lower(o));
+  for (const auto& o : s.config.allowed_origins) s.access.origins.push_back(lower(o));
 }
 
 unsigned short Server::port() const noexcept { return impl_->shared.bound_port; }
