@@ -43,6 +43,7 @@ class ArmFigure {
   }
 
   setPoints(points) {
+    this.points = points;
     for (let i = 0; i < this.joints.length; ++i) {
       if (!this.joints[i].parent) continue;
       const visible = i < points.length;
@@ -236,6 +237,20 @@ export class ArmView {
     const obstacles = [...this.container.querySelectorAll(':scope > .view-top > *, :scope > .legend, :scope > #banner:not([hidden])')]
       .map((el) => el.getBoundingClientRect()).filter((r) => r.width > 0)
       .map((r) => ({ x: r.left - box.left, y: r.top - box.top, w: r.width, h: r.height }));
+    // The chosen arm is kept clear too (sampled along its links): the labels go beside it.
+    if (this.solid.visible && this.solid.points) {
+      const pts = this.solid.points;
+      const a = new THREE.Vector3(), b = new THREE.Vector3();
+      for (let i = 0; i + 1 < pts.length; ++i) {
+        a.fromArray(pts[i]); b.fromArray(pts[i + 1]);
+        for (let k = 0; k <= 4; ++k) {
+          this.projected.lerpVectors(a, b, k / 4).project(this.camera);
+          if (this.projected.z <= -1 || this.projected.z >= 1) continue;
+          const x = (this.projected.x + 1) / 2 * w, y = (1 - this.projected.y) / 2 * h;
+          obstacles.push({ x: x - 7, y: y - 7, w: 14, h: 14 });
+        }
+      }
+    }
     this.labelEntries.forEach((e, id) => {
       let show = e.shown;
       if (show) {
