@@ -1,7 +1,7 @@
 // Readable slot labels (at 390x844, 1280x800 and 1920x1080): at the home pose, where most
 // wrists share a few pixels, no two labels overlap, all stay inside the 3D view and off its
 // status overlay, none is struck through, a label placed away from its wrist has a leader line
-// to it, and the chosen slot has a label of its own.
+// to it, none covers the chosen arm's links, and the chosen slot has a label of its own.
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { run, startServer, launchBrowser, screenshotDir, STEP_MS } from './lib/harness.mjs';
@@ -20,7 +20,17 @@ run('ghost labels do not overlap and the chosen slot is labelled', async () => {
       v.render();
       const box = (el) => { const r = el.getBoundingClientRect(); return { left: r.left, top: r.top, right: r.right, bottom: r.bottom, width: r.width, height: r.height }; };
       const labels = [...document.querySelectorAll('#view .ghost-label')].filter((el) => !el.hidden && el.getBoundingClientRect().width > 0);
+      // Points every 5 px along the chosen arm's links, on screen.
+      const c0 = document.getElementById('view').getBoundingClientRect();
+      const scr = v.solid.points.map((p) => { const q = v.camera.position.clone().set(p[0], p[1], p[2]).project(v.camera); return [c0.left + (q.x + 1) / 2 * c0.width, c0.top + (1 - q.y) / 2 * c0.height]; });
+      const armPts = [];
+      for (let i = 0; i + 1 < scr.length; ++i) {
+        const [a, b] = [scr[i], scr[i + 1]];
+        const n = Math.max(1, Math.ceil(Math.hypot(b[0] - a[0], b[1] - a[1]) / 5));
+        for (let k = 0; k <= n; ++k) armPts.push([a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n]);
+      }
       return {
+        armPts,
         chosen: window.ik6r.page.chosen,
         view: box(document.getElementById('view')), status: box(document.getElementById('view-status')),
         labels: labels.map((el) => {
@@ -48,6 +58,8 @@ run('ghost labels do not overlap and the chosen slot is labelled', async () => {
       assert.ok(!overlap(a.box, s.status), `${vp.name}: '${a.text}' under the status overlay`);
       if (a.away > 4) assert.ok(a.leader, `${vp.name}: '${a.text}' is ${a.away.toFixed(0)} px from its wrist without a leader line`);
       for (const b of s.labels.slice(i + 1)) assert.ok(!overlap(a.box, b.box), `${vp.name}: '${a.text}' overlaps '${b.text}'`);
+      const onArm = s.armPts.filter(([x, y]) => x > a.box.left + 1 && x < a.box.right - 1 && y > a.box.top + 1 && y < a.box.bottom - 1);
+      assert.deepEqual(onArm, [], `${vp.name}: '${a.text}' covers the chosen arm's centre line`);
     }
     await page.screenshot({ path: path.join(screenshotDir(), `ghost_labels_${vp.name}.png`) });
     assert.deepEqual(errors, [], vp.name);

@@ -237,17 +237,20 @@ export class ArmView {
     const obstacles = [...this.container.querySelectorAll(':scope > .view-top > *, :scope > .legend, :scope > #banner:not([hidden])')]
       .map((el) => el.getBoundingClientRect()).filter((r) => r.width > 0)
       .map((r) => ({ x: r.left - box.left, y: r.top - box.top, w: r.width, h: r.height }));
-    // The chosen arm is kept clear too (sampled along its links): the labels go beside it.
+    // The chosen arm is kept clear too (boxes every 10 px along its projected links: a
+    // straight line projects to a straight line): the labels go beside it.
     if (this.solid.visible && this.solid.points) {
-      const pts = this.solid.points;
-      const a = new THREE.Vector3(), b = new THREE.Vector3();
-      for (let i = 0; i + 1 < pts.length; ++i) {
-        a.fromArray(pts[i]); b.fromArray(pts[i + 1]);
-        for (let k = 0; k <= 4; ++k) {
-          this.projected.lerpVectors(a, b, k / 4).project(this.camera);
-          if (this.projected.z <= -1 || this.projected.z >= 1) continue;
-          const x = (this.projected.x + 1) / 2 * w, y = (1 - this.projected.y) / 2 * h;
-          obstacles.push({ x: x - 7, y: y - 7, w: 14, h: 14 });
+      const scr = this.solid.points.map((p) => {
+        this.projected.fromArray(p).project(this.camera);
+        return this.projected.z > -1 && this.projected.z < 1 ? [(this.projected.x + 1) / 2 * w, (1 - this.projected.y) / 2 * h] : null;
+      });
+      for (let i = 0; i + 1 < scr.length; ++i) {
+        const a = scr[i], b = scr[i + 1];
+        if (!a || !b) continue;
+        const n = Math.max(1, Math.ceil(Math.hypot(b[0] - a[0], b[1] - a[1]) / 10));
+        for (let k = 0; k <= n; ++k) {
+          const x = a[0] + (b[0] - a[0]) * k / n, y = a[1] + (b[1] - a[1]) * k / n;
+          obstacles.push({ x: x - 8, y: y - 8, w: 16, h: 16 });
         }
       }
     }
