@@ -1,5 +1,5 @@
-// Responsive layout (390x844, 1280x800 and 1920x1080, and the edges: 320x568, a phone in
-// landscape 844x390, a tablet 768x1024, a wall 2560x1440): the E-STOP is inside the viewport,
+// Responsive layout (390x844, 1280x800 and 1920x1080, and the edges: 320x568, phones in
+// landscape 844x390 and 568x320, a tablet 768x1024, a wall 2560x1440): the E-STOP is inside the viewport,
 // nothing scrolls sideways, the 3D view is the largest thing on screen, on touch-sized screens
 // every control is at least 44 px, and each panel folds (its title is a button) and the
 // panels can be hidden for the view.
@@ -11,6 +11,7 @@ import { VIEWPORTS, openAt, inViewport } from './lib/viewports.mjs';
 const EXTRA = [
   { name: 'small-phone', width: 320, height: 568, touch: true },
   { name: 'phone-landscape', width: 844, height: 390, touch: true },
+  { name: 'small-phone-landscape', width: 568, height: 320, touch: true },
   { name: 'tablet', width: 768, height: 1024 },
   { name: 'wall', width: 2560, height: 1440 },
 ];
@@ -33,6 +34,7 @@ const measure = (page) => page.evaluate(() => {
     vw: innerWidth, vh: innerHeight,
     scrollW: document.documentElement.scrollWidth, bodyScrollW: document.body.scrollWidth,
     panelScroll: { sw: panel.scrollWidth, cw: panel.clientWidth },
+    panelBox: (() => { const r = pr; const w = Math.max(0, Math.min(r.right, innerWidth) - Math.max(r.left, 0)), h = Math.max(0, Math.min(r.bottom, innerHeight) - Math.max(r.top, 0)); return { width: w, height: h }; })(),
     estop: box(document.getElementById('estop')), view: box(document.getElementById('view')), visiblePanel, small,
     canvas: box(document.querySelector('#view canvas')),
   };
@@ -55,6 +57,11 @@ run('responsive layout: E-STOP on screen, no sideways scroll, the view first, 44
     assert.ok(viewArea >= m.visiblePanel, `${at}: the view is smaller than the panels on screen`);
     assert.ok(Math.abs(m.canvas.width - m.view.width) < 1.5 && Math.abs(m.canvas.height - m.view.height) < 1.5, `${at}: the canvas fills the view`);
     if (vp.touch) assert.deepEqual(m.small, [], `${at}: controls under 44 px`);
+    // The panels are usable: a good part of them on screen, and the first control reachable.
+    assert.ok(m.panelBox.height >= 150 && m.panelBox.width >= 200, `${at}: the panels on screen are ${m.panelBox.width.toFixed(0)}x${m.panelBox.height.toFixed(0)}`);
+    await page.locator('#take-control').scrollIntoViewIfNeeded();
+    const take = await page.locator('#take-control').boundingBox();
+    assert.ok(inViewport({ left: take.x, top: take.y, right: take.x + take.width, bottom: take.y + take.height, width: take.width, height: take.height }, m.vw, m.vh), `${at}: Take control reachable`);
     await page.screenshot({ path: path.join(screenshotDir(), `responsive_${vp.name}.png`) });
 
     // A panel folds and unfolds from its title button (keyboard: Enter).

@@ -12,7 +12,11 @@ export async function openAt(context, url, vp) {
   const opened = await openPage(context, url);
   await opened.page.setViewportSize({ width: vp.width, height: vp.height });
   await pageReady(opened.page);
-  // Two frames: the resize observer and a render have run at this size.
+  // The resize observer has run at this size (the canvas is the view's), and two frames since.
+  await opened.page.waitForFunction(([w, h]) => {
+    const v = document.getElementById('view').getBoundingClientRect(), c = document.querySelector('#view canvas');
+    return innerWidth === w && innerHeight === h && c && Math.abs(c.clientWidth - v.width) < 1.5 && Math.abs(c.clientHeight - v.height) < 1.5;
+  }, [vp.width, vp.height], { timeout: STEP_MS, polling: 50 });
   await opened.page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   return opened;
 }
