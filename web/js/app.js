@@ -161,7 +161,9 @@ function renderStatus() {
     link: page.linkStatus, state: page.state, stateAgeMs: page.lastStateAt === null ? 0 : now - page.lastStateAt, staleMs: STALE_STATE_MS,
     live: page.live, you: page.you, refusal: page.refusal, ik: page.ik, units: page.units,
   });
-  const warn = page.warningLabels.length ? `warnings: ${page.warningLabels.join(', ')}` : '';
+  // Disconnected, the last state's warnings and dead-man are history: not shown as current.
+  const up = page.linkStatus === 'connected';
+  const warn = up && page.warningLabels.length ? `warnings: ${page.warningLabels.join(', ')}` : '';
   const key = `${s.key}|${warn}|${page.previewWhy}`;
   if (key === renderedStatus) return;
   renderedStatus = key;
@@ -170,10 +172,10 @@ function renderStatus() {
   mode.dataset.mode = page.state && page.linkStatus === 'connected' ? page.state.mode || '' : '';
   mode.dataset.level = s.level;
   mode.title = [s.headline, ...s.reasons, ...s.details].join('\n');
-  const dm = page.state && page.state.deadman;
+  const dm = up && page.state ? page.state.deadman : null;
   const dmEl = $('deadman');
-  dmEl.textContent = !dm || !dm.engaged ? 'dead-man off' : dm.held ? 'dead-man held' : 'dead-man released';
-  dmEl.dataset.state = !dm || !dm.engaged ? 'off' : dm.held ? 'held' : 'released';
+  dmEl.textContent = !up ? 'dead-man —' : !dm || !dm.engaged ? 'dead-man off' : dm.held ? 'dead-man held' : 'dead-man released';
+  dmEl.dataset.state = !up ? '' : !dm || !dm.engaged ? 'off' : dm.held ? 'held' : 'released';
   const box = $('view-status');
   box.dataset.level = s.level;
   setText($('view-headline'), s.headline);
@@ -917,6 +919,9 @@ function onLinkStatus(status, detail) {
   el.dataset.state = status;
   el.title = detail || '';
   if (status !== 'connected') {
+    // The bus as the server last saw it is not known now.
+    setText($('serial-status'), 'bus —');
+    $('serial-status').dataset.state = '';
     coalescer.reset();
     page.you = false;
     if (page.live) setLive(false, 'disconnected');
