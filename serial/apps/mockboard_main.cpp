@@ -24,9 +24,14 @@ constexpr const char* kUsage =
     "  --initial-deg a,b,c,d,e,f   initial present positions, joint degrees (default: mid pose)\n"
     "  --control PATH        unix socket, one reply line per command line:\n"
     "                        stats | path | drop N | corrupt N | truncate N | junk N | latency MS |\n"
-    "                        echo on|off | fault ID | reboot ID | unplug | plug\n"
+    "                        wire-baud N | echo on|off | fault ID | reboot ID | unplug | plug\n"
     "  --record FILE         append one JSON line per instruction received\n"
     "  --latency-ms MS, --drop N, --corrupt N, --fault ID   faults from the start\n"
+    "  --wire-baud N         wire-time model of an RS-485 bus at N baud (default off): every byte\n"
+    "                        received or sent costs 10/N s, so a status leaves once the request has\n"
+    "                        arrived, the motor's Return Delay Time has passed and its own bytes are\n"
+    "                        out (57600: a 6-motor sync read of 12 bytes takes ~27 ms); 0 = off;\n"
+    "                        the control socket's 'wire-baud N' changes it while running\n"
     "  --echo                echo each instruction back before the reply (half-duplex adapter)\n"
     "  --model-number ID=N   motor ID reports Model Number N (e.g. 53769, a PRO(A), to test refusals)\n"
     "  --seed N              seed of the simulated noise (default 1)\n"
@@ -109,6 +114,10 @@ int main(int argc, char** argv) {
     } else if (flag == "--latency-ms") {
       if (!value(v) || !parseNumber(v, options.latency_ms) || options.latency_ms < 0 || options.latency_ms > 60000)
         return usageError("--latency-ms needs 0..60000");
+    } else if (flag == "--wire-baud") {
+      if (!value(v) || !parseCount(v, n, 10500000) || !ik6r::mockboard::validWireBaud(n))
+        return usageError("--wire-baud needs 0 (off) or a baud rate 9600..10500000");
+      options.wire_baud = static_cast<int>(n);
     } else if (flag == "--drop" || flag == "--corrupt") {
       if (!value(v) || !parseCount(v, n, 1000000)) return usageError(flag + " needs a count");
       (flag == "--drop" ? options.drop : options.corrupt) = static_cast<int>(n);

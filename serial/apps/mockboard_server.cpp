@@ -12,6 +12,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <climits>
@@ -60,6 +61,7 @@ class Server {
     sim_.faults().drop_replies = o.drop;
     sim_.faults().corrupt_replies = o.corrupt;
     latency_ms_ = o.latency_ms;
+    wire_baud_ = o.wire_baud;
   }
 
   ~Server() {
@@ -107,16 +109,18 @@ class Server {
       if (listen_fd_ >= 0) fds.push_back({listen_fd_, POLLIN, 0});
       if (control_fd_ >= 0) fds.push_back({control_fd_, POLLIN, 0});
       for (const auto& c : control_clients_) fds.push_back({c.fd, POLLIN, 0});
-      int timeout_ms = -1;
+      // ppoll, not poll: replies are due at sub-millisecond points (return delay, the wire-time
+      // model's byte times), met without spinning and without rounding up to a millisecond.
+      timespec timeout{};
+      timespec* wait_for = nullptr;
       if (!pending_.empty()) {
-        const auto wait = pending_.front().due - Clock::now();
-        timeout_ms = wait <= Clock::duration::zero()
-                         ? 0
-                         : int(std::chrono::duration_cast<std::chrono::microseconds>(wait).count() / 1000 + 1);
-        // Sub-millisecond delays (return delay) are met by a zero timeout near the deadline.
-        if (wait < std::chrono::milliseconds(1)) timeout_ms = 0;
+        const auto wait = std::max(pending_.front().due - Clock::now(), Clock::duration::zero());
+        const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wait).count();
+        timeout.tv_sec = time_t(ns / 1000000000);
+        timeout.tv_nsec = long(ns % 1000000000);
+        wait_for = &timeout;
       }
-      const int r = ::poll(fds.data(), fds.size(), timeout_ms);
+      const int r = ::ppoll(fds.data(), fds.size(), wait_for, nullptr);
       if (r < 0 && errno != EINTR) {
         log(std::string("poll: ") + std::strerror(errno));
         return;
@@ -260,6 +264,7 @@ class Server {
     bus_fd_ = held_slave_fd_ = -1;
     parser_.clear();
     pending_.clear();
+    wire_free_ = Clock::time_point{};  // what was on the old wire is gone with it
   }
 
   void unplug() {
@@ -296,6 +301,9 @@ class Server {
       }
       return;
     }
+    // Wire-time model: these bytes were on the wire one after the other, after whatever was
+    // already there (a request written while statuses are still due waits for the line).
+    if (wire_baud_ > 0) wire_free_ = std::max(wire_free_, Clock::now()) + wireTime(std::size_t(n));
     parser_.feed(chunk, static_cast<std::size_t>(n));
     Packet packet;
     for (;;) {
@@ -313,17 +321,37 @@ class Server {
   void onInstruction(const Packet& packet) {
     advance();
     record(packet);
-    if (options_.echo) queue(encode(packet), 0);
+    if (options_.echo) queue(encode(packet), 0, false);
     replies_.clear();
     sim_.handle(packet, replies_);
-    for (SimReply& r : replies_) queue(std::move(r.bytes), r.delay_s);
+    for (SimReply& r : replies_) queue(std::move(r.bytes), r.delay_s, true);
   }
 
-  void queue(std::vector<std::uint8_t> bytes, double delay_s) {
+  Clock::duration wireTime(std::size_t bytes) const {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(double(bytes) * 10.0 / wire_baud_));
+  }
+
+  // `delay_s`: the motor's Return Delay Time. `on_wire`: a status a motor sends (an echo is the
+  // adapter reading back its own request: it costs no further wire time).
+  void queue(std::vector<std::uint8_t> bytes, double delay_s, bool on_wire) {
     const auto now = Clock::now();
-    auto due = pending_.empty() ? now + std::chrono::microseconds(long(latency_ms_ * 1000))
-                                : std::max(pending_.back().due, now);
-    due += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(delay_s));
+    const auto latency = std::chrono::microseconds(long(latency_ms_ * 1000));
+    const auto delay = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(delay_s));
+    if (wire_baud_ > 0) {
+      // The request has fully arrived at wire_free_; each status starts after the one before
+      // it and the motor's return delay, and is readable once its last byte is out.
+      auto start = std::max(wire_free_, now) + (pending_.empty() ? latency : Clock::duration::zero());
+      if (!on_wire) {
+        pending_.push_back({start, std::move(bytes)});
+        return;
+      }
+      start += delay;
+      wire_free_ = start + wireTime(bytes.size());
+      pending_.push_back({wire_free_, std::move(bytes)});
+      return;
+    }
+    auto due = pending_.empty() ? now + latency : std::max(pending_.back().due, now);
+    due += delay;
     pending_.push_back({due, std::move(bytes)});
   }
 
@@ -524,6 +552,12 @@ class Server {
       latency_ms_ = ms;
       return "ok";
     }
+    if (verb == "wire-baud") {
+      long baud = -1;
+      if (!(in >> baud) || !validWireBaud(baud)) return "error expected 0 (off) or a baud rate 9600..10500000";
+      wire_baud_ = int(baud);
+      return "ok";
+    }
     if (verb == "echo") {
       std::string mode;
       in >> mode;
@@ -560,7 +594,7 @@ class Server {
       return "ok";
     }
     return "error unknown command '" + verb + "' (stats, path, drop N, corrupt N, truncate N, junk N, latency MS, "
-           "echo on|off, fault ID, reboot ID, unplug, plug)";
+           "wire-baud N, echo on|off, fault ID, reboot ID, unplug, plug)";
   }
 
   std::string stats() {
@@ -579,6 +613,7 @@ class Server {
       << ",\"dropped\":" << c.dropped << ",\"corrupted\":" << c.corrupted << ",\"truncated\":" << c.truncated
       << ",\"junked\":" << c.junked << ",\"bad_instructions\":" << bad_instructions_
       << ",\"plugged\":" << (plugged_ ? "true" : "false") << ",\"latency_ms\":" << number(latency_ms_)
+      << ",\"wire_baud\":" << wire_baud_
       << ",\"t\":" << number(now_s()) << ",\"nonce\":" << options_.nonce;
     array("torque", [](const JointMotor&, const SimMotor& m) { return std::string(m.torqueOn() ? "true" : "false"); });
     array("present_rad", [](const JointMotor& j, const SimMotor& m) { return number(j.toJoint(m.presentPulses())); });
@@ -599,6 +634,8 @@ class Server {
   Clock::time_point start_;
   Clock::time_point last_advance_;
   double latency_ms_ = 0;
+  int wire_baud_ = 0;              // 0: no wire-time model
+  Clock::time_point wire_free_{};  // wire-time model: when the bus line is next idle
   bool stop_ = false;
   bool plugged_ = true;
   int bus_fd_ = -1;

@@ -23,10 +23,18 @@ struct Options {
   bool quiet = false;
   bool echo = false;           // echo every instruction back first (a half-duplex adapter)
   double latency_ms = 0;
+  // Wire-time model (0: off, bytes pass as fast as the pty or socket takes them). At N baud
+  // every byte on the half-duplex bus costs 10/N s, received and sent alike (8N1): a status
+  // leaves once the request has fully arrived, the motor's Return Delay Time has passed and its
+  // own bytes are out, one status after the other, so a cycle takes what it would on RS-485.
+  int wire_baud = 0;
   int drop = 0;
   int corrupt = 0;
   std::vector<int> faulted_ids;  // motors in shutdown (overload) from the start
 };
+
+// --wire-baud and the control socket's `wire-baud`: 0 (off), or 9600 up to the PRO's 10.5 Mbps.
+inline bool validWireBaud(long long baud) noexcept { return baud == 0 || (baud >= 9600 && baud <= 10500000); }
 
 // Runs until SIGTERM/SIGINT. Returns the process exit code (0 clean, 1 on a start-up failure).
 int runMockBoard(const Options& options, const ik6r::dxl::JointMotors& joints,

@@ -26,13 +26,14 @@ TEST(MockBoardCli, HelpExitsZero) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--pty"), std::string::npos);
   EXPECT_NE(r.out.find("--control"), std::string::npos);
+  EXPECT_NE(r.out.find("--wire-baud N"), std::string::npos);
 }
 
 TEST(MockBoardCli, BadFlagsExitTwoWithALine) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--bogus"}, {"--initial-deg", "1,2,3"}, {"--initial-deg", "a,b,c,d,e,f"},
         {"--pty", "--listen", "tcp://127.0.0.1:0"}, {"--arm", "no-such-arm"}, {"--seed", "-4"}, {"--fault", "9"}, {"--model-number", "1"},
-        {"--listen"}}) {
+        {"--listen"}, {"--wire-baud", "1200"}, {"--wire-baud", "fast"}}) {
     const auto r = test::runToEnd(args, std::chrono::seconds(20));
     EXPECT_EQ(r.exit_code, 2) << args[0];
     EXPECT_FALSE(r.err.empty()) << args[0];
@@ -281,6 +282,52 @@ TEST(MockBoardCli, SigtermExitsCleanly) {
   mock.kill(SIGTERM);
   EXPECT_TRUE(WIFEXITED(mock.lastExitStatus()));
   EXPECT_EQ(WEXITSTATUS(mock.lastExitStatus()), 0);
+}
+
+// The wire-time model (--wire-baud): a status comes back only after the request, the Return
+// Delay Time and its own bytes have been on the wire at 10 bits a byte. Lower bounds are the
+// arithmetic; upper bounds are loose (a loaded machine only ever adds time).
+TEST(MockBoardWire, RepliesTakeTheWireTimeOfTheBaud) {
+  MockBoardProcess mock({"--wire-baud", "57600"});
+  EXPECT_EQ(jsonField(mock.control("stats"), "wire_baud"), "57600");
+  std::string error;
+  auto transport = openTransport(mock.endpoint(), 57600, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(200));
+  const std::vector<std::uint8_t> ids{1, 2, 3, 4, 5, 6};
+  std::vector<Reply> replies;
+  const double byte_s = 10.0 / 57600;
+  // V14 is 20 bytes out; each status of 12 data bytes is 23 bytes back.
+  const double feedback_wire_s = (20 + 6 * 23) * byte_s;
+  auto timedSyncRead = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(bus.syncRead(pro::kFeedbackBlock, pro::kFeedbackBlockLength, ids, replies), TxStatus::ok);
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const Reply& r : replies) EXPECT_TRUE(r.ok()) << to_string(r.status);
+    return took;
+  };
+  // Factory Return Delay Time 250 = 500 us before each of the six statuses.
+  double took = timedSyncRead();
+  EXPECT_GE(took, feedback_wire_s + 6 * 500e-6 - 0.5e-3);
+  EXPECT_LT(took, feedback_wire_s + 0.1);
+  for (std::uint8_t id : ids) ASSERT_TRUE(bus.write(id, pro::kReturnDelayTime, {0}).ok());
+  took = timedSyncRead();
+  EXPECT_GE(took, feedback_wire_s - 0.5e-3);
+  EXPECT_LT(took, feedback_wire_s + 0.1);
+  // A sync write still on the wire (44 bytes, no reply) delays the read that follows it.
+  Bus::Entries goals;
+  for (std::uint8_t id : ids) goals.push_back({id, le32(0)});
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(bus.syncWrite(pro::kGoalPosition, 4, goals), TxStatus::ok);
+  ASSERT_EQ(bus.syncRead(pro::kFeedbackBlock, pro::kFeedbackBlockLength, ids, replies), TxStatus::ok);
+  took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const Reply& r : replies) EXPECT_TRUE(r.ok()) << to_string(r.status);
+  EXPECT_GE(took, (44 + 20 + 6 * 23) * byte_s - 0.5e-3);
+  // Off again: the bytes pass as fast as the pty takes them.
+  ASSERT_EQ(mock.control("wire-baud 0"), "ok");
+  EXPECT_EQ(jsonField(mock.control("stats"), "wire_baud"), "0");
+  EXPECT_LT(timedSyncRead(), feedback_wire_s);
+  EXPECT_EQ(mock.control("wire-baud 1200").rfind("error ", 0), 0u);
 }
 
 }  // namespace
