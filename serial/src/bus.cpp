@@ -1,9 +1,19 @@
 #include "ik6r/dxl/bus.hpp"
 
+#include <algorithm>
+
 namespace ik6r::dxl {
 namespace {
 
 constexpr std::size_t kStatusOverhead = 11;  // header 7 + instruction + error + CRC 2
+// Return Delay Time at its maximum, 254 x 2 us (dynamixel.md 2.2): the driver writes 0, but a
+// bus found with torque on keeps whatever it has (factory 250 = 500 us).
+constexpr std::chrono::microseconds kMaxReturnDelay(508);
+
+Transport::Clock::duration wireTime(const Transport& transport, std::size_t bytes) {
+  return std::chrono::duration_cast<Transport::Clock::duration>(
+      std::chrono::duration<double>(transport.secondsPerByte() * double(bytes)));
+}
 
 }  // namespace
 
@@ -21,19 +31,22 @@ const char* to_string(TxStatus s) noexcept {
 Bus::Bus(Transport& transport, std::chrono::microseconds reply_margin)
     : transport_(transport), margin_(reply_margin) {}
 
-Transport::Clock::time_point Bus::deadlineFor(std::size_t wire_bytes) const {
-  const double wire_s = transport_.secondsPerByte() * double(wire_bytes);
-  return Transport::Clock::now() + margin_ +
-         std::chrono::duration_cast<Transport::Clock::duration>(std::chrono::duration<double>(wire_s));
+Transport::Clock::time_point Bus::replyDeadline(std::size_t reply_bytes, std::size_t statuses) const {
+  const auto from = std::max(Transport::Clock::now(), tx_done_);
+  return from + wireTime(transport_, reply_bytes) + std::chrono::duration_cast<Transport::Clock::duration>(
+                                                         kMaxReturnDelay * std::int64_t(statuses) + margin_);
 }
 
-TxStatus Bus::send(const Packet& packet, std::size_t& sent_bytes) {
+TxStatus Bus::send(const Packet& packet) {
   if (encode(packet, frame_) != EncodeStatus::ok) return TxStatus::invalid;
   ++counters_.transactions;
   transport_.discardInput();
   parser_.clear();
-  sent_bytes = frame_.size();
-  const IoResult r = transport_.writeAll(frame_.data(), frame_.size(), deadlineFor(frame_.size()));
+  // The adapter sends our bytes after any still queued from the request before (a sync write).
+  tx_done_ = std::max(Transport::Clock::now(), tx_done_) + wireTime(transport_, frame_.size());
+  counters_.wire_s += transport_.secondsPerByte() * double(frame_.size());
+  const IoResult r = transport_.writeAll(frame_.data(), frame_.size(),
+                                         tx_done_ + std::chrono::duration_cast<Transport::Clock::duration>(margin_));
   if (r == IoResult::link_down) return TxStatus::link_down;
   if (r == IoResult::timeout) {
     ++counters_.timeouts;
@@ -96,8 +109,7 @@ Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time
 }
 
 Reply Bus::transact(const Packet& packet, long expected_length) {
-  std::size_t sent = 0;
-  const TxStatus s = send(packet, sent);
+  const TxStatus s = send(packet);
   if (s != TxStatus::ok) {
     Reply failed;
     failed.status = s;
@@ -105,7 +117,8 @@ Reply Bus::transact(const Packet& packet, long expected_length) {
   }
   if (packet.id == kBroadcastId) return Reply{TxStatus::ok, 0, {}};
   const std::size_t reply_bytes = kStatusOverhead + (expected_length > 0 ? std::size_t(expected_length) : 4);
-  return receive(packet.id, expected_length, deadlineFor(sent + reply_bytes));
+  counters_.wire_s += transport_.secondsPerByte() * double(reply_bytes);
+  return receive(packet.id, expected_length, replyDeadline(reply_bytes, 1));
 }
 
 Reply Bus::ping(std::uint8_t id) { return transact(pingPacket(id), 3); }
@@ -121,21 +134,21 @@ Reply Bus::write(std::uint8_t id, std::uint16_t address, const std::vector<std::
 Reply Bus::reboot(std::uint8_t id) { return transact(rebootPacket(id), 0); }
 
 TxStatus Bus::syncWrite(std::uint16_t address, std::uint16_t length, const Entries& entries) {
-  std::size_t sent = 0;
-  return send(syncWritePacket(address, length, entries), sent);
+  return send(syncWritePacket(address, length, entries));
 }
 
 TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const std::vector<std::uint8_t>& ids,
                        std::vector<Reply>& replies) {
   replies.assign(ids.size(), Reply{});
-  std::size_t sent = 0;
-  const TxStatus s = send(syncReadPacket(address, length, ids), sent);
+  const TxStatus s = send(syncReadPacket(address, length, ids));
   if (s != TxStatus::ok) {
     for (Reply& r : replies) r.status = s;
     return s == TxStatus::link_down ? s : TxStatus::ok;
   }
   // One deadline for the whole group, as the motors answer back to back.
-  const auto deadline = deadlineFor(sent + ids.size() * (kStatusOverhead + length));
+  const std::size_t reply_bytes = ids.size() * (kStatusOverhead + length);
+  counters_.wire_s += transport_.secondsPerByte() * double(reply_bytes);
+  const auto deadline = replyDeadline(reply_bytes, ids.size());
   std::size_t pending = ids.size();
   bool saw_corrupt = false;
   Packet packet;

@@ -124,6 +124,32 @@ TEST(Bus, LateReplyIsNeverCreditedToTheNextRequest) {
   EXPECT_EQ(r.data.size(), 1u);
 }
 
+// Reply deadlines follow the baud (dynamixel.md 3.2): the wire time of the request and the
+// statuses, each status's Return Delay Time, the margin, and counted from when requests written
+// before (sync writes, which have no reply) have left the wire. Against the mock's wire-time
+// model at 57,600 baud: 30 sync writes of six goals (1,320 bytes, 229 ms) and then a sync read
+// of the feedback block (158 bytes, 27.4 ms) with a 100 ms margin. Counted from the read's own
+// write() the reply would be 127 ms past a 130 ms deadline; counted from the end of the queue
+// it has 103 ms to spare (margin and return delays, slack for a loaded machine).
+TEST(Bus, DeadlinesFollowTheBaudAndWhatIsStillOnTheWire) {
+  MockBoardProcess mock({"--wire-baud", "57600"});
+  std::string error;
+  auto transport = openTransport(mock.endpoint(), 57600, error);
+  ASSERT_TRUE(transport) << error;
+  Bus bus(*transport, std::chrono::milliseconds(100));
+  const std::vector<std::uint8_t> ids{1, 2, 3, 4, 5, 6};
+  for (std::uint8_t id : ids) ASSERT_TRUE(bus.write(id, pro::kReturnDelayTime, {0}).ok());
+  Bus::Entries goals;
+  for (std::uint8_t id : ids) goals.push_back({id, le32(0)});  // torque off: the motors ignore them
+  std::vector<Reply> replies;
+  for (int k = 0; k < 3; ++k) {
+    for (int w = 0; w < 30; ++w) ASSERT_EQ(bus.syncWrite(pro::kGoalPosition, 4, goals), TxStatus::ok);
+    ASSERT_EQ(bus.syncRead(pro::kFeedbackBlock, pro::kFeedbackBlockLength, ids, replies), TxStatus::ok);
+    for (const Reply& r : replies) EXPECT_TRUE(r.ok()) << "round " << k << ": " << to_string(r.status);
+  }
+  EXPECT_EQ(bus.counters().timeouts, 0u);
+}
+
 TEST(Bus, LinkDownWhenTheBoardGoesAway) {
   Connected c;
   ASSERT_TRUE(c.bus->ping(1).ok());

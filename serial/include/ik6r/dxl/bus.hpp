@@ -1,9 +1,13 @@
 #pragma once
 // Transactions on a Dynamixel bus over a Transport: one instruction out, the matching status
 // packets in. Before each transaction stale input is flushed (late replies of an earlier one
-// are never credited to this one); the reply deadline is the wire time of the bytes plus a
-// margin; echoed instructions and statuses of other IDs are skipped; a reply's data length
-// must equal what was asked. Not thread-safe: one thread owns the bus.
+// are never credited to this one); the reply deadline follows the baud (the DynamixelSDK rule,
+// dynamixel.md 3.2): the wire time of the request and of every expected status, each status's
+// worst-case Return Delay Time, plus a margin for the adapter's latency. A request written
+// while an earlier one (a sync write, which has no reply) is still going out on the wire
+// counts from when that one is done: at 57,600 baud a 6-goal sync write keeps the line busy for
+// 7.6 ms after write() returned. Echoed instructions and statuses of other IDs are skipped; a
+// reply's data length must equal what was asked. Not thread-safe: one thread owns the bus.
 #include <chrono>
 #include <cstdint>
 #include <utility>
@@ -38,6 +42,8 @@ struct BusCounters {
   std::uint64_t wrong_length = 0;  // replies whose data length differs from the request
   std::uint64_t echoes = 0;        // our own instruction read back (half-duplex adapters)
   std::uint64_t foreign = 0;       // statuses from an ID we did not address (late or stray)
+  double wire_s = 0;               // bus time of the bytes sent and the statuses asked for, at the
+                                   // transport's 10 bits a byte (what the wire itself costs)
 };
 
 class Bus {
@@ -62,8 +68,10 @@ class Bus {
   std::chrono::microseconds replyMargin() const noexcept { return margin_; }
 
  private:
-  TxStatus send(const Packet& packet, std::size_t& sent_bytes);
-  Transport::Clock::time_point deadlineFor(std::size_t wire_bytes) const;
+  TxStatus send(const Packet& packet);
+  // When `statuses` replies of `reply_bytes` in all should have arrived, counted from the end
+  // of the last request on the wire.
+  Transport::Clock::time_point replyDeadline(std::size_t reply_bytes, std::size_t statuses) const;
   // Reads until a status from `id` arrives; expected_length < 0 accepts any length.
   Reply receive(std::uint8_t id, long expected_length, Transport::Clock::time_point deadline);
   // The next status packet before `deadline`: echoes of our own instruction are skipped,
@@ -76,6 +84,7 @@ class Bus {
   PacketParser parser_;
   BusCounters counters_;
   std::vector<std::uint8_t> frame_;
+  Transport::Clock::time_point tx_done_{};  // estimate: our last request's last byte leaves the wire
 };
 
 }  // namespace ik6r::dxl
