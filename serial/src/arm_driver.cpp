@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <functional>
 #include <future>
@@ -72,6 +73,66 @@ class QualityWindow {
   std::uint64_t total_good_ = 0;
 };
 
+// Start times and durations of the last kWindow cycles, in fixed storage (the cycle path
+// allocates nothing for it): the measured rate and how long a cycle keeps the bus busy.
+class CycleMeter {
+ public:
+  static constexpr std::size_t kWindow = 32;
+  static constexpr std::size_t kMinCycles = 8;  // fewer: no figure yet (0)
+
+  void reset() {
+    count_ = next_ = 0;
+    busy_total_ = Clock::duration::zero();
+  }
+  void add(Clock::time_point start, Clock::duration busy, double wire_s) {
+    if (count_ == kWindow) {
+      busy_total_ -= busy_[next_];
+      wire_total_ -= wire_[next_];
+    } else {
+      ++count_;
+    }
+    starts_[next_] = start;
+    busy_[next_] = busy;
+    wire_[next_] = wire_s;
+    busy_total_ += busy;
+    wire_total_ += wire_s;
+    next_ = (next_ + 1) % kWindow;
+  }
+  bool ready() const { return count_ >= kMinCycles; }
+  double rateHz() const {
+    if (!ready()) return 0;
+    const Clock::time_point newest = starts_[(next_ + kWindow - 1) % kWindow];
+    const Clock::time_point oldest = starts_[count_ == kWindow ? next_ : 0];
+    const double span = std::chrono::duration<double>(newest - oldest).count();
+    return span > 0 ? double(count_ - 1) / span : 0;
+  }
+  double busySeconds() const {
+    return count_ == 0 ? 0 : std::chrono::duration<double>(busy_total_).count() / double(count_);
+  }
+  double wireSeconds() const { return count_ == 0 ? 0 : std::max(0.0, wire_total_) / double(count_); }
+
+ private:
+  std::array<Clock::time_point, kWindow> starts_{};
+  std::array<Clock::duration, kWindow> busy_{};
+  std::array<double, kWindow> wire_{};
+  std::size_t count_ = 0;
+  std::size_t next_ = 0;
+  Clock::duration busy_total_{};
+  double wire_total_ = 0;
+};
+
+// 57600 -> "57,600", into `out` (no allocation).
+void formatBaud(int baud, char* out, std::size_t size) {
+  char digits[16];
+  const int n = std::snprintf(digits, sizeof digits, "%d", baud);
+  std::size_t o = 0;
+  for (int k = 0; k < n && o + 2 < size; ++k) {
+    if (k > 0 && (n - k) % 3 == 0 && digits[0] != '-') out[o++] = ',';
+    out[o++] = digits[k];
+  }
+  out[o] = '\0';
+}
+
 class DxlArmDriver final : public ArmDriver {
  public:
   explicit DxlArmDriver(const DriverConfig& config) : config_(config) {}
@@ -115,6 +176,8 @@ class DxlArmDriver final : public ArmDriver {
   bool sendGoals(const Joints6& q);
   void publish();
   void noteTransaction(std::size_t joint, bool good);
+  void noteCycle(Clock::time_point started, Clock::time_point ended, double wire_s);
+  void resetCycleRate();
 
   const DriverConfig config_;
   JointMotors joints_{};
@@ -137,6 +200,8 @@ class DxlArmDriver final : public ArmDriver {
   double backoff_s_ = 0;
   std::uint64_t cycle_index_ = 0;
   Clock::time_point last_good_{};
+  CycleMeter meter_;
+  Clock::time_point warning_written_{};  // bus_warning's figures are renewed at most once a second
 
   // Shared with callers.
   mutable std::mutex mutex_;
@@ -178,6 +243,48 @@ void DxlArmDriver::noteTransaction(std::size_t joint, bool good) {
   ++cycle_requests_;
   if (good) ++cycle_good_;
   else ++work_.motor[joint].errors;
+}
+
+void DxlArmDriver::resetCycleRate() {
+  meter_.reset();
+  work_.cycle_rate_hz = 0;
+  work_.cycle_busy_s = 0;
+  work_.cycle_wire_s = 0;
+  work_.bus_saturated = false;
+  work_.bus_warning.clear();
+}
+
+// Fault matrix S10: the measured rate, and whether the bus is what holds it below cycle_hz.
+// Saturated below 90 % of the rate asked while a cycle's own transactions take 90 % of the
+// period or more and at least half of that is wire time at `baud` (cycles made long by a loaded
+// host are not a saturated bus); cleared at 95 % of the rate, or once cycles take under 75 % of
+// the period or the wire under 40 % of them (hysteresis: no flicker near a threshold).
+void DxlArmDriver::noteCycle(Clock::time_point started, Clock::time_point ended, double wire_s) {
+  meter_.add(started, ended - started, wire_s);
+  const double period_s = 1.0 / config_.cycle_hz;
+  if (std::chrono::duration<double>(ended - started).count() > period_s) ++work_.overruns;
+  work_.cycle_rate_hz = meter_.rateHz();
+  work_.cycle_busy_s = meter_.busySeconds();
+  work_.cycle_wire_s = meter_.wireSeconds();
+  if (!meter_.ready()) return;
+  const double rate = work_.cycle_rate_hz;
+  const double busy = work_.cycle_busy_s;
+  const double wire = work_.cycle_wire_s;
+  const bool was = work_.bus_saturated;
+  work_.bus_saturated = was ? !(rate >= 0.95 * config_.cycle_hz || busy < 0.75 * period_s || wire < 0.4 * busy)
+                            : rate < 0.9 * config_.cycle_hz && busy >= 0.9 * period_s && wire >= 0.5 * busy;
+  if (!work_.bus_saturated) {
+    work_.bus_warning.clear();
+    return;
+  }
+  if (was && ended - warning_written_ < std::chrono::seconds(1)) return;  // calm text, no log spam
+  warning_written_ = ended;
+  char baud[24];
+  formatBaud(config_.baud, baud, sizeof baud);
+  char text[128];
+  const int n = std::snprintf(text, sizeof text, "bus saturated: %.0f Hz of %g Hz asked (%s baud, %.0f ms a cycle on the wire)",
+                              rate, config_.cycle_hz, baud, wire * 1e3);
+  if (n > 0) work_.bus_warning.assign(text, std::min(std::size_t(n), sizeof text - 1));  // within the reserve
 }
 
 // On a reconnect: the bus must be the one start() found (a reopened device name may lead to
@@ -384,6 +491,8 @@ bool DxlArmDriver::start(std::string& error) {
     }
   }
   work_ = ArmState{};
+  work_.bus_warning.reserve(128);  // written by the cycle thread without allocating
+  resetCycleRate();
   // A failed start leaves the state saying why (link stopped, message), for status pages.
   const auto fail = [&] {
     bus_.reset();
@@ -633,6 +742,7 @@ void DxlArmDriver::onLinkDown(const std::string& why) {
   work_.link = LinkState::lost;
   work_.needs_rearm = true;
   work_.message = "link lost: " + why;
+  resetCycleRate();
   goalFromPresent();  // the last known present: nothing is sent until re-armed anyway
   failed_cycles_ = 0;
   backoff_s_ = config_.reconnect_initial_s;
@@ -655,6 +765,7 @@ void DxlArmDriver::tryReconnect() {
     if (work_.message.rfind("torque already on", 0) != 0) work_.message = "reconnected: re-arm to move";
     last_good_ = Clock::now();
     failed_cycles_ = 0;
+    resetCycleRate();
     return;
   }
   bus_.reset();
@@ -758,10 +869,17 @@ void DxlArmDriver::loop() {
       wake_.wait_until(lock, next, [this] { return !running_ || !requests_.empty(); });
       if (!running_) return;
     }
+    Clock::time_point started{};  // of the cycle run in this pass, if one ran
     if (work_.link == LinkState::connected) {
       processRequests();
-      if (work_.link == LinkState::connected && !tx_link_down_ && Clock::now() >= next) runCycle();
-      else if (tx_link_down_) onLinkDown("the port reported end of file or an I/O error");
+      if (work_.link == LinkState::connected && !tx_link_down_ && Clock::now() >= next) {
+        started = Clock::now();
+        const double wire_before = bus_->counters().wire_s;
+        runCycle();
+        if (work_.link == LinkState::connected) noteCycle(started, Clock::now(), bus_->counters().wire_s - wire_before);
+      } else if (tx_link_down_) {
+        onLinkDown("the port reported end of file or an I/O error");
+      }
     } else {
       processRequests();
       tryReconnect();
@@ -770,7 +888,12 @@ void DxlArmDriver::loop() {
     const auto now = Clock::now();
     if (now >= next) {
       next += period;
-      if (next < now) next = now + period;  // overrun: no burst of catch-up cycles
+      // Behind schedule: missed periods are dropped, never made up by a burst, and the goal sent
+      // is always the latest command. A cycle that itself took longer than the period (a
+      // saturated bus, fault matrix S10) is followed at once, so the rate settles at what the
+      // bus allows; one that only started late (this thread was not scheduled) is followed a
+      // period after its start.
+      if (next < now) next = std::max(now, started + period);
     }
   }
 }

@@ -9,7 +9,10 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <functional>
+#include <thread>
 
 #include "ik6r/arm_description.hpp"
 #include "ik6r/dxl/bus.hpp"
@@ -626,6 +629,199 @@ TEST(ArmDriver, WorksThroughAnEchoingHalfDuplexAdapter) {
   ASSERT_TRUE(waitUntil([&] { return std::fabs(driver->state().motor[0].position + 0.2) < 1e-4; })) << describe(driver->state());
   EXPECT_GT(driver->state().link_quality, 0.99);
 }
+
+// --- Fault matrix S10 (safety-and-robustness.md 4.3): link saturation ----------------------
+
+struct RateWindow {
+  double rate_hz = 0;        // good cycles / seconds over the window
+  double host_lag_ms = 0;    // how much this thread's 20 ms sleeps overslept, on average
+  double host_late = 0;      // the share of them that overslept by 4 ms or more
+  bool always_connected = true;
+  bool always_saturated = true;
+  bool ever_saturated = false;
+  ArmState last;
+};
+
+// Samples the driver every 20 ms for `seconds`, calling `during` once at the start.
+RateWindow watch(ArmDriver& driver, double seconds, const std::function<void()>& during = {}) {
+  RateWindow w;
+  const ArmState first = driver.state();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (during) during();
+  const auto end = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+  double lag_s = 0;
+  int samples = 0, late = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    const ArmState s = driver.state();
+    w.always_connected = w.always_connected && s.link == LinkState::connected;
+    w.always_saturated = w.always_saturated && s.bus_saturated;
+    w.ever_saturated = w.ever_saturated || s.bus_saturated;
+    const auto before = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const double over_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count() - 0.020;
+    lag_s += over_s;
+    late += over_s >= 0.004 ? 1 : 0;
+    ++samples;
+  }
+  w.host_lag_ms = samples > 0 ? 1e3 * lag_s / samples : 0;
+  w.host_late = samples > 0 ? double(late) / samples : 0;
+  w.last = driver.state();
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  w.rate_hz = double(w.last.cycles - first.cycles) / took;
+  return w;
+}
+
+std::string describeRate(const ArmState& s) {
+  std::uint32_t errors = 0;
+  for (const MotorState& m : s.motor) errors += m.errors;
+  return describe(s) + " cycle_rate_hz=" + std::to_string(s.cycle_rate_hz) +
+         " cycle_busy_s=" + std::to_string(s.cycle_busy_s) + " cycle_wire_s=" + std::to_string(s.cycle_wire_s) + " overruns=" + std::to_string(s.overruns) +
+         " saturated=" + std::to_string(s.bus_saturated) + " warning='" + s.bus_warning + "' errors=" +
+         std::to_string(errors);
+}
+
+// A host this loaded cannot keep anyone's 100 Hz, and the rate bounds say nothing about the
+// driver then: its threads oversleep a 20 ms sleep by 2 ms on average, or one sleep in 20 by
+// 4 ms or more. An idle 2-core machine oversleeps by well under 1 ms, and rarely by 4.
+bool hostOverloaded(const RateWindow& w) { return w.host_lag_ms > 2.0 || w.host_late > 0.05; }
+
+// Checks a rate against behaviour bounds, unless the host was too loaded to judge it.
+bool rateChecked(const RateWindow& w, double lo, double hi, const ArmState& s) {
+  if (hostOverloaded(w) && (w.rate_hz < lo || w.rate_hz > hi)) return false;
+  EXPECT_GE(w.rate_hz, lo) << "host lag " << w.host_lag_ms << " ms; " << describeRate(s);
+  EXPECT_LE(w.rate_hz, hi) << "host lag " << w.host_lag_ms << " ms; " << describeRate(s);
+  return true;
+}
+
+std::uint32_t failedTransactions(const ArmState& s) {
+  std::uint32_t errors = 0;
+  for (const MotorState& m : s.motor) errors += m.errors;
+  return errors;
+}
+
+// The rate over a window, measured again once if it falls outside [lo, hi]: these are
+// behaviour bounds, and a shared machine under load can stall both processes for a while. A
+// driver that idles between saturated cycles, or a mock without its wire time, is out of
+// bounds in every window; the second figure is reported.
+RateWindow rateWithin(ArmDriver& driver, double lo, double hi, const std::function<void()>& during = {}) {
+  RateWindow w = watch(driver, 2.0, during);
+  if (w.rate_hz >= lo && w.rate_hz <= hi) return w;
+  const RateWindow again = watch(driver, 2.0);
+  std::printf("rate %.1f Hz outside [%.0f, %.0f] over the first 2 s window (host lag %.1f ms, %.0f %% late);"
+              " again: %.1f Hz (%.1f ms, %.0f %%)\n",
+              w.rate_hz, lo, hi, w.host_lag_ms, 100 * w.host_late, again.rate_hz, again.host_lag_ms, 100 * again.host_late);
+  w.host_lag_ms = again.host_lag_ms;
+  w.host_late = again.host_late;
+  w.always_connected = w.always_connected && again.always_connected;
+  w.always_saturated = w.always_saturated && again.always_saturated;
+  w.ever_saturated = w.ever_saturated || again.ever_saturated;
+  w.rate_hz = again.rate_hz;
+  w.last = again.last;
+  return w;
+}
+
+// Six motors at the default 57,600 baud cannot carry 100 Hz: the sync read of position,
+// velocity and current alone is 158 bytes, 27.4 ms on the wire, the status poll of every 5th
+// cycle 40 ms more, a goal frame 7.6 ms: ~35 ms a cycle, ~28 Hz. The rate settles there, the
+// driver says so, the link stays up with nothing timing out, and a commanded move still
+// arrives at once and whole.
+TEST(ArmDriver, SaturatedBusSettlesAtWhatTheBaudAllowsAndSaysSo) {
+  MockBoardProcess mock({"--wire-baud", "57600"});
+  DriverConfig config = configFor(mock);
+  config.baud = 57600;  // the reply deadlines follow it
+  auto driver = makeArmDriver(config);
+  ASSERT_TRUE(startArmed(*driver));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().bus_saturated; })) << describeRate(driver->state());
+  Joints6 target = kMockStart;
+  target[0] = 0.1;  // 5 steps of max_step_rad
+  const std::size_t frames_before = goalFrames(mock.recordLines()).size();
+  double first_goal_s = -1;
+  const RateWindow w = rateWithin(*driver, 25, 40, [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    driver->command(target);
+    // The first step is sent within a cycle or two (~35 ms each), not behind a queue.
+    if (waitUntil([&] { return driver->state().goal[0] > 0.005; }, std::chrono::seconds(2)))
+      first_goal_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+  const ArmState& s = w.last;
+  const bool rate_checked = rateChecked(w, 25, 40, s);
+  // The driver's own figure (its last 32 cycles) tells the same.
+  if (rate_checked) {
+    EXPECT_NEAR(s.cycle_rate_hz, w.rate_hz, 0.25 * w.rate_hz) << describeRate(s);
+  }
+  EXPECT_GT(s.cycle_busy_s, 0.025) << describeRate(s);
+  EXPECT_GT(s.cycle_wire_s, 0.030) << describeRate(s);  // the arithmetic above: 35.4 ms idle
+  EXPECT_LT(s.cycle_wire_s, 0.045) << describeRate(s);
+  EXPECT_GT(s.overruns, 0u);
+  EXPECT_TRUE(w.always_saturated) << describeRate(s);
+  EXPECT_NE(s.bus_warning.find("bus saturated: "), std::string::npos) << s.bus_warning;
+  EXPECT_NE(s.bus_warning.find(" Hz of 100 Hz asked (57,600 baud"), std::string::npos) << s.bus_warning;
+  EXPECT_TRUE(w.always_connected) << describeRate(s);
+  EXPECT_EQ(s.reconnects, 0u);
+  EXPECT_FALSE(s.needs_rearm);
+  // Nothing timed out that the wire delivered. (One transaction is allowed for a host stall
+  // past the 0.1 s reply margin on a loaded machine; deadlines that ignored the baud would fail
+  // every cycle. Bus.DeadlinesFollowTheBaudAndWhatIsStillOnTheWire pins the rule itself.)
+  const bool host_judged = !hostOverloaded(w);
+  if (host_judged) {
+    EXPECT_LE(failedTransactions(s), 6u) << describeRate(s);
+    EXPECT_GT(s.link_quality, 0.97) << describeRate(s);
+  }
+  // The move arrived: promptly, whole, and with no more frames than it needs.
+  EXPECT_GE(first_goal_s, 0) << "no goal was sent";
+  EXPECT_LT(first_goal_s, 0.3);
+  ASSERT_TRUE(waitUntil([&] { return jsonNumbers(jsonField(mock.control("stats"), "present_rad"))[0] > 0.1 - 1e-4; }))
+      << mock.control("stats");
+  const auto frames = goalFrames(mock.recordLines(), 0);
+  ASSERT_GT(frames.size(), frames_before);
+  EXPECT_NEAR(frames.back().goal_rad[0], 0.1, 1e-5);
+  EXPECT_LE(frames.size() - frames_before, 5u + std::size_t(config.goal_repeat_cycles) + 1u);
+
+  // The bus gets faster (the mock's wire at 1 Mbps): the rate recovers and the flag clears.
+  ASSERT_EQ(mock.control("wire-baud 1000000"), "ok");
+  ASSERT_TRUE(waitUntil([&] { return !driver->state().bus_saturated; }, std::chrono::seconds(5))) << describeRate(driver->state());
+  EXPECT_EQ(driver->state().bus_warning, "");
+  const RateWindow after = rateWithin(*driver, 80, 105);
+  const bool recovery_checked = rateChecked(after, 80, 105, after.last);
+  EXPECT_FALSE(after.ever_saturated) << describeRate(after.last);
+  EXPECT_TRUE(after.always_connected);
+  if (!rate_checked || !recovery_checked || !host_judged)
+    GTEST_SKIP() << "rate bounds or timeouts not checked: host overloaded (its threads oversleep by " << w.host_lag_ms << " / "
+                 << after.host_lag_ms << " ms; rates " << w.rate_hz << " / " << after.rate_hz << " Hz)";
+}
+
+class UnsaturatedBus : public ::testing::TestWithParam<const char*> {};
+
+// With the wire at 1 Mbps (a cycle ~1.7 ms on the wire) or no wire model at all, 100 Hz holds
+// and nothing is flagged.
+TEST_P(UnsaturatedBus, KeepsTheRateAskedAndFlagsNothing) {
+  const std::string baud = GetParam();
+  MockBoardProcess mock(baud == "off" ? std::vector<std::string>{} : std::vector<std::string>{"--wire-baud", baud});
+  auto driver = makeArmDriver(configFor(mock));
+  ASSERT_TRUE(startArmed(*driver));
+  ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= 20; })) << describeRate(driver->state());
+  Joints6 target = kMockStart;
+  target[0] = 0.1;
+  const RateWindow w = rateWithin(*driver, 80, 105, [&] { driver->command(target); });
+  const ArmState& s = w.last;
+  const bool rate_checked = rateChecked(w, 80, 105, s);
+  if (rate_checked) {
+    EXPECT_NEAR(s.cycle_rate_hz, w.rate_hz, 0.25 * w.rate_hz) << describeRate(s);
+  }
+  EXPECT_FALSE(w.ever_saturated) << describeRate(s);
+  EXPECT_LT(s.cycle_wire_s, 0.003) << describeRate(s);  // 158 bytes a cycle, 230 every 5th, at 1 Mbps
+  EXPECT_EQ(s.bus_warning, "");
+  EXPECT_TRUE(w.always_connected);
+  EXPECT_NEAR(s.motor[0].position, 0.1, 1e-4);
+  if (!rate_checked)
+    GTEST_SKIP() << "rate bounds not checked: host overloaded (its threads oversleep by " << w.host_lag_ms
+                 << " ms; rate " << w.rate_hz << " Hz)";
+}
+
+INSTANTIATE_TEST_SUITE_P(ArmDriver, UnsaturatedBus, ::testing::Values("1000000", "off"),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           return std::string(p.param) == "off" ? std::string("wire_model_off") : "wire_" + std::string(p.param);
+                         });
 
 TEST(ArmDriver, RejectsBadConfiguration) {
   DriverConfig config;

@@ -63,6 +63,18 @@ struct ArmState {
   std::uint64_t limited_steps = 0;     // goals shortened by max_step_rad or the joint limits
   std::uint64_t reconnects = 0;        // successful re-opens after a loss
   std::uint64_t goal_frames = 0;       // sync writes of Goal Position sent
+  // Cycle rate (fault matrix S10). When a cycle's bus traffic takes longer than 1/cycle_hz (6
+  // motors at 57,600 baud: ~35 ms), the next cycle starts as soon as it ends: the rate settles
+  // at what the bus allows, with no burst of catch-up cycles and the latest goal only.
+  double cycle_rate_hz = 0;            // measured over the last 32 cycles (0 until 8 have run)
+  double cycle_busy_s = 0;             // mean time one cycle's transactions took, same window
+  double cycle_wire_s = 0;             // of which the wire itself: bytes x 10 / baud, same window
+  std::uint64_t overruns = 0;          // cycles that took longer than 1/cycle_hz
+  bool bus_saturated = false;          // the bus cannot carry cycle_hz: below 90 % of it, cycles
+                                       // as long as the period and mostly wire time (a slow host
+                                       // is not a saturated bus); cleared at 95 %
+  std::string bus_warning;             // while bus_saturated: "bus saturated: 28 Hz of 100 Hz
+                                       // asked (57,600 baud, 35 ms a cycle on the wire)"; else ""
 };
 
 class ArmDriver {
