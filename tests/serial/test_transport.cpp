@@ -7,11 +7,15 @@
 #include <sys/file.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <termios.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdlib>
+#include <thread>
+#include <vector>
 
 #include "mockboard_process.hpp"
 
@@ -95,6 +99,46 @@ TEST(Transport, PtyRoundTripTimeoutAndHangUp) {
   pty.master = -1;
   EXPECT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
   EXPECT_EQ(t->writeAll(out, 3, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
+}
+
+// Fault matrix S9: a signal arriving while the driver waits (poll) or reads makes the call
+// fail with EINTR; that is a retry, never a timeout, a link loss or a length underflow. A
+// SIGALRM without SA_RESTART every 200 us keeps interrupting while the board answers late.
+volatile std::sig_atomic_t g_signals = 0;
+extern "C" void ik6rCountSignal(int) { g_signals = g_signals + 1; }
+
+TEST(Transport, SignalsDuringAReadOrWriteAreRetried) {
+  PtyPair pty;
+  std::string error;
+  auto t = openTransport(pty.slave, 1000000, error);
+  ASSERT_TRUE(t) << error;
+  struct sigaction act {}, old_act{};
+  act.sa_handler = ik6rCountSignal;
+  sigemptyset(&act.sa_mask);
+  act.sa_flags = 0;  // no SA_RESTART: poll and read return EINTR
+  ASSERT_EQ(::sigaction(SIGALRM, &act, &old_act), 0);
+  itimerval storm{{0, 200}, {0, 200}}, off{};
+  ASSERT_EQ(::setitimer(ITIMER_REAL, &storm, nullptr), 0);
+  int master = pty.master;
+  std::thread board([master] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    const std::uint8_t reply[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01};
+    (void)::write(master, reply, sizeof reply);
+  });
+  std::uint8_t in[16] = {};
+  std::size_t got = 0;
+  const IoResult read = t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5));
+  board.join();
+  std::vector<std::uint8_t> big(512, 0x55);  // fits the pty buffer: nothing need read it
+  const IoResult write = t->writeAll(big.data(), big.size(), Clock::now() + std::chrono::seconds(5));
+  ::setitimer(ITIMER_REAL, &off, nullptr);
+  ::sigaction(SIGALRM, &old_act, nullptr);
+  EXPECT_GT(g_signals, 50) << "the storm did not interrupt the wait";
+  EXPECT_EQ(read, IoResult::ok);
+  EXPECT_GE(got, 1u);
+  EXPECT_LE(got, 5u);
+  EXPECT_EQ(in[0], 0xFF);
+  EXPECT_EQ(write, IoResult::ok);
 }
 
 // Two drivers on one bus is how one server's probes reached another server's motors: the
