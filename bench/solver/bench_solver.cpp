@@ -69,6 +69,24 @@ void BM_Nearest(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
+// What a reply with all 8 slots and the chosen one costs (the server's /ik and WebSocket
+// `ik`): solve twice (inverse() then nearest(), which recomputes the slots) or once (inverse()
+// then nearest(solutions), the pick from the slots just solved). Limits on, as the server runs.
+template <class S, bool once>
+void BM_ReplyAllAndNearest(benchmark::State& state) {
+  const DataSet<S>& d = dataSet<S, true>();
+  Options<S> opt;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Solutions<S> all = inverse(d.arm, d.poses[i], d.joints[i], opt);
+    const Nearest<S> n = once ? nearest(all, d.joints[i], opt) : nearest(d.arm, d.poses[i], d.joints[i], opt);
+    benchmark::DoNotOptimize(all);
+    benchmark::DoNotOptimize(n);
+    i = (i + 1) % kPoses;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+
 template <class S>
 void BM_Forward(benchmark::State& state) {
   const DataSet<S>& d = dataSet<S>();
@@ -89,6 +107,8 @@ BENCHMARK(BM_Nearest<double, true, true, true>)->Name("nearest_limits_inside/dou
 BENCHMARK(BM_InverseAll<double, false>)->Name("inverse_all_portable/double");
 BENCHMARK(BM_Nearest<double, false, false>)->Name("nearest_portable/double");
 BENCHMARK(BM_Forward<double>)->Name("forward/double");
+BENCHMARK(BM_ReplyAllAndNearest<double, false>)->Name("reply_all_and_nearest_twice/double");
+BENCHMARK(BM_ReplyAllAndNearest<double, true>)->Name("reply_all_and_nearest_once/double");
 
 #ifdef IK6R_HAVE_KDL
 // The paper arm as a KDL chain from its Denavit-Hartenberg table (Table 1).
