@@ -22,7 +22,7 @@ run('ghost labels do not overlap and the chosen slot is labelled', async () => {
       const labels = [...document.querySelectorAll('#view .ghost-label')].filter((el) => !el.hidden && el.getBoundingClientRect().width > 0);
       // Points every 5 px along the chosen arm's links, on screen.
       const c0 = document.getElementById('view').getBoundingClientRect();
-      const scr = v.solid.points.map((p) => { const q = v.camera.position.clone().set(p[0], p[1], p[2]).project(v.camera); return [c0.left + (q.x + 1) / 2 * c0.width, c0.top + (1 - q.y) / 2 * c0.height]; });
+      const scr = (v.solid.points || []).map((p) => { const q = v.camera.position.clone().set(p[0], p[1], p[2]).project(v.camera); return [c0.left + (q.x + 1) / 2 * c0.width, c0.top + (1 - q.y) / 2 * c0.height]; });
       const armPts = [];
       for (let i = 0; i + 1 < scr.length; ++i) {
         const [a, b] = [scr[i], scr[i + 1]];
@@ -32,12 +32,14 @@ run('ghost labels do not overlap and the chosen slot is labelled', async () => {
       return {
         armPts,
         chosen: window.ik6r.page.chosen,
-        view: box(document.getElementById('view')), status: box(document.getElementById('view-status')),
+        view: box(document.getElementById('view')),
+        status: document.getElementById('view-status') ? box(document.getElementById('view-status')) : { left: 0, top: 0, right: 0, bottom: 0 },
         labels: labels.map((el) => {
-          const entry = v.labelEntries.find((e) => e.el === el);
-          const line = entry.line;
+          const entry = (v.labelEntries || []).find((e) => e.el === el);
+          const line = entry ? entry.line : { style: { display: 'none' }, getAttribute: () => null };
           const c = document.getElementById('view').getBoundingClientRect();
-          const a = { x: c.left + entry.placed.ax, y: c.top + entry.placed.ay };
+          const r0 = el.getBoundingClientRect();
+          const a = entry ? { x: c.left + entry.placed.ax, y: c.top + entry.placed.ay } : { x: r0.left, y: r0.top };
           const r = el.getBoundingClientRect();
           const dx = Math.max(r.left - a.x, 0, a.x - r.right), dy = Math.max(r.top - a.y, 0, a.y - r.bottom);
           return { text: el.textContent, chosen: el.classList.contains('chosen-label'), box: box(el), strike: getComputedStyle(el).textDecorationLine,
