@@ -745,6 +745,9 @@ struct Server::Impl {
 
   void publishState() {
     for (const auto& e : shared.supervisor.takeEvents()) {
+      // The bus's state changes go to the log as well: an operator reading it later sees when
+      // the arm ran slower than asked.
+      if (shared.config.log && (e.code == "BUS_SATURATED" || e.code == "BUS_RECOVERED")) shared.config.log(e.code + ": " + e.message);
       Json w = warningJson(e.code, e.message, e.value, e.joint);
       w["op"] = "warning";
       const auto msg = std::make_shared<const std::string>(toWire(w));

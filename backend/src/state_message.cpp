@@ -34,6 +34,10 @@ Json activeWarnings(const SupervisorSnapshot& s) {
   if (!slowed.empty())
     w.push_back(warningJson("SINGULARITY_SLOWDOWN", slowed + " slowed near a singularity (speed limit x" +
                                                         std::to_string(slowest).substr(0, 4) + ")", slowest));
+  if (s.has_driver && s.driver.bus_saturated)
+    w.push_back(warningJson("BUS_SATURATED", s.driver.bus_warning.empty() ? "the serial bus cannot carry the cycle rate asked"
+                                                                          : s.driver.bus_warning,
+                            std::isfinite(s.driver.cycle_rate_hz) ? std::optional<double>(s.driver.cycle_rate_hz) : std::nullopt));
   if (s.deadman && !s.enabled) w.push_back(warningJson("DEADMAN_RELEASED", "dead-man enable not held: live targets are refused"));
   if (s.has_driver)
     for (std::size_t i = 0; i < 6; ++i)
@@ -86,7 +90,12 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
            {{"state", !s.has_driver ? "none" : s.driver.link == dxl::LinkState::stopped ? "lost" : linkStateName(s.driver.link)},
             {"quality", s.has_driver ? quality : 0.0},
             {"age_s", s.has_driver ? age : 0.0},
-            {"message", s.has_driver ? s.driver.message : "no serial link (--serial none)"}}},
+            {"message", s.has_driver ? s.driver.message : "no serial link (--serial none)"},
+            // What the bus carries: a 57,600-baud bus cannot run 6 motors at 100 Hz (fault
+            // matrix S10); the driver then runs at what the wire allows and says so.
+            {"cycle_rate_hz", s.has_driver && std::isfinite(s.driver.cycle_rate_hz) ? s.driver.cycle_rate_hz : 0.0},
+            {"overruns", s.has_driver ? s.driver.overruns : 0},
+            {"saturated", s.has_driver && s.driver.bus_saturated}}},
           {"motors", std::move(motors)},
           {"warnings", activeWarnings(s)},
           {"measured_warnings", measuredArmWarnings(arm, measured)},

@@ -504,6 +504,11 @@ void Supervisor::tick(Clock::time_point now) {
   expireHandoverLocked(now);
   if (shut_down_ || driver_ == nullptr) return;
   const dxl::ArmState s = driver_->state();
+  if (s.bus_saturated != bus_saturated_) {
+    bus_saturated_ = s.bus_saturated;
+    if (s.bus_saturated) emitLocked("BUS_SATURATED", s.bus_warning, s.cycle_rate_hz);
+    else emitLocked("BUS_RECOVERED", "the serial bus carries the cycle rate asked again", s.cycle_rate_hz);
+  }
   if (armed_ && (s.link != dxl::LinkState::connected || s.fault || s.needs_rearm)) {
     fault_hold_ = true;
     fault_reason_ = s.link != dxl::LinkState::connected ? "LINK_LOST" : s.fault ? "MOTOR_FAULT" : "MOTOR_REBOOTED";

@@ -68,6 +68,12 @@ class FakeArmDriver : public dxl::ArmDriver {
     std::lock_guard lock(mutex_);
     state_.link = s;
   }
+  void setBusSaturated(bool on, double rate_hz) {
+    std::lock_guard lock(mutex_);
+    state_.bus_saturated = on;
+    state_.cycle_rate_hz = rate_hz;
+    state_.bus_warning = on ? "bus saturated: 28 Hz of 100 Hz asked (57,600 baud, 35 ms a cycle on the wire)" : "";
+  }
   void setFault(bool f) {
     std::lock_guard lock(mutex_);
     state_.fault = f;

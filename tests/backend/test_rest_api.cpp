@@ -122,6 +122,25 @@ TEST_F(RestApiTest, StateWarnsAboutTheMeasuredArm) {
   EXPECT_EQ(w[0]["message"].get<std::string>().rfind("measured arm: ", 0), 0u);
 }
 
+// Fault matrix S10: a bus that cannot carry the cycle rate (6 motors at 57,600 baud) is
+// reported in state (rate, flag, a BUS_SATURATED warning) and as an event when it begins and ends.
+TEST_F(RestApiTest, ASaturatedBusIsReported) {
+  driver.setBusSaturated(true, 28.4);
+  sup.tick(Supervisor::Clock::now());
+  const Json st = call("GET", "/api/v1/state").body;
+  EXPECT_EQ(st["link"]["saturated"], true);
+  EXPECT_NEAR(st["link"]["cycle_rate_hz"].get<double>(), 28.4, 1e-12);
+  bool warned = false;
+  for (const auto& w : st["warnings"]) warned = warned || (w["code"] == "BUS_SATURATED" && w["message"].get<std::string>().find("57,600") != std::string::npos);
+  EXPECT_TRUE(warned) << st["warnings"];
+  driver.setBusSaturated(false, 100);
+  sup.tick(Supervisor::Clock::now());
+  EXPECT_EQ(call("GET", "/api/v1/state").body["link"]["saturated"], false);
+  std::vector<std::string> codes;
+  for (const auto& e : sup.takeEvents()) codes.push_back(e.code);
+  EXPECT_EQ(codes, (std::vector<std::string>{"BUS_SATURATED", "BUS_RECOVERED"}));
+}
+
 // Every documented operation answers with one of its documented status codes.
 TEST_F(RestApiTest, EveryOpenApiOperationAnswersAsDocumented) {
   const Json doc = openApiDocument(arm, "test");

@@ -5,7 +5,7 @@ import json
 import time
 import unittest
 
-from harness import CYCLE_S, STALE_S, MockServerTestCase, changes, goals, recv_op, wait_for
+from harness import CYCLE_S, STALE_S, MockServerTestCase, changes, goals, recv_op, take_control_and_arm, wait_for
 
 
 class SupervisedMotion(MockServerTestCase):
@@ -247,6 +247,36 @@ class SupervisedMotion(MockServerTestCase):
                 self.assertTrue((await recv_op(ws, "ack", id="a"))["armed"])
                 wait_for(lambda: self.state()["motors"][2]["torque"], 20, what="torque on after arming")
         asyncio.run(asyncio.wait_for(go(), 90))
+
+
+class SaturatedBus(MockServerTestCase):
+    """Fault matrix S10: six motors at the default 57,600 baud (the mock board models the wire
+    time) cannot carry 100 Hz. The driver settles at what the bus allows, the link stays up,
+    the state says so, the log says so, and the arm still follows a live stream."""
+    SERVER_ARGS = ("--baud", "57600", "--mock-arg=--wire-baud", "--mock-arg=57600")
+
+    def test_the_rate_settles_and_is_reported(self):
+        wait_for(lambda: self.state()["link"]["saturated"], 30, what="bus reported saturated")
+        st = self.state()
+        self.assertEqual(st["link"]["state"], "connected")
+        self.assertTrue(15 < st["link"]["cycle_rate_hz"] < 45, st["link"])
+        self.assertIn("BUS_SATURATED", [w["code"] for w in st["warnings"]])
+        wait_for(lambda: "BUS_SATURATED: bus saturated" in self.server.log(), 10, what="the log line")
+        start = st["measured"]["position"]
+
+        async def go():
+            async with self.connect() as ws:
+                await take_control_and_arm(ws)
+                t0 = time.monotonic()
+                while time.monotonic() - t0 < 1.0:
+                    q = list(start)
+                    q[0] += 0.1
+                    await ws.send(json.dumps({"op": "joints", "joint_state": {"position": q}, "live": True}))
+                    await asyncio.sleep(0.02)
+        asyncio.run(asyncio.wait_for(go(), 60))
+        moved = changes(self.server.goal_frames())
+        self.assertGreater(len(moved), 5)
+        self.assertEqual(self.state()["link"]["state"], "connected")
 
 
 if __name__ == "__main__":

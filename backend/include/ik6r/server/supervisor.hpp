@@ -215,6 +215,7 @@ class Supervisor {
   bool enable_held_ = false;
   Clock::time_point enable_at_{};
   Joints<double> speed_scale_{1, 1, 1, 1, 1, 1};
+  bool bus_saturated_ = false;  // the driver's last word on it, to report each change once
 };
 
 // Calls Supervisor::tick at config.control_hz on its own thread until stopped.
