@@ -750,7 +750,14 @@ function renderWarnings() {
     all.push({ code: 'OUTSIDE_WORKSPACE', value: ik.workspace.margin, joint: null, message: '' });
   }
   if (page.state && Array.isArray(page.state.warnings)) all.push(...page.state.warnings);
-  const rows = warningRows(all, page.units, page.near);
+  // The measured arm's own singularity warnings (state.measured_warnings): every client gets
+  // them, so an observer sees where another client (or a REST script) put the arm. Rows of
+  // their own, after the target's: the same code can be true of one and not of the other.
+  const measured = page.state && Array.isArray(page.state.measured_warnings) ? page.state.measured_warnings : [];
+  const rows = [
+    ...warningRows(all, page.units, page.near).map((r) => ({ ...r, source: 'target' })),
+    ...warningRows(measured, page.units, page.near).map((r) => ({ ...r, source: 'measured', label: `Measured arm: ${r.label}` })),
+  ];
   const key = JSON.stringify(rows);
   if (key !== renderedWarnings) {
     renderedWarnings = key;
@@ -764,6 +771,7 @@ function renderWarnings() {
     $('warnings').replaceChildren(...rows.map((r) => {
       const li = document.createElement('li');
       li.dataset.code = r.code;
+      li.dataset.source = r.source;
       li.style.borderLeftColor = rampColour(r.level);
       li.innerHTML = '<b></b><span></span>';
       li.firstChild.textContent = r.label;
