@@ -6,14 +6,14 @@
 import { ArmView } from './scene.js';
 import { armFromRobot, linkPoints, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, identifyMessage, handoverMessage, cleanName, whoText, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
 import { jogFromKey, isTypingTarget, isFormControl, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
 import { TargetCoalescer } from './coalesce.js';
 import { warningRows, singularityBars, rampColour, limitProximity, DEFAULT_NEAR } from './warnings.js';
 import { displayNumber, fromDisplay, displayStep, formatLength, formatAngle, formatMs, LENGTH_UNITS, ANGLE_UNITS } from './units.js';
 import { JointHistory } from './history.js';
-import { statusSummary } from './status.js';
+import { statusSummary, reasonText } from './status.js';
 import { drawJointPlot, JOINT_COLOURS } from './plot.js';
 
 const $ = (id) => document.getElementById(id);
@@ -43,7 +43,10 @@ const page = {
   targetTouched: false,
   ik: null, chosen: -1, lockedBranch: null, ikSeq: 0, ikDirty: false, drawnSeq: 0,
   state: null, lastStateAt: null, drawnMeasured: null,
-  you: false, owner: null, session: null,
+  you: false, owner: null, ownerName: null, session: null,
+  // This client's name (localStorage NAME_KEY; sent with `identify` on every connect), the
+  // pending handover request (state.handover) and what was last logged about control and mode.
+  name: null, handover: null, loggedOwner: undefined, loggedMode: null,
   linkStatus: 'connecting',
   live: false,
   rttMs: null,
@@ -66,6 +69,7 @@ const page = {
 
 let view = null;
 let conn = null;
+const NAME_KEY = 'ik6r.name';
 const history = new JointHistory(4096);
 let nextId = 1;
 const newId = (prefix) => `${prefix}${nextId++}`;
@@ -813,6 +817,9 @@ function onState(msg) {
   page.lastStateAt = performance.now();
   if (typeof msg.you_control === 'boolean') page.you = msg.you_control;
   page.owner = msg.controller ?? null;
+  page.ownerName = msg.controller_name ?? null;
+  page.handover = msg.handover ?? null;
+  logModeChange(msg);
   const meas = positionsInArmOrder(msg.measured);
   if (meas) {
     // Redraw only on motion: a still arm at 50 states/s must not cost 50 frames/s.
@@ -847,19 +854,64 @@ function onState(msg) {
   renderWarnings();  // also when the state's warnings went away (it redraws only on a change)
 }
 
+// The name goes out on every connect (hello) and whenever it is changed.
+function sendIdentify() {
+  if (!page.name || !conn || !connected()) return;
+  conn.send(identifyMessage(page.name, newId('n')));
+}
+
+// Every disarm and hold is an event with its reason (state.reasons), whoever caused it.
+function logModeChange(msg) {
+  const mode = msg.mode || null;
+  if (mode === page.loggedMode) return;
+  const was = page.loggedMode;
+  page.loggedMode = mode;
+  if (was === null) return;
+  const why = Array.isArray(msg.reasons) && msg.reasons.length ? `: ${msg.reasons.map(reasonText).join('; ')}` : '';
+  if (mode === 'disarmed' || mode === 'holding') logEvent(`${mode}${why}`);
+  else if (mode === 'armed') logEvent('armed');
+}
+
 function refreshControl() {
   const el = $('control-status');
   const observers = page.state && Number.isInteger(page.state.observers) ? page.state.observers : null;
-  el.textContent = page.you ? 'you have control' : page.owner ? `observer (${String(page.owner).slice(0, 8)} controls)` : 'observer (nobody controls)';
+  const holder = whoText(page.owner, page.ownerName);
+  el.textContent = page.you ? `you have control${page.name ? ` (${page.name})` : ''}` : holder ? `observer (${holder} controls)` : 'observer (nobody controls)';
   if (observers !== null) el.textContent += ` · ${observers} observing`;
   el.classList.toggle('you', page.you);
+  if (connected() && page.loggedOwner !== (page.owner ?? null)) {
+    if (page.loggedOwner !== undefined) logEvent(page.you ? 'you have control' : holder ? `control: ${holder}` : 'control: nobody');
+    page.loggedOwner = page.owner ?? null;
+  }
+  // Who holds control and any handover in progress (state.handover, the server's countdown).
+  const h = connected() ? page.handover : null;
+  const asker = h ? whoText(h.from, h.name) : null;
+  const left = h && Number.isFinite(h.expires_in_s) ? ` · ${Math.max(0, Math.ceil(h.expires_in_s))} s` : '';
+  const line = $('control-holder');
+  const mine = h && h.from === page.session;
+  setText(line, !connected() ? '' : page.you ? '' : holder
+    ? `${holder} holds control${mine ? `: handover asked${left} (unanswered: passes on if disarmed)` : ''}`
+    : 'nobody holds control');
+  line.dataset.held = page.you ? 'you' : holder ? 'other' : 'none';
+  const prompt = $('handover-prompt');
+  const ask = Boolean(page.you && h && !mine);
+  prompt.hidden = !ask;
+  if (ask) setText($('handover-text'), `${asker} asks for control${left}${page.state && page.state.armed ? ' (the arm holds and disarms if you hand over; unanswered, you keep it)' : ' (unanswered, it passes on)'}`);
   updateButtons();
 }
 
 function updateButtons() {
   const up = connected();
   const s = page.state || {};
-  $('take-control').disabled = !up || page.you;
+  // Someone else holds control: Take control is theirs to give (request a handover instead).
+  const other = up && !page.you && page.owner !== null && page.owner !== undefined;
+  const holder = whoText(page.owner, page.ownerName);
+  $('take-control').disabled = !up || page.you || other;
+  setText($('take-control'), other ? `Take control (${holder} has it)` : 'Take control');
+  $('take-control').title = other ? `${holder} holds control: request a handover` : '';
+  const asked = Boolean(page.handover && page.handover.from === page.session);
+  $('request-handover').disabled = !other || asked;
+  $('request-handover').title = asked ? 'asked: waiting for the answer' : other ? `ask ${holder} to hand control over` : 'nobody else holds control';
   $('release-control').disabled = !up || !page.you;
   const motorsUp = Boolean(s.link && s.link.state === 'connected');
   $('arm').disabled = !up || !page.you || s.armed || s.estop || !motorsUp;
@@ -877,6 +929,7 @@ function updateButtons() {
 function onControl(msg) {
   page.you = Boolean(msg.you);
   page.owner = msg.owner ?? null;
+  page.ownerName = msg.owner_name ?? null;
   if (!page.you && page.live) setLive(false, 'control lost');
   refreshControl();
 }
@@ -887,7 +940,8 @@ function onMessage(msg) {
       mark('ws-hello');
       page.session = msg.session;
       if (Number.isFinite(msg.stale_timeout_s) && msg.stale_timeout_s > 0) page.staleTimeoutS = msg.stale_timeout_s;
-      logEvent(`connected (session ${String(msg.session).slice(0, 8)}, server ${msg.version || '?'})`);
+      sendIdentify();
+      logEvent(page.name ? `connected as ${page.name} (server ${msg.version || '?'})` : `connected without a name (session ${String(msg.session).slice(0, 8)}, server ${msg.version || '?'})`);
       coalescer.reset();
       if (page.targetPose) submitTarget();
       break;
@@ -899,7 +953,11 @@ function onMessage(msg) {
       if (msg.code === 'ESTOP' || msg.code === 'LINK_LOST' || msg.code === 'MOTOR_FAULT') setLive(false, msg.code.toLowerCase().replace('_', ' '));
       break;
     case 'ack':
-      if (msg.of && msg.of !== 'enable') logEvent(`${String(msg.of).replace('_', ' ')} done`);  // enable: 20 a second
+      if (msg.of === 'request_handover') {
+        logEvent(msg.pending ? `handover requested${msg.message ? `: ${msg.message}` : ''}` : `handover: ${msg.message || 'done'}`);
+      } else if (msg.of === 'identify') {
+        logEvent(`named ${msg.name ?? page.name}`);
+      } else if (msg.of && msg.of !== 'enable') logEvent(`${String(msg.of).replace('_', ' ')} done`);  // enable: 20 a second
       break;
     case 'jog': onJog(msg); break;
     case 'joints':
@@ -1036,6 +1094,23 @@ function bindControls() {
     }
   }, { capture: true });
   $('take-control').addEventListener('click', () => command('request_control'));
+  $('request-handover').addEventListener('click', () => command('request_handover'));
+  for (const [id, accept] of [['handover-accept', true], ['handover-decline', false]]) {
+    $(id).addEventListener('click', () => {
+      if (accept && page.live) setLive(false, 'control handed over');
+      if (!conn || !conn.send(handoverMessage(accept, newId('h')))) logEvent('handover: not connected');
+      else logEvent(accept ? 'handing control over' : 'handover declined');
+    });
+  }
+  const nameField = $('client-name');
+  nameField.value = page.name || '';
+  nameField.addEventListener('change', () => {
+    page.name = cleanName(nameField.value);
+    nameField.value = page.name || '';
+    try { if (page.name) localStorage.setItem(NAME_KEY, page.name); else localStorage.removeItem(NAME_KEY); } catch { /* storage off: this load only */ }
+    sendIdentify();
+    refreshControl();
+  });
   $('release-control').addEventListener('click', () => { setLive(false, 'control released'); command('release_control'); });
   $('arm').addEventListener('click', () => command('arm'));
   $('disarm').addEventListener('click', () => { setLive(false, 'disarmed'); command('disarm'); });
@@ -1139,6 +1214,7 @@ async function main() {
   const robot = await loadRobot();  // GET /robot started by index.html before the modules loaded
   mark('robot-loaded');
   page.robot = robot;
+  try { page.name = cleanName(localStorage.getItem(NAME_KEY)); } catch { page.name = null; }
   page.arm = armFromRobot(robot);
   page.names = page.arm.names;
   // The panels and the top bar get their content before the view measures its container:

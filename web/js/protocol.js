@@ -73,7 +73,7 @@ export function jointJogMessage({ id, seq, live, names, delta }) {
   return msg;
 }
 
-const SIMPLE_OPS = new Set(['estop', 'estop_reset', 'arm', 'disarm', 'request_control', 'release_control', 'jog_stop']);
+const SIMPLE_OPS = new Set(['estop', 'estop_reset', 'arm', 'disarm', 'request_control', 'release_control', 'jog_stop', 'request_handover']);
 export function simpleMessage(op, id) {
   if (!SIMPLE_OPS.has(op)) throw new RangeError(`unknown op '${op}'`);
   return { op, id };
@@ -83,6 +83,38 @@ export function simpleMessage(op, id) {
 export function enableMessage(held, id) {
   if (typeof held !== 'boolean') throw new TypeError('held: must be true or false');
   return id === undefined ? { op: 'enable', held } : { op: 'enable', id, held };
+}
+
+// The name shown to the others instead of this session's id (docs/protocol.md `identify`:
+// 1-40 bytes, no control characters). null when there is nothing worth sending.
+export function cleanName(name) {
+  const clean = String(name ?? '').replace(/[\u0000-\u001f\u007f]/g, '').trim();
+  if (!clean) return null;
+  let out = '';
+  for (const ch of clean) {
+    if (new TextEncoder().encode(out + ch).length > 40) break;
+    out += ch;
+  }
+  return out;
+}
+
+export function identifyMessage(name, id) {
+  const clean = cleanName(name);
+  if (clean === null) throw new RangeError('name: empty');
+  return { op: 'identify', id, name: clean };
+}
+
+// The holder's answer to a handover request.
+export function handoverMessage(accept, id) {
+  if (typeof accept !== 'boolean') throw new TypeError('accept: must be true or false');
+  return { op: 'handover', id, accept };
+}
+
+// Who someone is, for the page's texts: their name when they gave one, else a short session id.
+export function whoText(session, name) {
+  if (name) return String(name);
+  if (session === null || session === undefined) return null;
+  return String(session).slice(0, 8);
 }
 
 export function pingMessage(id, t0) {

@@ -13,6 +13,10 @@ const REASONS = {
   DEADMAN_TIMEOUT: 'dead-man timeout: the enable was not refreshed',
   SINGULARITY_SLOWDOWN: 'slowed near a singularity',
   CONTROLLER_GONE: 'the controlling client left',
+  CONTROL_RELEASED: 'control was released',
+  DISARMED: 'disarmed by the controller',
+  HANDED_OVER: 'control was handed over',
+  HANDOVER_EXPIRED: 'handover request expired',
   LINK_LOST: 'motor link lost',
   LINK_RECONNECTING: 'motor link reconnecting',
   LINK_CONNECTING: 'motor link connecting',
@@ -97,9 +101,10 @@ export function statusSummary({ link, state, stateAgeMs = 0, staleMs = 500, live
     }
     reasons = uniq(codes.map(reasonText));
   } else {
-    headline = 'DISARMED: preview only';
-    pill = 'disarmed';
+    // Every disarm says why (state.reasons): "disarmed: the controlling client left".
     reasons = uniq(codes.map(reasonText));
+    headline = reasons.length ? `DISARMED: ${reasons.join('; ')}` : 'DISARMED: preview only';
+    pill = `disarmed${codes.length ? ` · ${codes.map((c) => reasonText(c).split(':')[0]).join(', ')}` : ''}`;
   }
   if (state && link === 'connected') {
     for (const c of STATE_WARNINGS) if (warnCodes.includes(c) && !codes.includes(c)) details.push(reasonText(c));

@@ -83,3 +83,17 @@ test('slot labels: the chosen one says so, an invalid one says why and, chosen, 
   assert.deepEqual(slotLabel({ valid: false, reasons: ['UNREACHABLE'], status: 'approximate' }, 0, { chosen: true }),
     { text: '0 front/up/noflip · NOT VALID (unreachable): not sent', short: '0 NOT VALID: not sent', valid: false });
 });
+
+test('identify: names are cleaned to 1-40 bytes without control characters', async () => {
+  const { cleanName, identifyMessage, handoverMessage, whoText } = await import('../js/protocol.js');
+  assert.equal(cleanName('  alice\n '), 'alice');
+  assert.equal(cleanName(''), null);
+  assert.equal(cleanName(null), null);
+  assert.equal(new TextEncoder().encode(cleanName('ü'.repeat(30))).length, 40);
+  assert.deepEqual(identifyMessage('bob', 'n1'), { op: 'identify', id: 'n1', name: 'bob' });
+  assert.throws(() => identifyMessage('  '), RangeError);
+  assert.deepEqual(handoverMessage(true, 'h1'), { op: 'handover', id: 'h1', accept: true });
+  assert.equal(whoText('ws-12345678abc', null), 'ws-12345');
+  assert.equal(whoText('ws-1', 'alice'), 'alice');
+  assert.equal(whoText(null, null), null);
+});

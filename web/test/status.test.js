@@ -57,3 +57,15 @@ test('out of reach gives the nearest reachable pose', () => {
   assert.equal(s.reach, 'out of reach by 250.0 mm; nearest reachable pose x 1000.0, y 0.0, z 500.0 mm (red frame)');
   assert.equal(statusSummary({ link: 'connected', state: state(), ik: { workspace: { reachable: true, margin: 0.1 } } }).reach, null);
 });
+
+test('every disarm says why', () => {
+  const s = statusSummary({ link: 'connected', state: state({ reasons: ['CONTROLLER_GONE'] }) });
+  assert.equal(s.headline, 'DISARMED: the controlling client left');
+  assert.match(s.pill, /^disarmed · the controlling client left/);
+  for (const code of ['CONTROL_RELEASED', 'DISARMED', 'ESTOP', 'HANDED_OVER', 'MOTOR_REBOOTED']) {
+    const t = statusSummary({ link: 'connected', state: state({ reasons: [code] }) }).headline;
+    assert.doesNotMatch(t, /_/, `${code}: ${t}`);
+    assert.notEqual(t, 'DISARMED: preview only');
+  }
+  assert.equal(statusSummary({ link: 'connected', state: state() }).headline, 'DISARMED: preview only');
+});
