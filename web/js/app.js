@@ -9,6 +9,7 @@ import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
 import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, identifyMessage, handoverMessage, cleanName, whoText, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
 import { jogFromKey, isTypingTarget, isFormControl, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
+import { padJog, firstPad, PAD_POLL_MS } from './gamepad.js';
 import { TargetCoalescer } from './coalesce.js';
 import { warningRows, singularityBars, rampColour, limitProximity, DEFAULT_NEAR } from './warnings.js';
 import { displayNumber, fromDisplay, displayStep, formatLength, formatAngle, formatMs, LENGTH_UNITS, ANGLE_UNITS } from './units.js';
@@ -58,6 +59,7 @@ const page = {
   staleTimeoutS: 0.15,
   near: { ...DEFAULT_NEAR },
   pendingLatencyInput: null,
+  pad: null,  // the gamepad or 3D mouse in use: {id, deadman, moving, jogs} (null: none)
   events: [],
   jointEditUntil: 0,
   // Jogging. live: a live jog stream is on (the target keepalive is off until the operator
@@ -126,20 +128,62 @@ function liveBlocker() {
 const DEADMAN_REFRESH_MS = 50;
 let lastEnableAt = -Infinity;
 let enableHeld = false;
+// With a gamepad or 3D mouse connected its dead-man button is the enable (js/gamepad.js):
+// held while Live is on, it is refreshed; released, it is released.
+let releaseSentLive = false;
 function deadmanWanted() {
-  return page.live && document.visibilityState === 'visible';
+  return page.live && document.visibilityState === 'visible' && (!page.pad || page.pad.deadman);
 }
 function refreshDeadman(now) {
   if (!conn || !connected()) { enableHeld = false; return; }
   const want = deadmanWanted();
+  if (!page.live) releaseSentLive = false;
   if (want && now - lastEnableAt >= DEADMAN_REFRESH_MS) {
     conn.send(enableMessage(true));
     lastEnableAt = now;
     enableHeld = true;
-  } else if (!want && enableHeld) {
+  } else if (!want && (enableHeld || (page.live && !releaseSentLive))) {
+    // Also once when Live goes on with the pad's button up: the first enable engages the
+    // server's dead-man mode, so nothing streams until the button is held.
     conn.send(enableMessage(false, newId('d')));
     enableHeld = false;
+    releaseSentLive = page.live;
   }
+}
+
+// ---------------------------------------------------------------- gamepad / 3D mouse
+// Polled every PAD_POLL_MS from the timer (not the animation frame: it runs while the view is
+// still). The dead-man button gates everything: held, each poll with an axis out of its rest is
+// one jog (the jog keys' path, bounded per message); axes back at rest, or the button
+// released, end a live jog with jog_stop, and a released button releases the enable.
+let lastPadPoll = -Infinity;
+function pollGamepad(now) {
+  if (now - lastPadPoll < PAD_POLL_MS) return;
+  lastPadPoll = now;
+  let pad = null;
+  try { pad = navigator.getGamepads ? firstPad(navigator.getGamepads()) : null; } catch { pad = null; }
+  const was = page.pad;
+  if (!pad) {
+    if (was) { page.pad = null; stopLiveJog(); logEvent('gamepad disconnected'); renderPad(); }
+    return;
+  }
+  const { deadman, inc } = padJog(pad, page.jog.steps);
+  if (!was) logEvent(`gamepad: ${pad.id}`);
+  page.pad = { id: String(pad.id || 'gamepad'), deadman, moving: Boolean(deadman && inc), jogs: was ? was.jogs : 0 };
+  if (was && was.deadman && !deadman) { stopLiveJog(); refreshDeadman(now); }
+  if (deadman && inc) {
+    if (cartesianJog(inc)) page.pad.jogs += 1;
+  } else if (was && was.moving) stopLiveJog();
+  renderPad();
+}
+
+function renderPad() {
+  const el = $('gamepad-status');
+  const p = page.pad;
+  el.hidden = !p;
+  if (!p) return;
+  setText(el, `${p.id}: ${p.deadman ? (p.moving ? 'dead-man held · jogging' : 'dead-man held') : 'hold button 1 (the dead-man) to jog'}`);
+  el.dataset.deadman = String(p.deadman);
 }
 
 function setLive(on, why) {
@@ -1042,6 +1086,7 @@ function frame() {
 let lastPlot = 0;
 function tick() {
   const now = performance.now();
+  pollGamepad(now);
   refreshDeadman(now);
   // No target keepalive during a live jog stream: the jogs are the stream (see jogging).
   coalescer.tick(now, page.live && !page.jog.live ? page.staleTimeoutS * 1000 / 4 : null);
