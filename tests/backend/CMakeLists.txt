@@ -31,7 +31,9 @@ endif()
 add_test(NAME backend.fuzz_api
   COMMAND ${PROJECT_SOURCE_DIR}/tests/run_fuzz.sh ${PROJECT_SOURCE_DIR}/backend/fuzz
           ${CMAKE_CURRENT_BINARY_DIR}/fuzz-build 20 ik6r-fuzz-api)
-set_tests_properties(backend.fuzz_api PROPERTIES LABELS "backend;fuzz" TIMEOUT 400 SKIP_RETURN_CODE 77)
+# RUN_SERIAL: its clang build and the sanitised run take both cores, which would starve the
+# timing-sensitive browser and supervision tests beside it.
+set_tests_properties(backend.fuzz_api PROPERTIES LABELS "backend;fuzz" TIMEOUT 400 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
 # Python integration tests need Debian's python3 (requests, websockets); the pyenv python on
 # developer machines does not see those modules.

@@ -14,4 +14,7 @@ set_tests_properties(docker.live_compose PROPERTIES
   TIMEOUT 2400
   SKIP_RETURN_CODE 77
   # chromium, and the demo's fixed port 127.0.0.1:8080.
-  RESOURCE_LOCK "ik6r_browser;ik6r_port_8080")
+  RESOURCE_LOCK "ik6r_browser;ik6r_port_8080"
+  # The image build takes both cores for minutes: alone, so timing-sensitive tests do not run
+  # starved beside it.
+  RUN_SERIAL TRUE)

@@ -27,4 +27,5 @@ endif()
 add_test(NAME serial.fuzz_packet_parser
   COMMAND ${PROJECT_SOURCE_DIR}/tests/run_fuzz.sh ${PROJECT_SOURCE_DIR}/serial/fuzz
           ${CMAKE_CURRENT_BINARY_DIR}/fuzz-build 15 ik6r-fuzz-packet-parser ${ik6r_prebuilt_fuzzer})
-set_tests_properties(serial.fuzz_packet_parser PROPERTIES LABELS "serial;fuzz" TIMEOUT 300 SKIP_RETURN_CODE 77)
+# RUN_SERIAL, as the API fuzzer: its build takes both cores.
+set_tests_properties(serial.fuzz_packet_parser PROPERTIES LABELS "serial;fuzz" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
