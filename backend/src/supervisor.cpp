@@ -71,6 +71,12 @@ Supervisor::Supervisor(const ArmDescription& arm, dxl::ArmDriver* driver, Superv
   }
   if (driver_ != nullptr) commanded_ = presentPositions(driver_->state());
   target_ = commanded_;
+  clocked_ = driver_ != nullptr && driver_->setMotionClock(this);
+}
+
+Supervisor::~Supervisor() {
+  // After this returns the driver's cycle no longer calls in (and no call is in flight).
+  if (clocked_) driver_->setMotionClock(nullptr);
 }
 
 void Supervisor::emitLocked(std::string code, std::string message, std::optional<double> value,
@@ -509,20 +515,45 @@ void Supervisor::tick(Clock::time_point now) {
     if (s.bus_saturated) emitLocked("BUS_SATURATED", s.bus_warning, s.cycle_rate_hz);
     else emitLocked("BUS_RECOVERED", "the serial bus carries the cycle rate asked again", s.cycle_rate_hz);
   }
+  if (!watchLocked(now, s) || clocked_) return;  // clocked: the driver's next frame steps
+  if (stepLocked(1.0 / config_.control_hz)) driver_->command(commanded_);
+}
+
+bool Supervisor::nextGoal(Clock::time_point now, double dt_s, std::array<double, 6>& goal) {
+  try {
+    std::lock_guard lock(mutex_);
+    if (shut_down_ || driver_ == nullptr) return false;
+    const dxl::ArmState s = driver_->state();
+    if (!watchLocked(now, s)) return false;
+    // A frame's step is for its own dt, up to 1.5 periods of the cycle the bus really runs
+    // (the measured rate when the bus is slower than asked): after a stall the arm resumes at
+    // speed from where it is commanded, instead of taking the lost time in one step.
+    const double period = s.cycle_rate_hz > 1 ? std::max(1.0 / config_.control_hz, 1.0 / s.cycle_rate_hz) : 1.0 / config_.control_hz;
+    const double cap = std::min(kMaxFrameDt, 1.5 * period);
+    const double dt = std::isfinite(dt_s) ? std::clamp(dt_s, 1e-4, cap) : 1.0 / config_.control_hz;
+    if (!stepLocked(dt)) return false;
+    goal = commanded_;
+    return true;
+  } catch (...) {
+    return false;  // on the driver's thread: nothing may escape; the frame keeps its goal
+  }
+}
+
+bool Supervisor::watchLocked(Clock::time_point now, const dxl::ArmState& s) {
   if (armed_ && (s.link != dxl::LinkState::connected || s.fault || s.needs_rearm)) {
     fault_hold_ = true;
     fault_reason_ = s.link != dxl::LinkState::connected ? "LINK_LOST" : s.fault ? "MOTOR_FAULT" : "MOTOR_REBOOTED";
     holdLocked(s.link != dxl::LinkState::connected ? "LINK_LOST" : "MOTOR_FAULT",
                fault_reason_ + (s.message.empty() ? "" : ": " + s.message) + "; holding, arm again to continue");
-    return;
+    return false;
   }
   if (!armed_) {
     // Disarmed, nothing is commanded: the reference for IK seeds and for the next arming is
     // where the motors are (they may be moved by hand with torque off).
     if (s.link == dxl::LinkState::connected) target_ = commanded_ = presentPositions(s);
-    return;
+    return false;
   }
-  if (estop_ || kind_ == TargetKind::none || stale_) return;
+  if (estop_ || kind_ == TargetKind::none || stale_) return false;
   if (kind_ == TargetKind::stream && deadman_ &&
       !(enable_held_ && now - enable_at_ <= std::chrono::duration<double>(config_.deadman_timeout_s))) {
     kind_ = TargetKind::none;
@@ -531,7 +562,7 @@ void Supervisor::tick(Clock::time_point now) {
     if (enable_held_) emitLocked("DEADMAN_TIMEOUT", "dead-man enable not refreshed within " +
                                                         std::to_string(config_.deadman_timeout_s) + " s: holding");
     enable_held_ = false;
-    return;
+    return false;
   }
   if (kind_ == TargetKind::stream && now - last_receive_ > std::chrono::duration<double>(config_.stale_timeout_s)) {
     stale_ = true;
@@ -539,12 +570,12 @@ void Supervisor::tick(Clock::time_point now) {
     target_ = commanded_;
     velocity_ = {};
     emitLocked("STALE_COMMAND", "no target for " + std::to_string(config_.stale_timeout_s) + " s: holding");
-    return;
+    return false;
   }
   // 1e-12 rad: a + (b - a) need not be b in floating point, so "reached" is to rounding.
   if (kind_ == TargetKind::move && maxAbsDiff(commanded_, target_) <= 1e-12) {
     kind_ = TargetKind::none;  // reached: the move is done, its deadline with it
-    return;
+    return false;
   }
   if (kind_ == TargetKind::move && now - last_receive_ > std::chrono::duration<double>(config_.move_timeout_s)) {
     kind_ = TargetKind::none;
@@ -553,9 +584,12 @@ void Supervisor::tick(Clock::time_point now) {
     target_ = commanded_;
     velocity_ = {};
     emitLocked("MOVE_TIMEOUT", "move not reached within " + std::to_string(config_.move_timeout_s) + " s: holding");
-    return;
+    return false;
   }
-  const double dt = 1.0 / config_.control_hz;
+  return true;
+}
+
+bool Supervisor::stepLocked(double dt) {
   const Joints<double> step = boundedStepLocked(dt);
   bool moved = false;
   for (std::size_t i = 0; i < 6; ++i) {
@@ -563,7 +597,7 @@ void Supervisor::tick(Clock::time_point now) {
     if (step[i] != 0.0) moved = true;
     commanded_[i] += step[i];
   }
-  if (moved) driver_->command(commanded_);
+  return moved;
 }
 
 void Supervisor::shutdownHold() {

@@ -144,6 +144,12 @@ class DxlArmDriver final : public ArmDriver {
   bool enableTorque(std::string& error) override { return request([this](std::string& e) { return doEnable(e); }, error); }
   bool disableTorque(std::string& error) override { return request([this](std::string& e) { return doDisable(e); }, error); }
   bool rebootFaulted(std::string& error) override { return request([this](std::string& e) { return doReboot(e); }, error); }
+  bool setMotionClock(MotionClock* clock) override {
+    std::lock_guard<std::mutex> lock(clock_mutex_);  // waits for a call in flight
+    clock_ = clock;
+    last_clock_call_ = {};
+    return true;
+  }
   void command(const Joints6& goal) override;
   void hold() override;
 
@@ -202,6 +208,11 @@ class DxlArmDriver final : public ArmDriver {
   Clock::time_point last_good_{};
   CycleMeter meter_;
   Clock::time_point warning_written_{};  // bus_warning's figures are renewed at most once a second
+
+  // The motion clock, asked once per cycle; its own lock, so that it may call into this driver.
+  std::mutex clock_mutex_;
+  MotionClock* clock_ = nullptr;
+  Clock::time_point last_clock_call_{};
 
   // Shared with callers.
   mutable std::mutex mutex_;
@@ -777,6 +788,20 @@ void DxlArmDriver::tryReconnect() {
 
 void DxlArmDriver::runCycle() {
   ++cycle_index_;
+  // One clock: the motion clock's step for this frame, with the time since the last frame (a
+  // saturated bus's 35 ms, or a late cycle's, rather than the nominal period), becomes the
+  // command this cycle sends.
+  {
+    std::lock_guard<std::mutex> lock(clock_mutex_);
+    if (clock_ != nullptr) {
+      const auto now = Clock::now();
+      const double dt = last_clock_call_ == Clock::time_point{} ? 1.0 / config_.cycle_hz
+                                                               : std::chrono::duration<double>(now - last_clock_call_).count();
+      last_clock_call_ = now;
+      Joints6 goal{};
+      if (clock_->nextGoal(now, dt, goal)) command(goal);
+    }
+  }
   std::optional<Joints6> command;
   bool hold = false;
   {

@@ -41,6 +41,11 @@ class FakeArmDriver : public dxl::ArmDriver {
     goals.push_back(goal);
     state_.goal = goal;
   }
+  // accept_clock: plays a driver with its own bus cycle (the test then calls the clock).
+  bool setMotionClock(dxl::MotionClock* c) override {
+    clock = c;
+    return accept_clock;
+  }
   bool rebootFaulted(std::string& error) override {
     std::lock_guard lock(mutex_);
     if (!state_.fault) {
@@ -92,6 +97,8 @@ class FakeArmDriver : public dxl::ArmDriver {
   std::vector<std::array<double, 6>> goals;
   int holds = 0;
   int reboots = 0;
+  bool accept_clock = false;
+  dxl::MotionClock* clock = nullptr;
   bool refuse_torque = false;
 
  private:

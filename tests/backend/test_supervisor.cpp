@@ -8,6 +8,7 @@
 
 #include "fake_arm_driver.hpp"
 #include "ik6r/forward.hpp"
+#include "ik6r/paper_protocol.hpp"
 #include "ik6r/server/pose_convert.hpp"
 #include "ik6r/server/state_message.hpp"
 
@@ -640,6 +641,52 @@ TEST_F(SupervisorTest, NearTheElbowAndShoulderSingularitiesTheirOwnJointsSlow) {
     }
     EXPECT_TRUE(warned);
   }
+}
+
+// One clock: with a driver that runs its own bus cycle, every frame asks the supervisor for
+// one step with that frame's dt. Under jitter, late frames and skipped cycles, no frame moves a
+// joint further than v_max * dt of that frame (capped at kMaxFrameDt after a stall), and the
+// supervisor's own tick sends nothing. (1.5 periods of the 100 Hz cycle: the fake driver reports
+// no measured rate.)
+TEST(OneClock, EveryFrameStepsAtMostVmaxTimesItsOwnDt) {
+  const ArmDescription arm = paperArmDescription();
+  test::FakeArmDriver driver;
+  driver.accept_clock = true;
+  driver.setPresent(kStart);
+  Supervisor sup(arm, &driver, {});
+  ASSERT_TRUE(sup.clockedByDriver());
+  ASSERT_EQ(driver.clock, &sup);
+  ASSERT_TRUE(sup.requestControl("a"));
+  ASSERT_TRUE(sup.arm("a").ok());
+  paper::Rng rng(3);
+  Clock::time_point now = Clock::now();
+  Joints<double> prev = kStart, target = kStart;
+  int frames = 0, skipped = 0;
+  for (int k = 0; k < 600; ++k) {
+    // Frames 4 to 16 ms apart, every 50th one 120 ms late (a stalled host or a busy bus).
+    double dt = rng.uniform(0.004, 0.016);
+    if (k % 50 == 49) {
+      dt = 0.12;
+      ++skipped;
+    }
+    now += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
+    // A target that keeps running ahead at joint 6's full speed (as the audit's stream did),
+    // within the lead bound, re-sent every frame so the stream is never stale.
+    target[5] = std::min(target[5] + 1.5 * dt, sup.commanded()[5] + 0.4);
+    target[0] = kStart[0] + 0.3 * std::sin(0.01 * k);
+    ASSERT_TRUE(sup.streamTarget("a", target, -1, now).ok()) << k;
+    sup.tick(now);  // the watchdogs only: no goal from here
+    std::array<double, 6> goal{};
+    if (!sup.nextGoal(now, dt, goal)) continue;
+    ++frames;
+    for (std::size_t i = 0; i < 6; ++i)
+      EXPECT_LE(std::fabs(goal[i] - prev[i]), arm.max_velocity[i] * std::min(dt, 1.5 * 0.01) * (1 + 1e-9) + 1e-12)
+          << "frame " << k << " joint " << i + 1 << " dt " << dt;
+    prev = goal;
+  }
+  EXPECT_GT(frames, 500);
+  EXPECT_EQ(skipped, 12);
+  EXPECT_EQ(driver.goalCount(), 0u);  // nothing through command() from the supervisor's own tick
 }
 
 TEST(ControlLoop, TicksUntilStopped) {

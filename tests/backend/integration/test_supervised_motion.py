@@ -142,6 +142,37 @@ class SupervisedMotion(MockServerTestCase):
                 self.assertIn("LINK_LOST", st["reasons"])
         asyncio.run(asyncio.wait_for(go(), 90))
 
+    def test_one_clock_no_frame_steps_more_than_one_bounded_step(self):
+        """One motion clock: joint 6 streamed at its full speed for 2 s. With two unsynchronised
+        clocks (supervisor ticks and bus cycles) some frames carried two supervisor steps
+        (2 x v_max x 10 ms). Now each frame is one step for its own dt, capped at 1.5 bus
+        periods: no frame on the line moves joint 6 more than v_max x 1.5 x the slowest bus
+        period seen (plus one encoder pulse)."""
+        start = self.state()["measured"]["position"]
+        vmax6 = self.info["limits"]["max_velocity"][5]
+        rates = []
+
+        async def go():
+            async with self.connect() as ws:
+                await self.take_control_and_arm(ws)
+                t0 = time.monotonic()
+                while time.monotonic() - t0 < 2.0:
+                    q = list(start)
+                    q[5] += vmax6 * (time.monotonic() - t0)
+                    await ws.send(json.dumps({"op": "joints", "joint_state": {"position": q}, "live": True}))
+                    if len(rates) < 40:
+                        rates.append(self.state()["link"]["cycle_rate_hz"])
+                    await asyncio.sleep(0.02)
+        asyncio.run(asyncio.wait_for(go(), 60))
+        frames = [(f["t"], f["goal_rad"]["6"]) for f in self.server.goal_frames()]
+        self.assertGreater(len(frames), 100)
+        slowest = min([r for r in rates if r > 1] or [100.0])
+        bound = vmax6 * 1.5 / min(slowest, 100.0) + 2 * 3.1416 / 303750
+        steps = [abs(b[1] - a[1]) for a, b in zip(frames, frames[1:])]
+        over = [s for s in steps if s > bound]
+        self.assertEqual(over, [], "frames over %.4f rad (slowest bus rate %.0f Hz)" % (bound, slowest))
+        self.assertGreater(max(steps), 0.5 * vmax6 * 0.01, "joint 6 should have moved at speed")
+
     def test_sigterm_while_streaming_holds_then_exits(self):
         """Fault matrix L9: SIGTERM while a live stream moves the arm: the arm holds first (at
         most one goal frame after the signal), every WebSocket closes with 1001, the server

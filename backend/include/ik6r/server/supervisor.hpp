@@ -109,12 +109,24 @@ struct SupervisorSnapshot {
   double handover_left_s = 0;          // until it is decided by the timeout rule
 };
 
-class Supervisor {
+// One clock: with a driver that runs its own bus cycle, the supervisor is that driver's motion
+// clock (dxl::MotionClock): every frame sent to the motors asks it for exactly one bounded step,
+// with the frame's own dt, so a late or missed cycle never doubles a step and no frame repeats
+// a goal the arm should have moved past. tick() then only runs the watchdogs. With a driver
+// that has no cycle (a test double), tick() also steps, at the nominal 1 / control_hz.
+class Supervisor : public dxl::MotionClock {
  public:
   using Clock = std::chrono::steady_clock;
 
   // driver may be null (no serial link: solve and show only).
   Supervisor(const ArmDescription& arm, dxl::ArmDriver* driver, SupervisorConfig config = {});
+  ~Supervisor() override;
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+  // The longest dt one frame's step is computed for (also never more than 1.5 periods of the
+  // cycle the bus runs): after a stall the arm resumes at speed from where it is commanded, it
+  // does not jump by the time it lost.
+  static constexpr double kMaxFrameDt = 0.05;  // s
 
   // Control ownership. A client is a WebSocket session id or "rest" (or an X-Ik6r-Client name).
   bool requestControl(const std::string& client);
@@ -156,8 +168,13 @@ class Supervisor {
   // Checks that a target would be accepted now, without changing anything (for 409/423 first).
   Verdict mayCommand(const std::string& client) const;
 
-  // One control cycle at `now`: watchdogs, then one bounded step towards the target.
+  // One control cycle at `now`: the watchdogs, then (without a motion-clocked driver) one
+  // bounded step towards the target.
   void tick(Clock::time_point now);
+  // dxl::MotionClock, public for tests that play the driver's cycle: one bounded step for a
+  // frame sent at `now`, dt_s after the previous one (capped at kMaxFrameDt).
+  bool nextGoal(Clock::time_point now, double dt_s, std::array<double, 6>& goal) override;
+  bool clockedByDriver() const noexcept { return clocked_; }
   // Shutdown: hold where the arm is and refuse everything afterwards.
   void shutdownHold();
 
@@ -202,6 +219,11 @@ class Supervisor {
   bool move_timed_out_ = false;  // the last move hit its deadline (a reason in the snapshot until the next command)
   Verdict jumpGuardLocked(const Joints<double>& q, const Joints<double>& reference, const char* what);
   void singularityScaleLocked(Joints<double>& step, double dt);
+  // The watchdogs at `now` (faults, dead-man, stale, move deadline); true when a step may follow.
+  bool watchLocked(Clock::time_point now, const dxl::ArmState& s);
+  // One bounded step of dt; true when the commanded joints moved.
+  bool stepLocked(double dt);
+  bool clocked_ = false;  // the driver's cycle asks nextGoal() for every frame
   // Why the arm is disarmed when no fault holds it (CONTROLLER_GONE, CONTROL_RELEASED,
   // DISARMED, MOTOR_REBOOTED ...): a reason in the snapshot until the next arming, so that
   // every disarm says why; empty only before the first arming.

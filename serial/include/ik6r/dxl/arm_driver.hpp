@@ -4,6 +4,7 @@
 //
 // CONTRACT shared by serial/ (implements it) and backend/ (uses it). Change it only together.
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -77,9 +78,29 @@ struct ArmState {
                                        // asked (57,600 baud, 35 ms a cycle on the wire)"; else ""
 };
 
+// The motion clock of an arm (the supervisor): when a driver has one, every cycle asks it for
+// the goal of the frame about to be sent, with the time since the previous cycle, so that the
+// arm takes exactly one bounded step per frame on the bus, on the bus's own clock. Called on
+// the driver's cycle thread with none of the driver's locks held; it may call state(), hold()
+// and command() (which is how a goal it returns is applied).
+class MotionClock {
+ public:
+  virtual ~MotionClock() = default;
+  // The goal for this frame, or false for none (the last goal stays).
+  virtual bool nextGoal(std::chrono::steady_clock::time_point now, double dt_s, std::array<double, 6>& goal) = 0;
+};
+
 class ArmDriver {
  public:
   virtual ~ArmDriver() = default;
+
+  // Sets (or, with nullptr, removes) the motion clock; returns when no call of the previous
+  // one is in flight. False: this driver has no cycle of its own (the caller then steps the
+  // arm itself through command()).
+  virtual bool setMotionClock(MotionClock* clock) {
+    (void)clock;
+    return false;
+  }
 
   // Opens the port, pings every ID, checks model numbers, writes Return Delay Time 0 and the
   // position limits (torque off), reads present positions and sets goal := present, then
