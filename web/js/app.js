@@ -34,7 +34,7 @@ const mark = (name) => { try { performance.mark(`ik6r:${name}`); } catch { /* no
 mark('modules-evaluated');
 
 // Read-only figures for the e2e measurements (first render, frame times, input->ghost latency).
-const stats = { firstArmRenderMs: null, nextFrameAfterArmMs: null, renders: [], latencies: [], ikReplies: 0, badMessages: [] };
+const stats = { firstArmRenderMs: null, nextFrameAfterArmMs: null, renders: [], latencies: [], ikReplies: 0, badMessages: [], sendTicks: 0, skippedFrames: 0 };
 
 const page = {
   robot: null, arm: null, names: null,
@@ -42,7 +42,10 @@ const page = {
   target: { x: 0.5, y: 0, z: 0.5, roll: 0, pitch: 0, yaw: 0 },
   targetPose: null,
   targetTouched: false,
-  ik: null, chosen: -1, lockedBranch: null, ikSeq: 0, ikDirty: false, drawnSeq: 0,
+  ik: null, chosen: -1, lockedBranch: null, ikSeq: 0, ikDirty: false, drawnSeq: 0, shownSeq: 0,
+  // drawnSeq: the newest reply on screen, view and panels; the panels are redrawn from frame()
+  // (panelsDirty, fieldsDirty), at most every PANEL_PERIOD_MS during a drag.
+  panelsDirty: false, fieldsDirty: false,
   state: null, lastStateAt: null, drawnMeasured: null,
   you: false, owner: null, ownerName: null, session: null,
   // This client's name (localStorage NAME_KEY; sent with `identify` on every connect), the
@@ -156,9 +159,12 @@ function refreshDeadman(now) {
 // still). The dead-man button gates everything: held, each poll with an axis out of its rest is
 // one jog (the jog keys' path, bounded per message); axes back at rest, or the button
 // released, end a live jog with jog_stop, and a released button releases the enable.
+// getGamepads costs about a millisecond a call in Chromium: with no pad seen it is asked once
+// a second (and at once on a gamepadconnected event), with one every PAD_POLL_MS.
 let lastPadPoll = -Infinity;
+window.addEventListener('gamepadconnected', () => { lastPadPoll = -Infinity; });
 function pollGamepad(now) {
-  if (now - lastPadPoll < PAD_POLL_MS) return;
+  if (now - lastPadPoll < (page.pad ? PAD_POLL_MS : 1000)) return;
   lastPadPoll = now;
   let pad = null;
   try { pad = navigator.getGamepads ? firstPad(navigator.getGamepads()) : null; } catch { pad = null; }
@@ -301,9 +307,16 @@ function clampAxis(key, v) {
   return Math.min(hi, Math.max(lo, v));
 }
 
+// The sliders' widths, kept by a ResizeObserver: reading clientWidth while a drag rewrites the
+// fields forced a layout per frame.
+const sliderWidths = {};
+const sliderObserver = typeof ResizeObserver === 'function'
+  ? new ResizeObserver((entries) => { for (const e of entries) sliderWidths[e.target.id] = e.contentRect.width; }) : null;
 function recentreSlider(key, kind) {
   const slider = $(`slider-${key}`);
-  const half = Math.max(SLIDER_HALF_SPAN[kind], (Math.max(120, slider.clientWidth || 200) / 2) * SLIDER_PER_PX[kind]);
+  if (sliderObserver && !(slider.id in sliderWidths)) { sliderObserver.observe(slider); sliderWidths[slider.id] = slider.clientWidth; }
+  const width = sliderObserver ? sliderWidths[slider.id] : slider.clientWidth;
+  const half = Math.max(SLIDER_HALF_SPAN[kind], (Math.max(120, width || 200) / 2) * SLIDER_PER_PX[kind]);
   const v = page.target[key];
   const min = String(v - half), max = String(v + half);
   if (slider.min !== min) slider.min = min;
@@ -371,7 +384,7 @@ function targetFromGizmo() {
   const rpy = quatToRpy(pose.orientation, page.target);
   Object.assign(page.target, { x: pose.position.x, y: pose.position.y, z: pose.position.z }, rpy);
   page.targetPose = parsePose(pose);
-  refreshTargetFields();
+  page.fieldsDirty = true;  // the six fields once per frame, not per pointer event
   submitTarget();
 }
 
@@ -702,8 +715,38 @@ function onIk(msg) {
   }
   page.chosen = chosen;
   if (page.lockedBranch !== null && $('branch-lock').checked === false) page.lockedBranch = null;
+  // The live keepalive's replies (50 a second with the pointer held still) are the drawn one
+  // again: nothing to redraw.
+  if (!replyChanged(msg, chosen)) {
+    // The screen already shows what this input asked for: its latency ends with the reply.
+    if (inputAt !== null) { stats.latencies.push(now - inputAt); if (stats.latencies.length > 2000) stats.latencies.shift(); }
+    page.shownSeq = page.ikSeq;
+    if (!page.ikDirty && !page.panelsDirty) page.drawnSeq = page.ikSeq;
+    return;
+  }
   page.ikDirty = true;
   if (inputAt !== null) page.pendingLatencyInput = page.pendingLatencyInput ?? inputAt;
+}
+
+// What the last drawn reply showed: the 8 slots' joints, validity, the chosen slot, reach
+// and whether it was accepted. Compared in place (no allocation per reply).
+const drawnQ = new Float64Array(48).fill(NaN);
+let drawnSig = -1;
+function replyChanged(msg, chosen) {
+  const sols = Array.isArray(msg.solutions) ? msg.solutions : [];
+  let changed = sols.length !== 8;
+  let sig = chosen + 16 * (msg.accepted === true ? 1 : msg.accepted === false ? 2 : 3) + 64 * (msg.workspace && msg.workspace.reachable === false ? 1 : 0)
+    + 128 * (Array.isArray(msg.warnings) ? msg.warnings.length : 0);
+  for (let i = 0; i < sols.length && i < 8; ++i) {
+    const p = sols[i].joint_state && sols[i].joint_state.position;
+    if (sols[i].valid) sig += 4096 * (1 << i);
+    for (let j = 0; j < 6; ++j) {
+      const v = p ? p[j] : NaN;
+      if (!(Math.abs(v - drawnQ[6 * i + j]) <= 1e-9)) { changed = true; drawnQ[6 * i + j] = v; }
+    }
+  }
+  if (sig !== drawnSig) { changed = true; drawnSig = sig; }
+  return changed;
 }
 
 function drawIk() {
@@ -734,11 +777,9 @@ function drawIk() {
   const reachable = !msg.workspace || msg.workspace.reachable !== false;
   view.setApproximate(!reachable && msg.approximate_pose ? msg.approximate_pose : null, page.targetPose);
 
-  renderSolutionTable();
-  renderWarnings();
-  refreshJointValues();
+  page.panelsDirty = true;  // the table, warnings and joints: at most PANEL_PERIOD_MS apart (frame())
   setText($('solve-time'), Number.isFinite(msg.solve_us) ? `solved in ${msg.solve_us.toFixed(0)} µs${msg.accepted === false && page.live ? ' · not accepted' : ''}` : '');
-  page.drawnSeq = page.ikSeq;
+  page.shownSeq = page.ikSeq;  // drawnSeq once the panels show it too (frame())
 }
 
 // Slot flags in a few words: "near_wrist_singularity" -> "near wrist".
@@ -867,7 +908,8 @@ function onState(msg) {
   const meas = positionsInArmOrder(msg.measured);
   if (meas) {
     // Redraw only on motion: a still arm at 50 states/s must not cost 50 frames/s.
-    if (!page.drawnMeasured || meas.some((v, i) => Math.abs(v - page.drawnMeasured[i]) > 1e-6)) {
+    // 1e-4 rad: 0.1 mm at 1 m, under a pixel; the encoder's last bit does not cost frames.
+    if (!page.drawnMeasured || meas.some((v, i) => Math.abs(v - page.drawnMeasured[i]) > 1e-4)) {
       view.setMeasured(linkPoints(page.arm, meas));
       page.drawnMeasured = meas;
     }
@@ -894,8 +936,7 @@ function onState(msg) {
   serial.dataset.state = link.state === 'connected' ? 'connected' : link.state ? 'lost' : '';
   serial.title = link.message || 'serial link to the motors';
   refreshControl();
-  refreshJointValues();
-  renderWarnings();  // also when the state's warnings went away (it redraws only on a change)
+  page.panelsDirty = true;  // joints and warnings (also when the state's warnings went away)
 }
 
 // The name goes out on every connect (hello) and whenever it is changed.
@@ -1062,15 +1103,29 @@ function command(op) {
 }
 
 // ---------------------------------------------------------------- loops
+const PANEL_PERIOD_MS = 100;
+let lastPanels = -Infinity;
 function frame() {
   requestAnimationFrame(frame);
   if (stats.firstArmRenderMs !== null && stats.nextFrameAfterArmMs === null) { stats.nextFrameAfterArmMs = performance.now(); mark('next-frame-after-arm'); }
   if (page.ikDirty && page.arm) drawIk();
-  if (!view || !(view.dirty || view.dragging)) return;
+  // The panels' texts follow at most every PANEL_PERIOD_MS: a software-rastered page repaints
+  // every panel it touches, and during a drag that, not the 3D view, was what a frame cost.
+  const now = performance.now();
+  const dragging = view && (view.dragging || Object.keys(sliderDrag).length > 0);
+  if ((page.fieldsDirty || page.panelsDirty) && (!dragging || now - lastPanels >= PANEL_PERIOD_MS)) {
+    lastPanels = now;
+    if (page.fieldsDirty) { page.fieldsDirty = false; refreshTargetFields(); }
+    if (page.panelsDirty) { page.panelsDirty = false; renderSolutionTable(); renderWarnings(); refreshJointValues(); }
+  }
+  if (!page.panelsDirty) page.drawnSeq = page.shownSeq;
+  // Only what changed is drawn: a gizmo held still, a still arm, no new reply: no frame.
+  if (!view || !view.dirty) { stats.skippedFrames += 1; return; }
   view.render();
   const t = performance.now();
-  stats.renders.push(t);
-  if (stats.renders.length > 600) stats.renders.splice(0, stats.renders.length - 600);
+  // A ring of the last 600 frame times (no allocation per frame).
+  if (stats.renders.length < 600) stats.renders.push(t);
+  else { stats.renders.copyWithin(0, 1); stats.renders[599] = t; }
   if (stats.firstArmRenderMs === null && view.solid.visible) {
     stats.firstArmRenderMs = t;
     mark('first-arm-frame');
@@ -1083,13 +1138,25 @@ function frame() {
   }
 }
 
-let lastPlot = 0;
-function tick() {
+// The live stream, paced by its own timer, not by the animation frames or the input events:
+// while live, the newest target goes out every STREAM_PERIOD_MS (50 Hz), a new one or the last
+// one again (the keepalive: a pointer held still on the gizmo or a slider never lets the
+// server's 150 ms stale hold trip). Preview sends at once (one in flight), for the ghosts.
+const STREAM_PERIOD_MS = 20;
+function streamTick() {
   const now = performance.now();
   pollGamepad(now);
   refreshDeadman(now);
   // No target keepalive during a live jog stream: the jogs are the stream (see jogging).
-  coalescer.tick(now, page.live && !page.jog.live ? page.staleTimeoutS * 1000 / 4 : null);
+  const streaming = page.live && !page.jog.live;
+  coalescer.pace(page.live ? Math.min(STREAM_PERIOD_MS, page.staleTimeoutS * 1000 / 4) : null);
+  coalescer.tick(now, streaming ? Math.min(STREAM_PERIOD_MS, page.staleTimeoutS * 1000 / 4) : null);
+  stats.sendTicks += 1;
+}
+
+let lastPlot = 0;
+function tick() {
+  const now = performance.now();
   if (now - lastPlot > 100) {
     lastPlot = now;
     setText($('state-age'), page.lastStateAt === null ? '—' : formatMs((now - page.lastStateAt) / 1000));
@@ -1299,7 +1366,8 @@ async function main() {
   bindCamera();
   // The first frame is the arm's: nothing is drawn before the robot is known.
   requestAnimationFrame(frame);
-  setInterval(tick, 20);
+  setInterval(streamTick, STREAM_PERIOD_MS);
+  setInterval(tick, 50);
   window.addEventListener('pagehide', () => refreshDeadman(performance.now()));
   document.addEventListener('visibilitychange', () => refreshDeadman(performance.now()));
   setInterval(() => { if (conn && connected()) conn.send(pingMessage(newId('p'), performance.now())); }, 1000);

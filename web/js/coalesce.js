@@ -2,6 +2,9 @@
 // inputs overwrite one pending slot (only the newest matters). A reply, or a reply timeout,
 // releases the next one. In live mode the last target is re-sent as a keepalive before the
 // server's stale-command timeout would hold the arm.
+// Paced (live): sends go out at most once per period, from the caller's timer (tick), not from
+// the input events; with the keepalive at the same period that is a steady stream, the newest
+// target each period, whatever the input or the frame rate does.
 export class TargetCoalescer {
   // send(target, seq) puts it on the wire; it returns false if it could not, 'noreply' when
   // the server sends no reply for this kind of message (then nothing waits for one).
@@ -15,7 +18,13 @@ export class TargetCoalescer {
     this.last = null;          // last target sent, for the keepalive
     this.lastSentAt = -Infinity;
     this.inputTimes = new Map();  // seq -> time of the input it answers (latency figures)
+    this.paceMs = null;           // null: send at once (preview); else at most one per period
   }
+
+  // A timer's ticks come a little early or late: a send is due once 3/4 of the period passed,
+  // so a tick that is a millisecond early does not skip a whole period.
+  pace(ms) { this.paceMs = ms > 0 ? ms : null; }
+  due(now) { return this.paceMs === null || now - this.lastSentAt >= this.paceMs * 0.75; }
 
   submit(target, now) {
     if (this.pending === null) this.pendingSince = now;
@@ -25,7 +34,7 @@ export class TargetCoalescer {
 
   flush(now) {
     if (this.inflight && now - this.inflight.sentAt > this.replyTimeoutMs) this.inflight = null;
-    if (this.inflight || this.pending === null) return;
+    if (this.inflight || this.pending === null || !this.due(now)) return;
     const seq = ++this.seq;
     const target = this.pending;
     const sent = this.send(target, seq);
@@ -55,7 +64,7 @@ export class TargetCoalescer {
   // server's stale-command timeout hold the arm. null turns the keepalive off.
   tick(now, keepaliveMs) {
     this.flush(now);
-    if (keepaliveMs == null || now - this.lastSentAt < keepaliveMs) return;
+    if (keepaliveMs == null || !this.due(now) || now - this.lastSentAt < keepaliveMs * (this.paceMs === null ? 1 : 0.75)) return;
     if (this.pending === null && this.last === null) return;
     if (this.pending === null) {
       this.pending = this.last;

@@ -232,11 +232,21 @@ export class ArmView {
   layoutLabels() {
     const { w, h } = this.size;
     const items = [];
-    const box = this.container.getBoundingClientRect();
-    // Kept clear: the view's own tools and status overlay (children of the container).
-    const obstacles = [...this.container.querySelectorAll(':scope > .view-top > *, :scope > .legend, :scope > #banner:not([hidden])')]
-      .map((el) => el.getBoundingClientRect()).filter((r) => r.width > 0)
-      .map((r) => ({ x: r.left - box.left, y: r.top - box.top, w: r.width, h: r.height }));
+    // Kept clear: the view's own tools and status overlay (children of the container). Their
+    // boxes are read only after one of them changed size (a ResizeObserver): reading them on
+    // every frame forced a layout of the whole page per frame while the panels' texts change.
+    if (!this.overlayBoxes) {
+      const box = this.container.getBoundingClientRect();
+      const els = [...this.container.querySelectorAll(':scope > .view-top > *, :scope > .legend, :scope > #banner')];
+      if (!this.overlayObserver) {
+        this.overlayObserver = new ResizeObserver(() => { this.overlayBoxes = null; this.dirty = true; });
+        for (const el of els) this.overlayObserver.observe(el);
+        this.overlayObserver.observe(this.container);
+      }
+      this.overlayBoxes = els.filter((el) => !el.hidden).map((el) => el.getBoundingClientRect()).filter((r) => r.width > 0)
+        .map((r) => ({ x: r.left - box.left, y: r.top - box.top, w: r.width, h: r.height }));
+    }
+    const obstacles = this.overlayBoxes.slice();
     // The chosen arm is kept clear too (boxes every 10 px along its projected links: a
     // straight line projects to a straight line): the labels go beside it.
     if (this.solid.visible && this.solid.points) {

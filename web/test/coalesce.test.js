@@ -101,3 +101,26 @@ test('a failed send does not burn a sequence number', () => {
   c.flush(2);
   assert.deepEqual(seqs, [1]);
 });
+
+test('paced: inputs wait for the period; the keepalive makes it a steady stream', () => {
+  const { c, sent } = harness();
+  c.pace(20);
+  c.submit('a', 0);
+  assert.deepEqual(sent.map((s) => s.t), ['a']);
+  c.reply(1, 2);
+  c.submit('b', 3);
+  c.submit('c', 5);
+  assert.equal(sent.length, 1, 'nothing before the period');
+  c.tick(14, 20);
+  assert.equal(sent.length, 1);
+  c.tick(16, 20);  // 3/4 of the period: due (a timer tick a little early)
+  assert.deepEqual(sent.map((s) => s.t), ['a', 'c']);
+  // Nothing new, no reply: the newest target again each period.
+  c.tick(36, 20);
+  c.tick(56, 20);
+  assert.deepEqual(sent.map((s) => s.t), ['a', 'c', 'c', 'c']);
+  c.pace(null);
+  c.submit('d', 57);
+  c.reply(Infinity, 57);
+  assert.equal(sent.at(-1).t, 'd', 'unpaced: at once');
+});
