@@ -87,7 +87,7 @@ run('bench live control', async () => {
     const raf = window.__raf.filter((t) => t >= start);
     const sends = window.__sent.filter((e) => e[0] >= start && e[2]).map((e) => e[0]);
     const gaps = sends.slice(1).map((t, i) => t - sends[i]);
-    return { resizes: window.__resizes, secs: (now - start) / 1000, renders: renders.length, raf: raf.length, lat: s.latencies.slice(), gaps, sends: sends.length, live: window.ik6r.page.live };
+    return { scale: window.ik6r.view.dragScale, resizes: window.__resizes, secs: (now - start) / 1000, renders: renders.length, raf: raf.length, lat: s.latencies.slice(), gaps, sends: sends.length, live: window.ik6r.page.live };
   }, t0);
   if (cdp) {
     // Self time by function over the drag (IK6R_BENCH_PROFILE=1): where the main thread goes.
@@ -106,6 +106,8 @@ run('bench live control', async () => {
   await page.mouse.up();
   // The same live stream without the browser's input path: the target moved from a 60 Hz
   // timer in the page (as a slider's input event does), to see what the input dispatch costs.
+  // IK6R_BENCH_HIDE=selector: hide part of the page for this run (what does it cost?).
+  if (process.env.IK6R_BENCH_HIDE) await page.addStyleTag({ content: `${process.env.IK6R_BENCH_HIDE} { display: none !important; }` });
   const prog = await page.evaluate((ms) => new Promise((resolve) => {
     const s = window.ik6r.stats, p = window.ik6r.page;
     s.latencies.length = 0;
@@ -122,6 +124,21 @@ run('bench live control', async () => {
       }
     }, 1000 / 60);
   }), DRAG_MS);
+  // The page's own scene drawn every animation frame with nothing else going on (no IK, no
+  // panels): the view's floor on this machine.
+  const sceneOnly = await page.evaluate((ms) => new Promise((resolve) => {
+    const v = window.ik6r.view;
+    let n = 0;
+    const t0 = performance.now();
+    const loop = () => {
+      if (performance.now() - t0 > ms) { resolve(n / ((performance.now() - t0) / 1000)); return; }
+      v.target.position.x += 0.0001 * Math.sin(n);
+      v.render();
+      n += 1;
+      requestAnimationFrame(loop);
+    };
+    requestAnimationFrame(loop);
+  }), 3000);
   const server_state = await fetch(`${server.url}/api/v1/state`).then((r) => r.json());
 
   // The floor: three.js alone in this browser, a canvas the view's size.
@@ -163,13 +180,14 @@ run('bench live control', async () => {
     ['live drag: animation frames /s (browser)', f1(d.raf / d.secs)],
     ['input -> ghost on screen p50 / p95 ms', `${f1(percentile(d.lat, 50))} / ${f1(percentile(d.lat, 95))} (n ${d.lat.length})`],
     ['live sends /s', f1(d.sends / d.secs)],
-    ['view canvas resized during the drag', String(d.resizes)],
+    ['view canvas resized during the drag; resolution at its end', `${d.resizes}; ${d.scale}`],
     ['send interval p50 / p95 / max ms', `${f1(percentile(d.gaps, 50))} / ${f1(percentile(d.gaps, 95))} / ${f1(d.gaps.length ? Math.max(...d.gaps) : NaN)}`],
     ['gizmo held still 1 s: frames drawn / animation frames', `${still.renders} / ${still.frames}`],
     ['gizmo held still 1 s: live sends', String(still.sends)],
     ['still live after the drag; server stale holds', `${d.live}; ${server_state.counters.stale_holds}`],
     ['target moved by a 60 Hz timer (no input events): frames drawn /s', f1(prog.fps)],
     ['  its input -> ghost p50 / p95 ms', `${f1(percentile(prog.lat, 50))} / ${f1(percentile(prog.lat, 95))} (n ${prog.lat.length})`],
+    ['the page\'s scene alone, drawn every frame: fps', f1(sceneOnly)],
     ['floor: empty three.js scene fps', f1(floor.empty)],
     ['floor: a cube turning every frame fps', f1(floor.cube)],
   ];

@@ -116,6 +116,12 @@ export class ArmView {
     canvas.height = Math.floor(Math.max(1, container.clientHeight) * pixelRatio);
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(pixelRatio);
+    this.basePixelRatio = pixelRatio;
+    // Adaptive resolution during a drag (render()): 1, 0.75 or 0.5 of basePixelRatio.
+    this.dragScale = 1;
+    this.dragFrames = new Float64Array(8);
+    this.dragFrameCount = 0;
+    this.lastRenderAt = -Infinity;
     this.renderer.setClearColor(0x1b1f24);
     container.appendChild(this.renderer.domElement);
     // The slot labels: HTML boxes over the canvas, placed by layoutLabels (web/js/labels.js)
@@ -319,6 +325,8 @@ export class ArmView {
     this.scene.add(this.gizmo.getHelper());
     this.gizmo.addEventListener('dragging-changed', (e) => {
       this.dragging = e.value;
+      this.dragFrameCount = 0;
+      if (!e.value) this.setDragScale(1);  // released: the full resolution again
       this.orbit.enabled = !e.value;
     });
     this.gizmo.addEventListener('change', () => { this.dirty = true; });
@@ -538,7 +546,29 @@ export class ArmView {
     this.dirty = true;
   }
 
+  // Where drawing is slow (a software renderer: SwiftShader on a shared 2-core machine drew this
+  // scene at about 24 fps, bound by the pixels it fills, 45 fps at half the resolution), a drag
+  // that cannot keep 50 fps draws at a lower resolution until it ends: each 8 frames whose
+  // median interval is over 20 ms take the next step down (0.75, 0.5). A GPU never steps down.
+  setDragScale(k) {
+    if (k === this.dragScale) return;
+    this.dragScale = k;
+    this.renderer.setPixelRatio(this.basePixelRatio * k);  // three resizes the drawing buffer itself
+    this.dirty = true;
+  }
+
+  noteDragFrame(now) {
+    const dt = now - this.lastRenderAt;
+    this.lastRenderAt = now;
+    if (!this.dragging || dt > 200) return;  // a pause in the drag is not a slow frame
+    this.dragFrames[this.dragFrameCount++ % 8] = dt;
+    if (this.dragFrameCount < 8 || this.dragFrameCount % 8 !== 0 || this.dragScale <= 0.5) return;
+    const sorted = Array.from(this.dragFrames).sort((a, b) => a - b);
+    if ((sorted[3] + sorted[4]) / 2 > 20) this.setDragScale(this.dragScale - 0.25);
+  }
+
   render() {
+    this.noteDragFrame(performance.now());
     this.renderer.render(this.scene, this.camera);
     this.layoutLabels();
     this.dirty = false;
