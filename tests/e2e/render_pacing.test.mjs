@@ -52,9 +52,10 @@ run('only changes are drawn; a held control streams on', async () => {
     assert.equal(after.last, before.last, `${vp.name}: 30 animation frames with the gizmo held still drew nothing`);
 
     // Live with the pointer still held on the gizmo: the stream keeps itself alive.
-    const stale0 = (await state()).counters.stale_holds;
     await armAndGoLive(page);
     await until('the server streams', async () => (await state()).live, STEP_MS);
+    // Counted from here: arming and turning live on are not the held control.
+    const stale0 = (await state()).counters.stale_holds;
     await new Promise((r) => setTimeout(r, 1500));  // held still, as an operator would
     const s = await state();
     const target = await page.evaluate(() => window.ik6r.page.targetPose.position);
