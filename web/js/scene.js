@@ -326,7 +326,9 @@ export class ArmView {
     this.gizmo.addEventListener('dragging-changed', (e) => {
       this.dragging = e.value;
       this.dragFrameCount = 0;
-      if (!e.value) this.setDragScale(1);  // released: the full resolution again
+      // Released: the full resolution again; the next drag starts where this one ended (a
+      // slow machine stays slow), without 8 slow frames to find out again.
+      if (!e.value) { this.nextDragScale = this.dragScale; this.setDragScale(1); } else this.setDragScale(this.nextDragScale || 1);
       this.orbit.enabled = !e.value;
     });
     this.gizmo.addEventListener('change', () => { this.dirty = true; });
