@@ -512,7 +512,7 @@ TEST_F(SupervisorTest, DeadManHoldsOnReleaseAndOnAMissedRefresh) {
   EXPECT_TRUE(off.deadman);
   EXPECT_FALSE(off.enabled);
 
-  // Held again: moves; the stream goes on but the enable is not refreshed: holds at 0.25 s.
+  // Held again: moves; the stream goes on but the enable is not refreshed: holds at 0.5 s.
   ASSERT_TRUE(sup->enable("a", true, t).ok());
   const Clock::time_point enabled_at = t;
   for (int i = 0; i < 60; ++i) {
@@ -527,7 +527,7 @@ TEST_F(SupervisorTest, DeadManHoldsOnReleaseAndOnAMissedRefresh) {
   for (const auto& e : sup->takeEvents()) timeout_event = timeout_event || e.code == "DEADMAN_TIMEOUT";
   EXPECT_TRUE(timeout_event);
   EXPECT_EQ(sup->streamTarget("a", offset(0.3), -1, t).refusal, Refusal::deadman);
-  EXPECT_GE(t - enabled_at, std::chrono::milliseconds(250));
+  EXPECT_GE(t - enabled_at, std::chrono::milliseconds(500));
 
   // Required by configuration: refused until the first enable.
   config.require_deadman = true;

@@ -32,7 +32,7 @@ struct SupervisorConfig {
   // always with require_deadman, streamed targets move the arm only while the enable is held
   // and refreshed at least every deadman_timeout_s; a release holds at once.
   bool require_deadman = false;
-  double deadman_timeout_s = 0.25;
+  double deadman_timeout_s = 0.5;  // a page that stops running; the stale hold (0.15 s) covers a silent stream
   // Near a singularity only the joints whose rates blow up there are slowed (wrist: joints 4
   // and 6 with |sin phi5|; elbow: joints 2 and 3 with the distance from stretched or folded;
   // shoulder: joint 1 with the wrist point's distance from axis 1). Their speed limit scales
