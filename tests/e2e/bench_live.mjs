@@ -8,7 +8,7 @@
 //   IK6R_BENCH_PROFILE=1 prints the main thread's self time by function; IK6R_E2E_URL=... runs
 //   against a server already up, e.g. one serving an older web/ to compare)
 import os from 'node:os';
-import { run, startServer, launchBrowser, armAndGoLive, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, armAndGoLive, grabGizmo, STEP_MS } from './lib/harness.mjs';
 import { openAt } from './lib/viewports.mjs';
 import { percentile } from '../../web/js/history.js';
 
@@ -16,25 +16,6 @@ const DRAG_MS = Number(process.env.IK6R_BENCH_DRAG_MS || 4000);
 const MOVE_HZ = Number(process.env.IK6R_BENCH_MOVE_HZ ?? 0);
 const [W, H] = (process.env.IK6R_BENCH_VP || '1280x800').split('x').map(Number);
 const f1 = (v) => (Number.isFinite(v) ? v.toFixed(1) : '—');
-
-async function grabGizmo(page) {
-  for (let attempt = 0; attempt < 8; ++attempt) {
-    const p = await page.evaluate(() => {
-      const v = window.ik6r.view;
-      v.render();
-      const q = v.target.position.clone().project(v.camera);
-      const r = v.renderer.domElement.getBoundingClientRect();
-      return { x: r.left + (q.x + 1) / 2 * r.width, y: r.top + (1 - q.y) / 2 * r.height };
-    });
-    await page.mouse.move(p.x, p.y);
-    await page.mouse.move(p.x + 1, p.y + 1);
-    await page.mouse.down();
-    if (await page.evaluate(() => window.ik6r.view.dragging)) return p;
-    await page.mouse.up();
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error('the gizmo drag did not engage');
-}
 
 run('bench live control', async () => {
   const server = await startServer();

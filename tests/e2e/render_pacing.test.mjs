@@ -6,7 +6,7 @@
 // The figures (fps, input -> ghost, send intervals) come from tests/e2e/bench_live.mjs.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { run, startServer, launchBrowser, screenshotDir, getJson, until, armAndGoLive, leaveLiveAndDisarm, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, screenshotDir, getJson, until, armAndGoLive, leaveLiveAndDisarm, grabGizmo, STEP_MS } from './lib/harness.mjs';
 import { VIEWPORTS, openAt, inViewport } from './lib/viewports.mjs';
 
 const frames = (page, n) => page.evaluate((k) => new Promise((resolve) => {
@@ -14,25 +14,6 @@ const frames = (page, n) => page.evaluate((k) => new Promise((resolve) => {
   const step = () => { if (--left <= 0) resolve(); else requestAnimationFrame(step); };
   requestAnimationFrame(step);
 }), n);
-
-async function grabGizmo(page) {
-  for (let attempt = 0; attempt < 8; ++attempt) {
-    const p = await page.evaluate(() => {
-      const v = window.ik6r.view;
-      v.render();
-      const q = v.target.position.clone().project(v.camera);
-      const r = v.renderer.domElement.getBoundingClientRect();
-      return { x: r.left + (q.x + 1) / 2 * r.width, y: r.top + (1 - q.y) / 2 * r.height };
-    });
-    await page.mouse.move(p.x, p.y);
-    await page.mouse.move(p.x + 1, p.y + 1);
-    await page.mouse.down();
-    if (await page.evaluate(() => window.ik6r.view.dragging)) return p;
-    await page.mouse.up();
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error('the gizmo drag did not engage');
-}
 
 run('only changes are drawn; a held control streams on', async () => {
   const server = await startServer();
@@ -56,11 +37,25 @@ run('only changes are drawn; a held control streams on', async () => {
     await until('the server streams', async () => (await state()).live, STEP_MS);
     // Counted from here: arming and turning live on are not the held control.
     const stale0 = (await state()).counters.stale_holds;
+    // How long the page's main thread went without running a timer meanwhile: a machine that
+    // starves the browser for longer than the server's stale timeout holds the arm by design,
+    // whatever the page does, so only a page that kept running must not have tripped it.
+    await page.evaluate(() => {
+      const probe = { last: performance.now(), max: 0 };
+      probe.id = setInterval(() => { const n = performance.now(); probe.max = Math.max(probe.max, n - probe.last); probe.last = n; }, 10);
+      window.ik6rGapProbe = probe;
+    });
     await new Promise((r) => setTimeout(r, 1500));  // held still, as an operator would
+    const starvedMs = await page.evaluate(() => { clearInterval(window.ik6rGapProbe.id); return window.ik6rGapProbe.max; });
     const s = await state();
     const target = await page.evaluate(() => window.ik6r.page.targetPose.position);
     assert.equal(s.live, true, `${vp.name}: still streaming (${s.mode} ${s.reasons})`);
-    assert.equal(s.counters.stale_holds, stale0, `${vp.name}: no stale hold while the control is held`);
+    const staleS = (await getJson(`${server.url}/api/v1/info`)).stale_timeout_s;
+    if (starvedMs < 1000 * staleS) {
+      assert.equal(s.counters.stale_holds, stale0, `${vp.name}: no stale hold while the control is held (longest timer gap ${starvedMs.toFixed(0)} ms)`);
+    } else if (s.counters.stale_holds !== stale0) {
+      console.log(`${vp.name}: a stale hold while the machine starved the page for ${starvedMs.toFixed(0)} ms (the server's hold, by design)`);
+    }
     assert.ok(!s.reasons.includes('STALE_COMMAND'), vp.name);
     assert.ok(Math.hypot(s.target_pose.position.x - target.x, s.target_pose.position.y - target.y, s.target_pose.position.z - target.z) < 1e-6,
       `${vp.name}: the server's target is the page's`);

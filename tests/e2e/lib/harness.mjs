@@ -289,3 +289,24 @@ export async function armAndGoLive(page, { tries = 3 } = {}) {
     await new Promise((r) => setTimeout(r, 50));
   }
 }
+
+// Presses the mouse on the target gizmo (where the target projects into the view) and keeps it
+// down; retried while the view is still settling. Returns the point pressed.
+export async function grabGizmo(page) {
+  for (let attempt = 0; attempt < 8; ++attempt) {
+    const p = await page.evaluate(() => {
+      const v = window.ik6r.view;
+      v.render();
+      const q = v.target.position.clone().project(v.camera);
+      const r = v.renderer.domElement.getBoundingClientRect();
+      return { x: r.left + (q.x + 1) / 2 * r.width, y: r.top + (1 - q.y) / 2 * r.height };
+    });
+    await page.mouse.move(p.x, p.y);
+    await page.mouse.move(p.x + 1, p.y + 1);
+    await page.mouse.down();
+    if (await page.evaluate(() => window.ik6r.view.dragging)) return p;
+    await page.mouse.up();
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error('the gizmo drag did not engage');
+}
