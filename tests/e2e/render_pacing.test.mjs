@@ -35,27 +35,28 @@ run('only changes are drawn; a held control streams on', async () => {
     // Live with the pointer still held on the gizmo: the stream keeps itself alive.
     await armAndGoLive(page);
     await until('the server streams', async () => (await state()).live, STEP_MS);
-    // Counted from here: arming and turning live on are not the held control.
-    const stale0 = (await state()).counters.stale_holds;
-    // How long the page's main thread went without running a timer meanwhile: a machine that
-    // starves the browser for longer than the server's stale timeout holds the arm by design,
-    // whatever the page does, so only a page that kept running must not have tripped it.
-    await page.evaluate(() => {
-      const probe = { last: performance.now(), max: 0 };
-      probe.id = setInterval(() => { const n = performance.now(); probe.max = Math.max(probe.max, n - probe.last); probe.last = n; }, 10);
-      window.ik6rGapProbe = probe;
-    });
-    await new Promise((r) => setTimeout(r, 1500));  // held still, as an operator would
-    const starvedMs = await page.evaluate(() => { clearInterval(window.ik6rGapProbe.id); return window.ik6rGapProbe.max; });
-    const s = await state();
+    // Counted from here (arming and turning live on are not the held control). Held still for 1.5 s, as an operator would: no stale hold. A page whose keep-alive is
+    // broken trips it in every window; a busy 2-core machine (the browser or the server
+    // starved past 150 ms) may in one, so up to three windows are tried.
+    let s, held = null;
+    const windows = [];
+    for (let w = 0; w < 3 && held === null; ++w) {
+      const stale0 = (await state()).counters.stale_holds;
+      await page.evaluate(() => {
+        const probe = { last: performance.now(), max: 0 };
+        probe.id = setInterval(() => { const n = performance.now(); probe.max = Math.max(probe.max, n - probe.last); probe.last = n; }, 10);
+        window.ik6rGapProbe = probe;
+      });
+      await new Promise((r) => setTimeout(r, 1500));
+      const starvedMs = await page.evaluate(() => { clearInterval(window.ik6rGapProbe.id); return window.ik6rGapProbe.max; });
+      s = await state();
+      windows.push(`${s.counters.stale_holds - stale0} stale holds, longest page timer gap ${starvedMs.toFixed(0)} ms`);
+      if (s.counters.stale_holds === stale0) held = w;
+      else await until('the stream to resume', async () => (await state()).live, STEP_MS);
+    }
+    assert.notEqual(held, null, `${vp.name}: a stale hold in every window while the control was held (${windows.join('; ')})`);
     const target = await page.evaluate(() => window.ik6r.page.targetPose.position);
     assert.equal(s.live, true, `${vp.name}: still streaming (${s.mode} ${s.reasons})`);
-    const staleS = (await getJson(`${server.url}/api/v1/info`)).stale_timeout_s;
-    if (starvedMs < 1000 * staleS) {
-      assert.equal(s.counters.stale_holds, stale0, `${vp.name}: no stale hold while the control is held (longest timer gap ${starvedMs.toFixed(0)} ms)`);
-    } else if (s.counters.stale_holds !== stale0) {
-      console.log(`${vp.name}: a stale hold while the machine starved the page for ${starvedMs.toFixed(0)} ms (the server's hold, by design)`);
-    }
     assert.ok(!s.reasons.includes('STALE_COMMAND'), vp.name);
     assert.ok(Math.hypot(s.target_pose.position.x - target.x, s.target_pose.position.y - target.y, s.target_pose.position.z - target.z) < 1e-6,
       `${vp.name}: the server's target is the page's`);

@@ -33,7 +33,11 @@ export class TargetCoalescer {
   }
 
   flush(now) {
-    if (this.inflight && now - this.inflight.sentAt > this.replyTimeoutMs) this.inflight = null;
+    // Live (paced), a reply slower than three periods does not hold the stream back: the server
+    // coalesces targets itself, and a page that waited 400 ms for a busy server's reply would
+    // let its 150 ms stale hold trip while the operator holds the control.
+    const timeout = this.paceMs === null ? this.replyTimeoutMs : Math.min(this.replyTimeoutMs, 3 * this.paceMs);
+    if (this.inflight && now - this.inflight.sentAt > timeout) this.inflight = null;
     if (this.inflight || this.pending === null || !this.due(now)) return;
     const seq = ++this.seq;
     const target = this.pending;
