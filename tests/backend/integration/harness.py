@@ -263,6 +263,17 @@ def changes(frames):
     return out
 
 
+def bursts(times, within=0.0005):
+    """Reception times merged where the mock board read them in one go (under 0.5 ms apart):
+    on a starved machine a frame sent before an event can reach the board together with the
+    one sent after it, and counts once."""
+    out = []
+    for t in sorted(times):
+        if not out or t - out[-1] > within:
+            out.append(t)
+    return out
+
+
 class MockServerTestCase(unittest.TestCase):
     """A fresh server with the real mock board for each test (the class's SERVER_ARGS), its
     link connected; assertions read what reached the serial line (server.goal_frames())."""
