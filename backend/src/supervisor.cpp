@@ -326,7 +326,7 @@ Verdict Supervisor::streamTarget(const std::string& client, const Joints<double>
   const Joints<double>& reference = streaming ? target_ : commanded_;
   const double step = maxAbsDiff(q, reference);
   if (Verdict v = jumpGuardLocked(q, reference, "joint step"); !v.ok()) return v;
-  // Fault matrix W4: the step guard is per message, so a burst of steps just under it (after a
+  // docs/safety.md row W4: the step guard is per message, so a burst of steps just under it (after a
   // network stall) could walk the target far ahead of the arm. The target may lead the
   // commanded joints by at most the same threshold, however many messages it took.
   if (streaming)

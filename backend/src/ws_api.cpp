@@ -33,7 +33,7 @@ void answer(WsReply& out, const Json& id, const char* of, const Verdict& v, Json
   else refusal(out, id, of, v);
 }
 
-// Each op's keys (docs/protocol.md); anything else is an error naming it (fault matrix V6),
+// Each op's keys (docs/protocol.md); anything else is an error naming it (docs/safety.md, row V6),
 // checked before the op acts. The ops that stop (estop, jog_stop, disarm) are not checked: they
 // act whatever else their message holds. An unknown op is left to its own error.
 void allowOpFields(const Json& msg, const std::string& op) {

@@ -265,7 +265,7 @@ void DxlArmDriver::resetCycleRate() {
   work_.bus_warning.clear();
 }
 
-// Fault matrix S10: the measured rate, and whether the bus is what holds it below cycle_hz.
+// docs/safety.md row S10: the measured rate, and whether the bus is what holds it below cycle_hz.
 // Saturated below 90 % of the rate asked while a cycle's own transactions take 90 % of the
 // period or more and at least half of that is wire time at `baud` (cycles made long by a loaded
 // host are not a saturated bus); cleared at 95 % of the rate, or once cycles take under 75 % of
@@ -915,7 +915,7 @@ void DxlArmDriver::loop() {
       next += period;
       // Behind schedule: missed periods are dropped, never made up by a burst, and the goal sent
       // is always the latest command. A cycle that itself took longer than the period (a
-      // saturated bus, fault matrix S10) is followed at once, so the rate settles at what the
+      // saturated bus, docs/safety.md row S10) is followed at once, so the rate settles at what the
       // bus allows; one that only started late (this thread was not scheduled) is followed a
       // period after its start.
       if (next < now) next = std::max(now, started + period);

@@ -69,7 +69,7 @@ std::string printable(std::string_view text);
 // U+FFFD, so that no message (an error that quotes a client's bytes) can fail to serialise.
 std::string toWire(const Json& j);
 
-// Fault matrix V6: a key this object does not know is an ApiError naming it ("seed.positon",
+// docs/safety.md row V6: a key this object does not know is an ApiError naming it ("seed.positon",
 // "unknown field; known here: ..."), so a typo reaches the client as an error and never as a
 // default it did not ask for (a seed ignored, limits left on or off). `field` is the object's
 // own path ("" for the top level).

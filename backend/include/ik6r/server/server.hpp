@@ -29,7 +29,7 @@ struct ServerConfig {
   std::size_t header_limit = 8 * 1024;
   std::size_t ws_message_max = 64 * 1024;
   std::size_t pipeline_limit = 8;
-  // Connection limits (fault matrix L10). Beyond max_connections, or beyond the per-address
+  // Connection limits (docs/safety.md, row L10). Beyond max_connections, or beyond the per-address
   // cap, a connection gets one of reserved_connections slots, which serve only what makes the
   // arm safer or the control holder's own calls (estop, disarm, GET state, a request with the
   // valid lease): so a flood of idle sockets never locks out the e-stop. A connection (or a

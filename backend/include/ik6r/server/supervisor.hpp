@@ -28,7 +28,7 @@ struct SupervisorConfig {
   // most this long after it was received: a move not reached by then holds (MOVE_TIMEOUT), so
   // a silent REST client can never leave the arm going for longer. Re-posting renews it.
   double move_timeout_s = 3.0;
-  // Dead-man (fault matrix W8): once a controller sends an enable (WebSocket `enable`), or
+  // Dead-man (docs/safety.md, row W8): once a controller sends an enable (WebSocket `enable`), or
   // always with require_deadman, streamed targets move the arm only while the enable is held
   // and refreshed at least every deadman_timeout_s; a release holds at once.
   bool require_deadman = false;

@@ -64,7 +64,7 @@ struct ArmState {
   std::uint64_t limited_steps = 0;     // goals shortened by max_step_rad or the joint limits
   std::uint64_t reconnects = 0;        // successful re-opens after a loss
   std::uint64_t goal_frames = 0;       // sync writes of Goal Position sent
-  // Cycle rate (fault matrix S10). When a cycle's bus traffic takes longer than 1/cycle_hz (6
+  // Cycle rate (docs/safety.md, row S10). When a cycle's bus traffic takes longer than 1/cycle_hz (6
   // motors at 57,600 baud: ~35 ms), the next cycle starts as soon as it ends: the rate settles
   // at what the bus allows, with no burst of catch-up cycles and the latest goal only.
   double cycle_rate_hz = 0;            // measured over the last 32 cycles (0 until 8 have run)
