@@ -202,11 +202,16 @@ std::optional<std::string> Supervisor::controller() const {
   return controller_;
 }
 
+Verdict Supervisor::holderOpLocked(const std::string& client) const {
+  if (shut_down_) return {Refusal::no_link, "server is shutting down"};
+  if (!controller_ || *controller_ != client) return {Refusal::not_controller, "request control first"};
+  return {};
+}
+
 Verdict Supervisor::arm(const std::string& client) {
   {
     std::lock_guard lock(mutex_);
-    if (shut_down_) return {Refusal::no_link, "server is shutting down"};
-    if (!controller_ || *controller_ != client) return {Refusal::not_controller, "request control first"};
+    if (Verdict v = holderOpLocked(client); !v.ok()) return v;
     if (estop_) return {Refusal::estopped, "e-stop is latched: reset it first"};
     if (driver_ == nullptr) return {Refusal::no_link, "no serial link (server started with --serial none)"};
     const dxl::ArmState s = driver_->state();
@@ -241,8 +246,7 @@ Verdict Supervisor::arm(const std::string& client) {
 Verdict Supervisor::rebootMotors(const std::string& client) {
   {
     std::lock_guard lock(mutex_);
-    if (shut_down_) return {Refusal::no_link, "server is shutting down"};
-    if (!controller_ || *controller_ != client) return {Refusal::not_controller, "request control first"};
+    if (Verdict v = holderOpLocked(client); !v.ok()) return v;
     if (armed_) return {Refusal::armed, "disarm first: motors are rebooted with torque off"};
     if (driver_ == nullptr) return {Refusal::no_link, "no serial link (server started with --serial none)"};
   }

@@ -189,6 +189,8 @@ class Supervisor : public dxl::MotionClock {
   void emitLocked(std::string code, std::string message, std::optional<double> value = {},
                   std::optional<int> joint = {});
   Verdict checkCommandLocked(const std::string& client) const;
+  // The opening checks of an op only the holder may do (arm, reboot): server up, caller holds control.
+  Verdict holderOpLocked(const std::string& client) const;
   void syncFromDriverLocked();
   Joints<double> boundedStepLocked(double dt);
 
