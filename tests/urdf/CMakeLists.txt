@@ -1,0 +1,5 @@
+add_executable(test_urdf_arm test_urdf_arm.cpp)
+target_link_libraries(test_urdf_arm PRIVATE ik6r::urdf GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_urdf_arm PRIVATE IK6R_URDF_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+ik6r_strict_warnings(test_urdf_arm)
+gtest_discover_tests(test_urdf_arm PROPERTIES LABELS urdf TIMEOUT 120 DISCOVERY_TIMEOUT 60)

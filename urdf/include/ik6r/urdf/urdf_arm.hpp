@@ -1,0 +1,34 @@
+#pragma once
+// An arm of the solver's class read from, and written as, a URDF: the configuration edge
+// between the robot descriptions ROS tools share and the paper's parameters (arm.hpp).
+// Like parseArmDescription, it allocates and throws (std::runtime_error, a message that names
+// the joint or the element at fault); nothing here runs in the motion path.
+#include <string>
+
+#include "ik6r/arm_description.hpp"
+
+namespace ik6r::urdf {
+
+struct ChainEnds {
+  std::string base;  // empty: the URDF's root link
+  std::string tip;   // empty: "tool0" if the file has one, else the chain's only leaf
+};
+
+// The chain base -> tip as an arm of the solver's class: six revolute (or continuous) joints,
+// fixed joints folded in, axes either way round. Derives the paper's d1..d6 with a direction
+// and an offset per joint, the joint limits, the tool pose (the tip in the paper's frame 6),
+// and teleop speed limits (the URDF's velocity, capped at paperArmDescription()'s). A chain
+// outside the class is refused naming the first joint that breaks it and why. Every import is
+// verified: the solver's forward kinematics must equal the URDF chain's own, computed from its
+// frames, at 1,000 joint vectors within the limits, to 1e-12 m and 1e-12 rad.
+ArmDescription importUrdf(const std::string& xml, const ChainEnds& ends = {});
+ArmDescription loadUrdfFile(const std::string& path, const ChainEnds& ends = {});
+
+// A URDF for any arm of the class (a preset included) that importUrdf reads back to the same
+// parameters: links base_link, link_1 .. link_6, tool0; the joints carry the arm's joint names.
+std::string exportUrdf(const ArmDescription& arm);
+
+// What every --arm takes: a preset name, an arm JSON file or a .urdf file.
+ArmDescription loadArm(const std::string& path_or_preset, const ChainEnds& ends = {});
+
+}  // namespace ik6r::urdf
