@@ -21,7 +21,7 @@
 #include "ik6r/arm_description.hpp"
 #include "ik6r/server/child_process.hpp"
 #include "ik6r/server/server.hpp"
-#include "ik6r/server/supervisor.hpp"
+#include "ik6r/motion/supervisor.hpp"
 
 #ifdef IK6R_HAVE_SERIAL
 #include "ik6r/dxl/arm_driver.hpp"

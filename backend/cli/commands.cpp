@@ -19,7 +19,7 @@
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
 #include "ik6r/paper_protocol.hpp"
-#include "ik6r/server/pose_convert.hpp"
+#include "ik6r/wire/pose_convert.hpp"
 
 namespace ik6r::cli {
 namespace {

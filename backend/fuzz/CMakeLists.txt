@@ -11,9 +11,12 @@ get_filename_component(root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 include(${root}/solver/sources.cmake)
 add_executable(ik6r-fuzz-api fuzz_api.cpp ${IK6R_SOLVER_PORTABLE_SOURCES}
   ${root}/solver/src/arm_description.cpp
-  ${root}/backend/src/access.cpp ${root}/backend/src/api.cpp ${root}/backend/src/rest_api.cpp ${root}/backend/src/ws_api.cpp ${root}/backend/src/openapi.cpp
-  ${root}/backend/src/pose_convert.cpp ${root}/backend/src/state_message.cpp ${root}/backend/src/supervisor.cpp)
-target_include_directories(ik6r-fuzz-api PRIVATE ${root}/solver/include ${root}/backend/include
+  ${root}/backend/server/src/access.cpp ${root}/backend/server/src/rest_api.cpp ${root}/backend/server/src/ws_api.cpp
+  ${root}/backend/wire/src/api.cpp ${root}/backend/wire/src/openapi.cpp ${root}/backend/wire/src/state_message.cpp
+  ${root}/backend/wire/src/pose_convert.cpp
+  ${root}/backend/motion/src/supervisor.cpp)
+target_include_directories(ik6r-fuzz-api PRIVATE ${root}/solver/include
+  ${root}/backend/server/include ${root}/backend/wire/include ${root}/backend/motion/include
   ${root}/serial/include ${root}/tests/backend)
 target_compile_definitions(ik6r-fuzz-api PRIVATE IK6R_ARMS_DIR="${root}/solver/arms" PROJECT_VERSION_STRING="fuzz")
 target_link_libraries(ik6r-fuzz-api PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -15,9 +15,9 @@
 
 #include "fake_arm_driver.hpp"
 #include "ik6r/arm_description.hpp"
-#include "ik6r/server/api.hpp"
+#include "ik6r/wire/api.hpp"
 #include "ik6r/server/rest_api.hpp"
-#include "ik6r/server/supervisor.hpp"
+#include "ik6r/motion/supervisor.hpp"
 #include "ik6r/server/ws_api.hpp"
 
 namespace {

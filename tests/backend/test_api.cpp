@@ -1,11 +1,11 @@
-#include "ik6r/server/api.hpp"
+#include "ik6r/wire/api.hpp"
 
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "ik6r/server/pose_convert.hpp"
+#include "ik6r/wire/pose_convert.hpp"
 
 using namespace ik6r;
 using namespace ik6r::server;

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "fake_arm_driver.hpp"
-#include "ik6r/server/openapi.hpp"
+#include "ik6r/wire/openapi.hpp"
 
 using namespace ik6r;
 using namespace ik6r::server;

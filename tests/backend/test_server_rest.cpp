@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ik6r/server/api.hpp"
+#include "ik6r/wire/api.hpp"
 #include "ik6r/server/child_process.hpp"
 
 using namespace ik6r;

@@ -1,4 +1,4 @@
-#include "ik6r/server/supervisor.hpp"
+#include "ik6r/motion/supervisor.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include "fake_arm_driver.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/paper_protocol.hpp"
-#include "ik6r/server/pose_convert.hpp"
-#include "ik6r/server/state_message.hpp"
+#include "ik6r/wire/pose_convert.hpp"
+#include "ik6r/wire/state_message.hpp"
 
 using namespace ik6r;
 using namespace ik6r::server;

@@ -23,7 +23,7 @@ GUID = b"258EAFA5-E914-47DA-95CA-C5AB0DC85B11"  # RFC 6455 section 1.3
 OP_CONT, OP_TEXT, OP_BINARY, OP_CLOSE, OP_PING, OP_PONG = 0x0, 0x1, 0x2, 0x8, 0x9, 0xA
 IO_TIMEOUT_S = 5.0      # every single socket operation
 CLOSE_WITHIN_S = 5.0    # a violating connection is closed within this
-MESSAGE_MAX = 64 * 1024  # ServerConfig::ws_message_max (backend/include/ik6r/server/server.hpp)
+MESSAGE_MAX = 64 * 1024  # ServerConfig::ws_message_max (backend/server/include/ik6r/server/server.hpp)
 
 
 def mask_bytes(key, data):

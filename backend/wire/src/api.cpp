@@ -1,12 +1,12 @@
-#include "ik6r/server/api.hpp"
+#include "ik6r/wire/api.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "ik6r/server/json_writer.hpp"
-#include "ik6r/server/pose_convert.hpp"
+#include "ik6r/wire/json_writer.hpp"
+#include "ik6r/wire/pose_convert.hpp"
 
 namespace ik6r::server {
 namespace {

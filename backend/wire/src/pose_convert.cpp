@@ -1,4 +1,4 @@
-#include "ik6r/server/pose_convert.hpp"
+#include "ik6r/wire/pose_convert.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "ik6r/arm_description.hpp"
-#include "ik6r/server/supervisor.hpp"
+#include "ik6r/motion/supervisor.hpp"
 
 namespace ik6r::server {
 

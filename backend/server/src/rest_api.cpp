@@ -1,7 +1,7 @@
 #include "ik6r/server/rest_api.hpp"
 
 #include "ik6r/server/access.hpp"
-#include "ik6r/server/openapi.hpp"
+#include "ik6r/wire/openapi.hpp"
 
 #include <cstdio>
 #include <random>

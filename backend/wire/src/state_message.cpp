@@ -1,4 +1,4 @@
-#include "ik6r/server/state_message.hpp"
+#include "ik6r/wire/state_message.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "ik6r/server/api.hpp"
-#include "ik6r/server/supervisor.hpp"
+#include "ik6r/wire/api.hpp"
+#include "ik6r/motion/supervisor.hpp"
 
 namespace ik6r::server {
 

@@ -1,4 +1,4 @@
-#include "ik6r/server/openapi.hpp"
+#include "ik6r/wire/openapi.hpp"
 
 namespace ik6r::server {
 namespace {

@@ -8,9 +8,9 @@
 #include <string>
 #include <string_view>
 
-#include "ik6r/server/api.hpp"
-#include "ik6r/server/state_message.hpp"
-#include "ik6r/server/supervisor.hpp"
+#include "ik6r/wire/api.hpp"
+#include "ik6r/wire/state_message.hpp"
+#include "ik6r/motion/supervisor.hpp"
 
 namespace ik6r::server {
 

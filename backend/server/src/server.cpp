@@ -25,10 +25,10 @@
 #include <boost/beast/websocket.hpp>
 
 #include "ik6r/server/access.hpp"
-#include "ik6r/server/api.hpp"
+#include "ik6r/wire/api.hpp"
 #include "ik6r/server/rest_api.hpp"
 #include "ik6r/server/ws_api.hpp"
-#include "ik6r/server/state_message.hpp"
+#include "ik6r/wire/state_message.hpp"
 #include "ik6r/server/static_files.hpp"
 
 namespace ik6r::server {

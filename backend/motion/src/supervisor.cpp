@@ -1,11 +1,11 @@
-#include "ik6r/server/supervisor.hpp"
+#include "ik6r/motion/supervisor.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
-#include "ik6r/server/pose_convert.hpp"
+#include "ik6r/wire/pose_convert.hpp"
 
 namespace ik6r::server {
 namespace {

@@ -233,6 +233,8 @@ class Supervisor : public dxl::MotionClock {
   std::unordered_map<std::string, std::string> names_;
   std::optional<std::string> handover_from_;
   Clock::time_point handover_at_{};
+  // A client as people read it: its name when it gave one, else its session id.
+  std::string whoLocked(const std::string& client) const;
   void handOverLocked(const std::string& to, const char* why);
   void expireHandoverLocked(Clock::time_point now);
   bool deadman_ = false;        // engaged (by an enable, or required) for the current arming
