@@ -27,6 +27,8 @@ if(IK6R_BUILD_TESTS)
 endif()
 
 add_subdirectory(solver)
+# Arms from and to URDF (liburdfdom): the CLI, the server and the tests read --arm through it.
+add_subdirectory(urdf)
 if(IK6R_BUILD_SERIAL)
   add_subdirectory(serial)
 endif()

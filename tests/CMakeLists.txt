@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 # Each part owns its folder; a part that is switched off is skipped.
 add_subdirectory(solver)
+add_subdirectory(urdf)
 if(IK6R_BUILD_SERIAL)
   add_subdirectory(serial)
 endif()

@@ -19,6 +19,7 @@
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
 #include "ik6r/paper_protocol.hpp"
+#include "ik6r/urdf/urdf_arm.hpp"
 #include "ik6r/wire/pose_convert.hpp"
 
 namespace ik6r::cli {
@@ -94,12 +95,24 @@ Variant parseVariant(const std::string& s) {
   throw UsageError("--variant: unknown variant '" + s + "' (implicit-1..3, explicit-1..3)");
 }
 
+// --arm A (a preset, an arm JSON or a .urdf; --base and --tip pick the URDF's chain), or
+// --from-urdf F, the same as --arm for a file that is a URDF whatever its name.
 ArmDescription loadArm(Args& args) {
-  const std::string name = args.value("--arm").value_or("paper");
+  urdf::ChainEnds ends;
+  ends.base = args.value("--base").value_or("");
+  ends.tip = args.value("--tip").value_or("");
+  const std::optional<std::string> from_urdf = args.value("--from-urdf");
+  const std::optional<std::string> arm = args.value("--arm");
+  if (from_urdf && arm) throw UsageError("--from-urdf: give either --arm or --from-urdf");
   try {
-    return loadArmDescription(name);
+    if (from_urdf) return urdf::loadUrdfFile(*from_urdf, ends);
+    if ((!ends.base.empty() || !ends.tip.empty()) && !(arm && arm->size() > 5 && arm->substr(arm->size() - 5) == ".urdf"))
+      throw UsageError("--base/--tip: only for an arm given as a URDF");
+    return urdf::loadArm(arm.value_or("paper"), ends);
+  } catch (const UsageError&) {
+    throw;
   } catch (const std::exception& e) {
-    throw UsageError(std::string("--arm: ") + e.what());
+    throw UsageError(std::string(from_urdf ? "--from-urdf: " : "--arm: ") + e.what());
   }
 }
 
@@ -497,8 +510,12 @@ int runArm(int argc, char** argv) {
   return guarded("arm", [&] {
     Args args(argc, argv);
     const ArmDescription d = loadArm(args);
+    const bool as_urdf = args.flag("--to-urdf");
     if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
-    std::cout << toJson(d) << "\n";
+    if (as_urdf)
+      std::cout << urdf::exportUrdf(d);
+    else
+      std::cout << toJson(d) << "\n";
     return kExitOk;
   });
 }

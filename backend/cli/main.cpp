@@ -23,11 +23,15 @@ constexpr const char* kUsage =
     "  paper-table [--samples N] [--seed S] [--double-only] [--strict-paper] [--floor]\n"
     "                                  the paper's protocol: Tables 3 and 4 for every variant\n"
     "                                  (--floor: the same poses solved in a wider type)\n"
-    "  arm                             print the arm description as JSON\n"
+    "  arm [--to-urdf]                 print the arm description as JSON (or as a URDF)\n"
+    "  arm --from-urdf F.urdf [--base LINK] [--tip LINK] [--to-urdf]\n"
+    "                                  read an arm from a URDF (checked against the arm class and\n"
+    "                                  verified by FK); print it as JSON (or as a URDF)\n"
     "  remote ik|fk|state|move|estop --url URL [--token T]\n"
     "                                  call a running ik6r-server\n"
     "\n"
-    "common options: --arm FILE|preset (paper, kuka-kr6-r700, abb-irb2400), --json,\n"
+    "common options: --arm FILE|preset (paper, kuka-kr6-r700, abb-irb2400; FILE: arm JSON or\n"
+    "  .urdf, with --base/--tip to pick the URDF's chain), --json,\n"
     "  --variant implicit-1|implicit-2|implicit-3|explicit-1|explicit-2|explicit-3\n"
     "exit codes: 0 ok, 1 failure, 2 bad usage or input, 3 no exact IK solution\n";
 

@@ -186,5 +186,51 @@ class General(unittest.TestCase):
             os.unlink(f.name)
 
 
+class Urdf(unittest.TestCase):
+    FIXTURES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "urdf", "fixtures")
+
+    def test_every_preset_to_urdf_and_back(self):
+        for preset in ("paper", "kuka-kr6-r700", "abb-irb2400"):
+            rc, urdf, err = run("arm", "--arm", preset, "--to-urdf")
+            self.assertEqual(rc, 0, err)
+            self.assertIn("<robot name=\"%s\">" % preset, urdf)
+            with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
+                f.write(urdf)
+            try:
+                q = ("0.3", "-0.9", "0.8", "0.4", "0.5", "-0.6")
+                rc, a, err = run("fk", "--arm", preset, *q, "--json")
+                self.assertEqual(rc, 0, err)
+                rc, b, err = run("fk", "--arm", f.name, *q, "--json")
+                self.assertEqual(rc, 0, err)
+                pa, pb = json.loads(a)["pose"]["position"], json.loads(b)["pose"]["position"]
+                for k in "xyz":
+                    self.assertAlmostEqual(pa[k], pb[k], places=12)
+                rc, js, err = run("arm", "--from-urdf", f.name)
+                self.assertEqual(rc, 0, err)
+                self.assertEqual(json.loads(js)["name"], preset)
+            finally:
+                os.unlink(f.name)
+
+    def test_chain_ends_and_refusals(self):
+        kuka = os.path.join(self.FIXTURES, "kuka-kr6-r700.urdf")
+        rc, out, err = run("arm", "--arm", kuka, "--tip", "flange")
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(json.loads(out)["joints"][0]["name"], "joint_a1")
+        rc, _, err = run("arm", "--arm", kuka, "--tip", "no_such_link")
+        self.assertEqual(rc, 2)
+        self.assertIn("no link named 'no_such_link'", err)
+        rc, _, err = run("arm", "--from-urdf", os.path.join(self.FIXTURES, "refuse-prismatic.urdf"))
+        self.assertEqual(rc, 2)
+        self.assertIn("joint_3: prismatic", err)
+        self.assertEqual(err.count("\n"), 1, err)
+        rc, _, err = run("ik", "--arm", os.path.join(self.FIXTURES, "refuse-broken.urdf"), "--position", "0.5", "0", "0.5",
+                         "--rpy", "0", "0", "0")
+        self.assertEqual(rc, 2)
+        self.assertIn("not a valid URDF", err)
+        rc, _, err = run("arm", "--arm", "paper", "--tip", "tool0")
+        self.assertEqual(rc, 2)
+        self.assertIn("only for an arm given as a URDF", err)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
