@@ -12,9 +12,11 @@ include(${root}/solver/sources.cmake)
 add_executable(ik6r-fuzz-api fuzz_api.cpp ${IK6R_SOLVER_PORTABLE_SOURCES}
   ${root}/solver/src/arm_description.cpp
   ${root}/backend/server/src/access.cpp ${root}/backend/server/src/rest_api.cpp ${root}/backend/server/src/ws_api.cpp
-  ${root}/backend/wire/src/api.cpp ${root}/backend/wire/src/openapi.cpp ${root}/backend/wire/src/state_message.cpp
+  ${root}/backend/wire/src/json_text.cpp ${root}/backend/wire/src/parse.cpp ${root}/backend/wire/src/jog.cpp
+  ${root}/backend/wire/src/replies.cpp ${root}/backend/wire/src/openapi.cpp ${root}/backend/wire/src/state_message.cpp
   ${root}/backend/wire/src/pose_convert.cpp
-  ${root}/backend/motion/src/supervisor.cpp)
+  ${root}/backend/motion/src/supervisor.cpp ${root}/backend/motion/src/control.cpp ${root}/backend/motion/src/step.cpp
+  ${root}/backend/motion/src/snapshot.cpp)
 target_include_directories(ik6r-fuzz-api PRIVATE ${root}/solver/include
   ${root}/backend/server/include ${root}/backend/wire/include ${root}/backend/motion/include
   ${root}/serial/include ${root}/tests/backend)

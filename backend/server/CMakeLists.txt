@@ -7,6 +7,9 @@ add_library(ik6r_backend
   src/ws_api.cpp
   src/static_files.cpp
   src/child_process.cpp
+  src/shared.cpp
+  src/ws_session.cpp
+  src/http_session.cpp
   src/server.cpp)
 add_library(ik6r::backend ALIAS ik6r_backend)
 add_library(ik6r::server ALIAS ik6r_backend)

@@ -10,7 +10,10 @@ target_link_libraries(ik6r_pose_convert PUBLIC ik6r::solver Eigen3::Eigen)
 ik6r_strict_warnings(ik6r_pose_convert)
 
 add_library(ik6r_wire
-  src/api.cpp
+  src/json_text.cpp
+  src/parse.cpp
+  src/jog.cpp
+  src/replies.cpp
   src/state_message.cpp
   src/openapi.cpp)
 add_library(ik6r::wire ALIAS ik6r_wire)

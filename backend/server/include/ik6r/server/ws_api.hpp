@@ -1,7 +1,7 @@
 #pragma once
 // The WebSocket ops of docs/protocol.md as a pure function of (session state, text, receive
 // time) -> frames, beside RestApi: no sockets, so every op and every refusal is unit-testable
-// and the API fuzzer reaches op dispatch. The Beast session (backend/server/src/server.cpp) only moves bytes: it
+// and the API fuzzer reaches op dispatch. The Beast session (backend/server/src/ws_session.cpp) only moves bytes: it
 // queues the events in order, keeps the latest-wins slots, and coalesces targets.
 #include <chrono>
 #include <cstdint>
