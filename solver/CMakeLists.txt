@@ -19,6 +19,17 @@ if(IK6R_USE_SLEEF AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
     message(STATUS "solver: SLEEF not found, atan2 batches through libm")
   endif()
 endif()
+# The batch API (ik6r/batch.hpp): the dispatcher, and on x86-64 one kernel per instruction set,
+# each unit compiled for its own (chosen at run time). The firmware does not list these: there
+# the header's inline loop is the batch.
+target_sources(ik6r_solver PRIVATE src/batch.cpp)
+target_compile_definitions(ik6r_solver PUBLIC IK6R_SOLVER_BATCH_DISPATCH=1)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_sources(ik6r_solver PRIVATE src/batch_avx2.cpp src/batch_avx512.cpp)
+  set_source_files_properties(src/batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(src/batch_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq")
+  target_compile_definitions(ik6r_solver PRIVATE IK6R_SOLVER_BATCH_AVX2=1 IK6R_SOLVER_BATCH_AVX512=1)
+endif()
 # An extended-precision instantiation for reference figures (host only; the firmware build
 # lists the sources itself and never defines this).
 target_compile_definitions(ik6r_solver PUBLIC IK6R_SOLVER_EXTENDED=1)
@@ -28,6 +39,9 @@ target_include_directories(ik6r_solver PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_
 target_compile_features(ik6r_solver PUBLIC cxx_std_17)
 # The hot path must never throw or need RTTI; -fno-math-errno lets sqrt/atan2 inline.
 target_compile_options(ik6r_solver PRIVATE -O3 -fno-exceptions -fno-rtti -fno-math-errno)
+# The same bits on every -march: no multiply-add is fused unless the source says so (with
+# -march=native g++ would contract them in the portable path and not in the SIMD one).
+target_compile_options(ik6r_solver PRIVATE -ffp-contract=off)
 ik6r_strict_warnings(ik6r_solver)
 
 # Arm description files (JSON): the configuration edge, allowed to allocate and throw.

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "ik6r/batch.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
 #include "ik6r/paper_protocol.hpp"
@@ -60,6 +61,51 @@ TEST(NoAllocation, ForwardInverseAndNearestNeverAllocate) {
   exercise(armf);
   exercise(kuka);
   EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+// The batch API on every path this machine has, every sink, a held singularity and an invalid
+// pose among the poses (they go through the single call): the buffers are the caller's.
+template <class S>
+void exerciseBatch(const BasicArm<S>& arm, Pose<S>* poses, Joints<S>* seeds, std::size_t n, Solutions<S>* all,
+                   Nearest<S>* best, S* q, Status* status) {
+  for (BatchPath path : {BatchPath::automatic, BatchPath::portable, BatchPath::avx2, BatchPath::avx512}) {
+    for (bool limits : {false, true}) {
+      Options<S> o;
+      o.check_limits = limits;
+      inverseBatch(arm, poses, seeds, n, all, o, path);
+      inverseBatch(arm, poses, seeds, n, SlotArrays<S>{q, status}, o, path);
+      nearestBatch(arm, poses, seeds, n, best, o, path);
+      nearestBatch(arm, poses, static_cast<const Joints<S>*>(nullptr), n, best, o, path);
+    }
+  }
+}
+
+template <class S>
+void batchWithoutAllocation() {
+  constexpr std::size_t n = 600;  // more than two chunks
+  static Pose<S> poses[n];
+  static Joints<S> seeds[n];
+  static Solutions<S> all[n];
+  static Nearest<S> best[n];
+  static S q[48 * n];
+  static Status status[8 * n];
+  const BasicArm<S> arm = paperArm<double>().cast<S>();
+  paper::Rng rng(9);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Joints<double> qd = paper::randomJoints(rng);
+    for (std::size_t k = 0; k < 6; ++k) seeds[i][k] = static_cast<S>(qd[k]);
+    if (i % 7 == 3) seeds[i][4] = S(0);  // wrist singular
+    poses[i] = forward(arm, seeds[i]);
+  }
+  poses[5].R.m[0][0] = S(3);  // invalid
+  const long before = g_allocations.load();
+  exerciseBatch(arm, poses, seeds, n, all, best, q, status);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(NoAllocation, BatchNeverAllocates) {
+  batchWithoutAllocation<double>();
+  batchWithoutAllocation<float>();
 }
 
 TEST(NoAllocation, TheCounterCounts) {
