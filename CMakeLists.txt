@@ -9,6 +9,15 @@ option(IK6R_BUILD_WEB "Register the browser tests (needs node, npm packages and 
 option(IK6R_BUILD_EMBEDDED "Cross-build the solver firmware for Cortex-M7 and run it in QEMU" ON)
 option(IK6R_WERROR "Treat warnings as errors on our own targets (on in CI)" OFF)
 option(IK6R_USE_SLEEF "Vectorised transcendental math (SLEEF) in the host solver build" ON)
+# The Python module: on by default where pybind11 is installed. scripts/setup installs
+# pybind11-dev and python3-dev and turns it on explicitly, so CI fails rather than skip it.
+find_path(IK6R_PYBIND11_HEADER pybind11/pybind11.h)
+if(IK6R_PYBIND11_HEADER)
+  set(IK6R_PYTHON_DEFAULT ON)
+else()
+  set(IK6R_PYTHON_DEFAULT OFF)
+endif()
+option(IK6R_BUILD_PYTHON "Build the ik6r Python module (python/; needs pybind11 and the Python headers)" ${IK6R_PYTHON_DEFAULT})
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,6 +38,12 @@ endif()
 add_subdirectory(solver)
 # Arms from and to URDF (liburdfdom): the CLI, the server and the tests read --arm through it.
 add_subdirectory(urdf)
+if(IK6R_BUILD_PYTHON)
+  add_subdirectory(python)
+  if(IK6R_BUILD_TESTS)
+    add_subdirectory(tests/python)
+  endif()
+endif()
 if(IK6R_BUILD_SERIAL)
   add_subdirectory(serial)
 endif()

@@ -23,6 +23,11 @@ if(NOT IK6R_BUILD_TESTS)
   return()
 endif()
 
+# The Python package's examples (examples/python/CMakeLists.txt).
+if(TARGET ik6r_python)
+  add_subdirectory(python)
+endif()
+
 add_test(NAME examples.forward_kinematics COMMAND example_forward_kinematics)
 add_test(NAME examples.all_solutions COMMAND example_all_solutions)
 add_test(NAME examples.all_solutions_kuka COMMAND example_all_solutions kuka-kr6-r700)
