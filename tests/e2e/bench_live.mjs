@@ -35,6 +35,8 @@ run('bench live control', async () => {
   });
   const { page } = await openAt(context, `${server.url}/`, { name: 'bench', width: W, height: H });
   await armAndGoLive(page);
+  // IK6R_BENCH_HIDE=selector: hide part of the page for the whole run (what does it cost?).
+  if (process.env.IK6R_BENCH_HIDE) await page.addStyleTag({ content: `${process.env.IK6R_BENCH_HIDE} { display: none !important; }` });
   await new Promise((r) => setTimeout(r, 500));
 
   const at = await grabGizmo(page);
@@ -87,8 +89,6 @@ run('bench live control', async () => {
   await page.mouse.up();
   // The same live stream without the browser's input path: the target moved from a 60 Hz
   // timer in the page (as a slider's input event does), to see what the input dispatch costs.
-  // IK6R_BENCH_HIDE=selector: hide part of the page for this run (what does it cost?).
-  if (process.env.IK6R_BENCH_HIDE) await page.addStyleTag({ content: `${process.env.IK6R_BENCH_HIDE} { display: none !important; }` });
   const prog = await page.evaluate((ms) => new Promise((resolve) => {
     const s = window.ik6r.stats, p = window.ik6r.page;
     s.latencies.length = 0;
