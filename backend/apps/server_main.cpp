@@ -19,6 +19,7 @@
 #include <boost/program_options.hpp>
 
 #include "ik6r/arm_description.hpp"
+#include "ik6r/urdf/urdf_arm.hpp"
 #include "ik6r/server/child_process.hpp"
 #include "ik6r/server/server.hpp"
 #include "ik6r/motion/supervisor.hpp"
@@ -143,7 +144,7 @@ int main(int argc, char** argv) {
       ("port", po::value(&config.port)->default_value(config.port), "TCP port; 0 picks a free one (printed on the first line)")
       ("serial", po::value(&serial)->default_value(serial), "mock | none | /dev/ttyACM0 | tcp://host:port")
       ("baud", po::value(&baud)->default_value(baud), "serial baud rate (tty only)")
-      ("arm", po::value(&arm_name)->default_value(arm_name), "arm description: a JSON file or a preset (paper, kuka-kr6-r700, abb-irb2400)")
+      ("arm", po::value(&arm_name)->default_value(arm_name), "arm description: a preset (paper, kuka-kr6-r700, abb-irb2400), an arm JSON file or a .urdf (root link to tool0)")
       ("web-root", po::value(&config.web_root), "directory of the page (index.html at /)")
       ("token", po::value(&config.token), "access token (generated and printed when binding off loopback)")
       ("allow-origin", po::value(&config.allowed_origins)->composing(), "extra browser Origin allowed (repeatable)")
@@ -192,7 +193,7 @@ int main(int argc, char** argv) {
 
   ArmDescription arm;
   try {
-    arm = loadArmDescription(arm_name);
+    arm = urdf::loadArm(arm_name);
   } catch (const std::exception& e) {
     std::cerr << "ik6r-server: --arm " << arm_name << ": " << e.what() << "\n";
     return 2;

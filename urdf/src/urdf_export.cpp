@@ -34,6 +34,13 @@ std::string xmlEscaped(const std::string& s) {
   return r;
 }
 
+// A comment may not hold "--".
+std::string commentText(const std::string& s) {
+  std::string r = xmlEscaped(s);
+  for (std::size_t i = r.find("--"); i != std::string::npos; i = r.find("--", i)) r.replace(i, 2, "- -");
+  return r;
+}
+
 }  // namespace
 
 std::string exportUrdf(const ArmDescription& d) {
@@ -59,7 +66,7 @@ std::string exportUrdf(const ArmDescription& d) {
   }};
   std::ostringstream x;
   x << "<?xml version=\"1.0\"?>\n"
-    << "<!-- " << xmlEscaped(d.title.empty() ? d.name : d.title)
+    << "<!-- " << commentText(d.title.empty() ? d.name : d.title)
     << ": written by ik6r (the solver's frames; no meshes, efforts unknown) -->\n"
     << "<robot name=\"" << xmlEscaped(d.name.empty() ? "arm" : d.name) << "\">\n"
     << "  <link name=\"base_link\"/>\n";

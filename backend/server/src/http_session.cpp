@@ -182,11 +182,12 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     return finish(std::move(res), req);
   }
 
-  http::message_generator textReply(const http::request<http::string_body>& req, unsigned status, const std::string& json) {
+  http::message_generator textReply(const http::request<http::string_body>& req, unsigned status, const std::string& text,
+                                    const std::string& content_type = "application/json") {
     http::response<http::string_body> res{static_cast<http::status>(status), req.version()};
-    res.set(http::field::content_type, "application/json");
+    res.set(http::field::content_type, content_type);
     res.set(http::field::cache_control, "no-store");
-    if (req.method() != http::verb::head) res.body() = json;
+    if (req.method() != http::verb::head) res.body() = text;
     return finish(std::move(res), req);
   }
 
@@ -256,7 +257,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                                                         "GET state and the control holder's calls"));
       }
       const RestReply reply = shared_.rest->handle(r);
-      if (!reply.text.empty()) return textReply(req, reply.status, reply.text);
+      if (!reply.text.empty()) return textReply(req, reply.status, reply.text, reply.content_type);
       return jsonReply(req, reply.status, reply.body, reply.allow);
     }
     if (slot_.reserved()) {

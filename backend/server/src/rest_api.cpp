@@ -2,6 +2,7 @@
 
 #include "ik6r/server/access.hpp"
 #include "ik6r/wire/openapi.hpp"
+#include "ik6r/urdf/urdf_arm.hpp"
 
 #include <cstdio>
 #include <random>
@@ -42,6 +43,7 @@ RestApi::RestApi(const ArmDescription& arm, Supervisor& supervisor, Json info,
       supervisor_(supervisor),
       info_(std::move(info)),
       robot_(robotJson(arm)),
+      robot_urdf_(urdf::exportUrdf(arm)),
       openapi_(openApiDocument(arm, info_.value("version", ""))),
       state_context_(std::move(state_context)) {}
 
@@ -156,6 +158,7 @@ RestReply RestApi::handle(const RestRequest& r) const {
   try {
     if (route == "/info") return get ? RestReply{200, info_, "", ""} : methodNotAllowed("GET");
     if (route == "/robot") return get ? RestReply{200, robot_, "", ""} : methodNotAllowed("GET");
+    if (route == "/robot.urdf") return get ? RestReply{200, {}, "", robot_urdf_, "application/xml"} : methodNotAllowed("GET");
     if (route == "/openapi.json") return get ? RestReply{200, openapi_, "", ""} : methodNotAllowed("GET");
     if (route == "/state") {
       if (!get) return methodNotAllowed("GET");

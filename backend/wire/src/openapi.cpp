@@ -164,6 +164,9 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
   paths["/api/v1/info"]["get"] = operation("Version, robot, joint names, limits, units, capabilities",
                                            with({{"200", reply("info", "Info")}}));
   paths["/api/v1/robot"]["get"] = operation("The arm description the page draws from", with({{"200", reply("robot", "Robot")}}));
+  paths["/api/v1/robot.urdf"]["get"] = operation(
+      "The arm as a URDF (links base_link, link_1..link_6, tool0; ik6r arm --from-urdf reads it back to the same arm)",
+      with({{"200", {{"description", "URDF"}, {"content", {{"application/xml", {{"schema", {{"type", "string"}}}}}}}}}}));
   paths["/api/v1/state"]["get"] = operation("Commanded and measured joints, TCP pose, supervisor mode, link status",
                                             with({{"200", reply("state", "State")}}));
   paths["/api/v1/openapi.json"]["get"] = operation("This document", {{"200", {{"description", "OpenAPI 3.0 document"}}}});

@@ -1,7 +1,9 @@
 """REST against the real server: shapes of protocol.md, validation (400 naming the field),
 control rules, static files. The server keeps serving after every bad request."""
 import math
+import os
 import unittest
+import xml.etree.ElementTree as ET
 
 import requests
 
@@ -185,6 +187,28 @@ class RestApi(unittest.TestCase):
                 self.server.port, ("GET %s HTTP/1.1\r\nHost: %s\r\nConnection: close\r\n\r\n" % (bad, self.server.host)).encode())
             self.assertEqual(status, 404, bad)
         self.assertServing()
+
+
+class RobotFromUrdf(unittest.TestCase):
+    """--arm robot.urdf: the server solves for the URDF's arm and serves it back as a URDF."""
+    FIXTURE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "urdf", "fixtures", "kuka-kr6-r700.urdf")
+
+    def test_urdf_in_and_out(self):
+        with Server("--arm", self.FIXTURE) as from_urdf, Server("--arm", "kuka-kr6-r700") as preset:
+            r = requests.get(from_urdf.url("/api/v1/robot.urdf"), timeout=30)
+            self.assertEqual(r.status_code, 200)
+            self.assertEqual(r.headers["Content-Type"], "application/xml")
+            robot = ET.fromstring(r.text)
+            self.assertEqual(robot.get("name"), "kuka_kr6r700sixx")
+            moving = [j.get("name") for j in robot.iter("joint") if j.get("type") != "fixed"]
+            self.assertEqual(moving, ["joint_a%d" % i for i in range(1, 7)])
+            self.assertEqual(requests.post(from_urdf.url("/api/v1/robot.urdf"), timeout=30).status_code, 405)
+            # The URDF's arm is the preset's, pose for pose.
+            q = {"joint_state": {"position": [0.3, -1.1, 0.8, 0.4, 0.5, -0.6]}}
+            a = requests.post(from_urdf.url("/api/v1/fk"), json=q, timeout=30).json()["pose"]["position"]
+            b = requests.post(preset.url("/api/v1/fk"), json=q, timeout=30).json()["pose"]["position"]
+            for k in "xyz":
+                self.assertAlmostEqual(a[k], b[k], places=12)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ struct RestReply {
   Json body;
   std::string allow;  // for 405
   std::string text;   // when not empty: the body, already serialised (the /ik hot path)
+  std::string content_type = "application/json";  // of `text` (GET /robot.urdf: application/xml)
 };
 
 class RestApi {
@@ -61,6 +62,7 @@ class RestApi {
   Supervisor& supervisor_;
   const Json info_;
   const Json robot_;
+  const std::string robot_urdf_;  // the arm as a URDF (urdf::exportUrdf), served at /robot.urdf
   const Json openapi_;
   std::function<StateContext()> state_context_;
   mutable std::mutex lease_mutex_;
