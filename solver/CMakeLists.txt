@@ -44,6 +44,14 @@ target_compile_options(ik6r_solver PRIVATE -O3 -fno-exceptions -fno-rtti -fno-ma
 target_compile_options(ik6r_solver PRIVATE -ffp-contract=off)
 ik6r_strict_warnings(ik6r_solver)
 
+# Threads for the batch API (ik6r/batch_pool.hpp): a pool started once; host only.
+find_package(Threads REQUIRED)
+add_library(ik6r_solver_threads src/batch_pool.cpp)
+add_library(ik6r::solver_threads ALIAS ik6r_solver_threads)
+target_link_libraries(ik6r_solver_threads PUBLIC ik6r::solver Threads::Threads)
+target_compile_options(ik6r_solver_threads PRIVATE -O3)
+ik6r_strict_warnings(ik6r_solver_threads)
+
 # Arm description files (JSON): the configuration edge, allowed to allocate and throw.
 find_package(nlohmann_json REQUIRED)
 add_library(ik6r_arm_description src/arm_description.cpp)

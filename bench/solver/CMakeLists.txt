@@ -1,8 +1,8 @@
 # Solver speed: ns per pose for all 8 solutions and for nearest, float and double, beside
 # KDL's numerical solvers on the same poses in the same run (bench/README.md).
 find_package(orocos_kdl QUIET)
-add_executable(bench_solver bench_solver.cpp branch_floor.cpp)
-target_link_libraries(bench_solver PRIVATE ik6r::solver benchmark::benchmark)
+add_executable(bench_solver bench_solver.cpp branch_floor.cpp bench_batch.cpp)
+target_link_libraries(bench_solver PRIVATE ik6r::solver ik6r::solver_threads benchmark::benchmark)
 # The floor row restates the solver's arithmetic: it gets the solver's flags too (inline sqrt).
 set_source_files_properties(branch_floor.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 if(orocos_kdl_FOUND)

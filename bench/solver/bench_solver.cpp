@@ -26,6 +26,7 @@
 
 namespace ik6r::bench {
 void reportBranchFloor(const std::map<std::string, double>& ns);  // branch_floor.cpp
+void reportBatch(const std::map<std::string, double>& ns);        // bench_batch.cpp
 }
 
 namespace {
@@ -194,8 +195,10 @@ class RecordingReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
-      const std::string name = r.run_name.function_name;
-      ns[name] = r.GetAdjustedCPUTime() * (r.time_unit == benchmark::kMicrosecond ? 1e3 : r.time_unit == benchmark::kMillisecond ? 1e6 : 1.0);
+      const std::string name = r.run_name.str();  // a row with arguments: name/arg[/real_time]
+      const bool wall = r.run_name.time_type == "real_time";  // rows with threads: wall time
+      ns[name] = (wall ? r.GetAdjustedRealTime() : r.GetAdjustedCPUTime()) *
+                 (r.time_unit == benchmark::kMicrosecond ? 1e3 : r.time_unit == benchmark::kMillisecond ? 1e6 : 1.0);
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -247,6 +250,7 @@ int main(int argc, char** argv) {
   const double worst_near = worstPoseNs([&](std::size_t i) { sink = sink + nearest(d.arm, d.poses[i], d.joints[i], opt).solution.q[0]; });
   std::printf("\nWorst single pose of %zu (double): inverse_all %.0f ns, nearest %.0f ns\n", kPoses, worst_all, worst_near);
   bench::reportBranchFloor(reporter.ns);
+  bench::reportBatch(reporter.ns);
   benchmark::Shutdown();
   return 0;
 }

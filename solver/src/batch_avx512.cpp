@@ -43,6 +43,7 @@ struct Isa<double> {
   __attribute__((always_inline)) static unsigned bits(M m) noexcept {
     return static_cast<unsigned>(_mm512_movepi64_mask((__m512i)m));
   }
+  static constexpr bool kTransposes = false;
 };
 
 template <>
@@ -63,6 +64,7 @@ struct Isa<float> {
   __attribute__((always_inline)) static unsigned bits(M m) noexcept {
     return static_cast<unsigned>(_mm512_movepi32_mask((__m512i)m));
   }
+  static constexpr bool kTransposes = false;
 };
 
 }  // namespace

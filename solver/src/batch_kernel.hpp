@@ -15,8 +15,10 @@
 // namespace. It calls no inline function of the solver's headers (an out-of-line copy of one,
 // compiled here for AVX-512, could be the one the linker keeps for everyone).
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "batch_internal.hpp"
 // For Tolerances only (its functions are not called here: see above).
@@ -61,11 +63,10 @@ struct Constants {
   S inv_l35sq;
 };
 
+// v in every lane: ones times v (exact, -0 included), which compiles to one broadcast.
 template <class S>
 IK6R_BATCH_INLINE typename Isa<S>::V splatV(S v) noexcept {
-  typename Isa<S>::V r;
-  for (int k = 0; k < Isa<S>::W; ++k) r[k] = v;
-  return r;
+  return (typename Isa<S>::V{} + S(1)) * v;
 }
 
 template <class S>
@@ -94,20 +95,23 @@ Constants<S> constants(const BasicArm<S>& arm, const Options<S>& opt) noexcept {
   return c;
 }
 
-// pickLanes of inverse_lanes.cpp with the current value per lane.
+// pickLanes of inverse_lanes.cpp with the current value per lane. A candidate no lane can
+// take (use_* false: outside the limits in every lane) is left out: it changes nothing.
 template <class S, class V, class M>
-IK6R_BATCH_INLINE V pickBatch(V q, S lo, S hi, V cur, M& fail) noexcept {
+IK6R_BATCH_INLINE V pickBatch(V q, S lo, S hi, V cur, M& fail, bool use_q, bool use_minus, bool use_plus) noexcept {
   const S two_pi = S(2) * kPi<S>;
   const V none = splatV<S>(std::numeric_limits<S>::infinity());
   V best = q, best_d = none;
-  const V candidates[3] = {q, q - two_pi, q + two_pi};
-  for (const V c : candidates) {
+  auto consider = [&](V c) {
     const V e = c - cur;
     const V d = e < S(0) ? -e : e;
     const M take = (c >= lo) & (c <= hi) & (d < best_d);
     best = take ? c : best;
     best_d = take ? d : best_d;
-  }
+  };
+  if (use_q) consider(q);
+  if (use_minus) consider(q - two_pi);
+  if (use_plus) consider(q + two_pi);
   fail = best_d == none;
   return best;
 }
@@ -122,29 +126,40 @@ IK6R_BATCH_INLINE S wrapGeneral(S phi) noexcept {
 
 // fillJoint of inverse_lanes.cpp for joint j of all 8 slots (model angles phi, slot order).
 // A pose any of whose 8 angles is more than a turn and a half away takes the general wrap for
-// all 8, as the single call does. kShared: joints 1-3, where the flip slot repeats the noflip
-// one; its slots are computed once.
-template <class S, bool kShared>
+// all 8, as the single call does. kStep: slots k .. k + kStep - 1 share one angle (joint 1:
+// 4, one per shoulder; joints 2-3: 2, the wrists share them), computed once.
+// Every shortcut below leaves the bits as they are: x - 0 and 1 * x are x (-0 included), and
+// a step that changes no lane of the block is skipped.
+template <class S, int kStep>
 IK6R_BATCH_INLINE void fillJointBatch(const BasicArm<S>& arm, const Options<S>& opt, int j, const typename Isa<S>::V (&phi)[8],
                                       typename Isa<S>::V cur, Block<S>& out) noexcept {
   using V = typename Isa<S>::V;
   using M = typename Isa<S>::M;
   constexpr int W = Isa<S>::W;
-  constexpr int kStep = kShared ? 2 : 1;
   const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
   const std::size_t jj = static_cast<std::size_t>(j);
   const S dir = arm.direction[jj], off = arm.offset[jj];
   const bool continuous = arm.continuous[jj];
+  const bool plain = dir == S(1) && off == S(0) && !__builtin_signbit(off);  // +0 only: x - (-0) is not x at -0
   const V ref = continuous ? cur : V{};
   V a[8];
-  M far{};
   for (int k = 0; k < 8; k += kStep) {
-    a[k] = dir * (phi[k] - off) - ref;
-    far |= (a[k] > S(3) * pi) | (a[k] < S(-3) * pi);
+    a[k] = plain ? phi[k] : dir * (phi[k] - off);
+    if (continuous) a[k] = a[k] - ref;
   }
-  for (int k = 0; k < 8; k += kStep) {
-    a[k] = a[k] > pi ? a[k] - two_pi : a[k];
-    a[k] = a[k] <= -pi ? a[k] + two_pi : a[k];
+  // The block's range of angles: whether any is far, and whether any needs a wrap at all
+  // (comparisons of NaN are false either way; a lane with one is left to the single call).
+  V lo_a = a[0], hi_a = a[0];
+  for (int k = kStep; k < 8; k += kStep) {
+    lo_a = a[k] < lo_a ? a[k] : lo_a;
+    hi_a = a[k] > hi_a ? a[k] : hi_a;
+  }
+  const M far = (hi_a > S(3) * pi) | (lo_a < S(-3) * pi);
+  if (Isa<S>::bits((hi_a > pi) | (lo_a <= -pi)) != 0) {
+    for (int k = 0; k < 8; k += kStep) {
+      a[k] = a[k] > pi ? a[k] - two_pi : a[k];
+      a[k] = a[k] <= -pi ? a[k] + two_pi : a[k];
+    }
   }
   if (Isa<S>::bits(far) != 0) {
     for (int l = 0; l < W; ++l) {
@@ -165,19 +180,28 @@ IK6R_BATCH_INLINE void fillJointBatch(const BasicArm<S>& arm, const Options<S>& 
     }
     if (Isa<S>::bits(~all_inside) != 0) {
       const M bit = M{} + (1 << j);
+      // Which of pickJoint's candidates q, q - 2 pi, q + 2 pi any lane can take: where a
+      // narrow range does not hold q, q is outside it; q - 2 pi is inside somewhere only if
+      // it is for the largest q (rounding is monotonic), q + 2 pi only if for the smallest.
+      lo_a = a[0];
+      hi_a = a[0];
+      for (int k = kStep; k < 8; k += kStep) {
+        lo_a = a[k] < lo_a ? a[k] : lo_a;
+        hi_a = a[k] > hi_a ? a[k] : hi_a;
+      }
+      const bool use_minus = Isa<S>::bits(hi_a - two_pi >= lo) != 0;
+      const bool use_plus = Isa<S>::bits(lo_a + two_pi <= hi) != 0;
       for (int k = 0; k < 8; k += kStep) {
         M fail;
-        const V pick = pickBatch<S>(a[k], lo, hi, cur, fail);
+        const V pick = pickBatch<S>(a[k], lo, hi, cur, fail, !narrow, use_minus, use_plus);
         q[k] = inside[k] ? q[k] : pick;
-        out.mask[k] |= ~inside[k] & fail & bit;
-        if (kShared) out.mask[k + 1] |= ~inside[k] & fail & bit;
+        const M bad = ~inside[k] & fail & bit;
+        for (int d = 0; d < kStep; ++d) out.mask[k + d] |= bad;
       }
     }
   }
-  for (int k = 0; k < 8; k += kStep) {
-    out.q[k][jj] = q[k];
-    if (kShared) out.q[k + 1][jj] = q[k];
-  }
+  for (int k = 0; k < 8; k += kStep)
+    for (int d = 0; d < kStep; ++d) out.q[k + d][jj] = q[k];
 }
 
 template <class S>
@@ -343,20 +367,43 @@ IK6R_BATCH_INLINE void solveBlock(const BasicArm<S>& arm, const Options<S>& opt,
   }
 
   // The atan2s: beta2 and alpha2/2 by shoulder, phi1; by pair phi2 - phi3, phi4 (eq. 45),
-  // phi6, phi5 (eq. 46). Independent calls: they overlap one another.
+  // phi6, phi5 (eq. 46). Their arguments go to memory first and the calls run back to back:
+  // a call clobbers every vector register, so calls among live values would spill them all.
+  alignas(64) V ay[21], ax[21], ang[21];
+  for (int sh = 0; sh < 2; ++sh) {
+    ay[2 * sh] = z1;
+    ax[2 * sh] = x1[sh];
+    ay[2 * sh + 1] = alpha_y[sh];
+    ax[2 * sh + 1] = alpha_x[sh];
+  }
+  ay[4] = p05y;
+  ax[4] = p05x;
+  for (int p = 0; p < 4; ++p) {
+    const int sh = p >> 1;
+    ay[5 + 4 * p] = s23_exact[p];
+    ax[5 + 4 * p] = c23_exact[p];
+    ay[6 + 4 * p] = -m6y[sh];
+    ax[6 + 4 * p] = m6z[p];
+    ay[7 + 4 * p] = y6[p];
+    ax[7 + 4 * p] = x6[p];
+    ay[8 + 4 * p] = out.sin5[p];
+    ax[8 + 4 * p] = m6x[p];
+  }
+#pragma GCC unroll 1
+  for (int i = 0; i < 21; ++i) ang[i] = Isa<S>::atan2(ay[i], ax[i]);
   V beta2[2], alpha2[2];
   for (int sh = 0; sh < 2; ++sh) {
-    beta2[sh] = Isa<S>::atan2(z1, x1[sh]);
-    alpha2[sh] = S(2) * Isa<S>::atan2(alpha_y[sh], alpha_x[sh]);
+    beta2[sh] = ang[2 * sh];
+    alpha2[sh] = S(2) * ang[2 * sh + 1];
   }
-  const V phi1 = Isa<S>::atan2(p05y, p05x);
+  const V phi1 = ang[4];
   V phi2[4], phi3[4], phi4[4], phi5[4], phi6[4];
   for (int p = 0; p < 4; ++p) {
     const int sh = p >> 1;
-    const V phi23 = Isa<S>::atan2(s23_exact[p], c23_exact[p]);
-    phi4[p] = Isa<S>::atan2(-m6y[sh], m6z[p]);
-    phi6[p] = Isa<S>::atan2(y6[p], x6[p]);
-    phi5[p] = Isa<S>::atan2(out.sin5[p], m6x[p]);
+    const V phi23 = ang[5 + 4 * p];
+    phi4[p] = ang[6 + 4 * p];
+    phi6[p] = ang[7 + 4 * p];
+    phi5[p] = ang[8 + 4 * p];
     // As elbowAngles: eq. 30, 63, 64.
     const V phi2_exact = (p & 1) == 0 ? pi - alpha2[sh] - beta2[sh] : pi + alpha2[sh] - beta2[sh];
     phi2[p] = exact[sh] ? phi2_exact : eq64[sh] ? k.beta3_fold - beta2[sh] : pi - beta2[sh];
@@ -368,27 +415,27 @@ IK6R_BATCH_INLINE void solveBlock(const BasicArm<S>& arm, const Options<S>& opt,
   const V phi1_back = phi1 + pi;
   {
     const V v[8] = {phi1, phi1, phi1, phi1, phi1_back, phi1_back, phi1_back, phi1_back};
-    fillJointBatch<S, true>(arm, opt, 0, v, in.cur[0], out);
+    fillJointBatch<S, 4>(arm, opt, 0, v, in.cur[0], out);
   }
   {
     const V v[8] = {phi2[0], phi2[0], phi2[1], phi2[1], phi2[2], phi2[2], phi2[3], phi2[3]};
-    fillJointBatch<S, true>(arm, opt, 1, v, in.cur[1], out);
+    fillJointBatch<S, 2>(arm, opt, 1, v, in.cur[1], out);
   }
   {
     const V v[8] = {phi3[0], phi3[0], phi3[1], phi3[1], phi3[2], phi3[2], phi3[3], phi3[3]};
-    fillJointBatch<S, true>(arm, opt, 2, v, in.cur[2], out);
+    fillJointBatch<S, 2>(arm, opt, 2, v, in.cur[2], out);
   }
   {
     const V v[8] = {phi4[0], phi4[0] + pi, phi4[1], phi4[1] + pi, phi4[2], phi4[2] + pi, phi4[3], phi4[3] + pi};
-    fillJointBatch<S, false>(arm, opt, 3, v, in.cur[3], out);
+    fillJointBatch<S, 1>(arm, opt, 3, v, in.cur[3], out);
   }
   {
     const V v[8] = {phi5[0], -phi5[0], phi5[1], -phi5[1], phi5[2], -phi5[2], phi5[3], -phi5[3]};
-    fillJointBatch<S, false>(arm, opt, 4, v, in.cur[4], out);
+    fillJointBatch<S, 1>(arm, opt, 4, v, in.cur[4], out);
   }
   {
     const V v[8] = {phi6[0], phi6[0] + pi, phi6[1], phi6[1] + pi, phi6[2], phi6[2] + pi, phi6[3], phi6[3] + pi};
-    fillJointBatch<S, false>(arm, opt, 5, v, in.cur[5], out);
+    fillJointBatch<S, 1>(arm, opt, 5, v, in.cur[5], out);
   }
   // slotStatus
   const M unreachable = M{} + static_cast<int>(opt.approximate ? Status::approximate : Status::unreachable);
@@ -401,6 +448,38 @@ IK6R_BATCH_INLINE void solveBlock(const BasicArm<S>& arm, const Options<S>& opt,
 template <class S>
 IK6R_BATCH_INLINE void gather(const BatchJob<S>& job, std::size_t base, int count, BlockIn<S>& in) noexcept {
   constexpr int W = Isa<S>::W;
+  if constexpr (Isa<S>::kTransposes && sizeof(Pose<S>) == 12 * sizeof(S) && sizeof(Joints<S>) == 6 * sizeof(S) && W == 4) {
+    // A pose is 12 values in a row (R by rows, then p), a seed 6: three and one and a half
+    // 4 x 4 transposes.
+    static const Joints<S> zero{};
+    const S* pose[W];
+    const S* seed[W];
+    for (int l = 0; l < W; ++l) {
+      const std::size_t i = base + static_cast<std::size_t>(l < count ? l : count - 1);
+      pose[l] = &job.poses[i].R.m[0][0];
+      seed[l] = job.seeds ? job.seeds[i].data() : zero.data();
+    }
+    typename Isa<S>::V c[4];
+    for (int part = 0; part < 3; ++part) {
+      const S* rows[W];
+      for (int l = 0; l < W; ++l) rows[l] = pose[l] + 4 * part;
+      Isa<S>::load4(rows, c);
+      for (int k = 0; k < 4; ++k) {
+        const int v = 4 * part + k;
+        if (v < 9) in.R[v / 3][v % 3] = c[k];
+        else in.p[v - 9] = c[k];
+      }
+    }
+    Isa<S>::load4(seed, c);
+    for (int k = 0; k < 4; ++k) in.cur[k] = c[k];
+    const S* rows[W];
+    for (int l = 0; l < W; ++l) rows[l] = seed[l] + 4;
+    typename Isa<S>::V c2[2];
+    Isa<S>::load2(rows, c2);
+    in.cur[4] = c2[0];
+    in.cur[5] = c2[1];
+    return;
+  }
   // Lane by lane into scalars, then into vectors: the compiler turns the pair into inserts.
   alignas(64) S v[18][W];
   for (int l = 0; l < W; ++l) {
@@ -427,6 +506,47 @@ IK6R_BATCH_INLINE int rankOf(int status) noexcept {
                                                              : 3;
 }
 
+// All lanes' Solutions of a block at once, where the slot is ten 8-byte words (double): the
+// joints, status/flags/limit_mask packed in one word (the padding written as zero), the three
+// distances; each slot of each lane then takes three stores.
+template <class S>
+constexpr bool kSlotWords = std::is_same_v<S, double> && sizeof(Slot<S>) == 80 && offsetof(Slot<S>, status) == 48 &&
+                            offsetof(Slot<S>, flags) == 50 && offsetof(Slot<S>, limit_mask) == 52 &&
+                            offsetof(Slot<S>, distance) == 56 && sizeof(SingularityDistance<S>) == 24;
+
+template <class S, bool kFull>
+IK6R_BATCH_INLINE void writeSolutionsBlock(const Block<S>& b, Solutions<S>* out, int count) noexcept {
+  using V = typename Isa<S>::V;
+  using M = typename Isa<S>::M;
+  constexpr int W = Isa<S>::W;
+  constexpr std::size_t kWords = sizeof(Slot<S>) / sizeof(S);
+  S* lane[W];
+  for (int l = 0; l < W; ++l) lane[l] = reinterpret_cast<S*>(&out[kFull || l < count ? l : 0].slot[0]);
+  for (std::size_t k = 0; k < 8; ++k) {
+    S* r0[W];
+    S* r4[W];
+    S* r8[W];
+    for (int l = 0; l < W; ++l) {
+      r0[l] = lane[l] + kWords * k;
+      r4[l] = r0[l] + 4;
+      r8[l] = r0[l] + 8;
+    }
+    const M word = b.status[k] | (b.flags[k >> 1] << 16) | (b.mask[k] << 32);
+    Isa<S>::template store4<kFull>(b.q[k][0], b.q[k][1], b.q[k][2], b.q[k][3], r0, count);
+    Isa<S>::template store4<kFull>(b.q[k][4], b.q[k][5], (V)word, b.sd, r4, count);
+    Isa<S>::template store2<kFull>(b.dist[k >> 2], b.sin5[k >> 1], r8, count);
+  }
+  // The best status (rank is the value for the four a lane holds) and the larger margin.
+  M best = b.status[0];
+  for (int k = 1; k < 8; ++k) best = b.status[k] < best ? b.status[k] : best;
+  const V margin = b.dist[0] < b.dist[1] ? b.dist[1] : b.dist[0];
+  for (int l = 0; l < W; ++l) {
+    if (!kFull && l >= count) break;
+    out[l].status = static_cast<Status>(best[l]);
+    out[l].workspace_margin = margin[l];
+  }
+}
+
 template <class S>
 IK6R_BATCH_INLINE void writeSolutions(const Block<S>& b, int l, Solutions<S>& o) noexcept {
   int best = static_cast<int>(Status::unreachable);
@@ -445,10 +565,12 @@ IK6R_BATCH_INLINE void writeSolutions(const Block<S>& b, int l, Solutions<S>& o)
   o.workspace_margin = d0 < d1 ? d1 : d0;  // std::max
 }
 
-// nearestInSubgroupOrder's first candidate, in lanes: lanes where it is exact take it; the
-// others (rare: it is joint-limited or approximate) are left to the single call.
+// nearestInSubgroupOrder (inverse.cpp) in lanes: the slot index nearest() returns for each
+// pose, -1 for none. The walk's order (shoulder, then elbow, then wrist, each by section 6.2's
+// rule) gives every visited slot a position 0..7; the walk returns the first exact slot in that
+// order, or else the best rank, then the least joint motion (eq. 49), the earlier of equals.
 template <class S>
-IK6R_BATCH_INLINE typename Isa<S>::M pickNearest(const Block<S>& b, const BlockIn<S>& in, typename Isa<S>::M& index) noexcept {
+IK6R_BATCH_INLINE typename Isa<S>::M pickNearest(const Block<S>& b, const BlockIn<S>& in) noexcept {
   using V = typename Isa<S>::V;
   using M = typename Isa<S>::M;
   const V* cur = in.cur;
@@ -463,16 +585,16 @@ IK6R_BATCH_INLINE typename Isa<S>::M pickNearest(const Block<S>& b, const BlockI
     for (int j = first; j <= last; ++j) d += absV(b.q[slot][j] - cur[j]);
     return d;
   };
-  const M zero{};
+  const M zero{}, one = M{} + 1;
   const M bit0 = M{} + 1, bits12 = M{} + 6;
   const M back_first = secondFirst((b.mask[0] & bit0) == zero, (b.mask[4] & bit0) == zero, absV(b.q[0][0] - cur[0]),
                                    absV(b.q[4][0] - cur[0]));
-  M down_first[2];
+  M down_first[2], reachable[2];
   for (int s = 0; s < 2; ++s) {
     const int up = 4 * s, down = 4 * s + 2;
-    const M reachable = (b.flags[2 * s] & (M{} + static_cast<int>(kApproximate))) == zero;
-    down_first[s] = reachable & secondFirst((b.mask[up] & bits12) == zero, (b.mask[down] & bits12) == zero,
-                                            distance(up, 1, 2), distance(down, 1, 2));
+    reachable[s] = (b.flags[2 * s] & (M{} + static_cast<int>(kApproximate))) == zero;
+    down_first[s] = reachable[s] & secondFirst((b.mask[up] & bits12) == zero, (b.mask[down] & bits12) == zero,
+                                               distance(up, 1, 2), distance(down, 1, 2));
   }
   M flip_first[4];
   for (int p = 0; p < 4; ++p) {
@@ -481,17 +603,45 @@ IK6R_BATCH_INLINE typename Isa<S>::M pickNearest(const Block<S>& b, const BlockI
     const M rn = b.status[2 * p], rf = b.status[2 * p + 1];
     flip_first[p] = (rf < rn) | ((rf == rn) & (distance(2 * p + 1, 3, 5) < distance(2 * p, 3, 5)));
   }
+  // The first candidate is the answer whenever it is exact, as it nearly always is.
   const M e0 = back_first ? down_first[1] : down_first[0];
-  const M pair = (back_first & (M{} + 2)) | (e0 & (M{} + 1));
+  const M pair = (back_first & (M{} + 2)) | (e0 & one);
   const M w0 = pair == M{} ? flip_first[0] : pair == M{} + 1 ? flip_first[1] : pair == M{} + 2 ? flip_first[2] : flip_first[3];
-  index = (pair << 1) | (w0 & (M{} + 1));
+  const M first = (pair << 1) | (w0 & one);
   M st = b.status[0];
-  for (int k = 1; k < 8; ++k) st = index == M{} + k ? b.status[k] : st;
-  return st == M{};  // Status::ok
+  for (int k = 1; k < 8; ++k) st = first == M{} + k ? b.status[k] : st;
+  if (Isa<S>::bits(st == zero) == (1u << Isa<S>::W) - 1u) return first;
+
+  // The whole walk: the best visited slot by (rank, then position if exact, else distance
+  // and position).
+  M best = M{} - 1, best_rank = M{} + 4, best_pos = M{} + 8;
+  V best_d = splatV<S>(std::numeric_limits<S>::infinity());
+  for (int k = 0; k < 8; ++k) {
+    const int s = k >> 2, e = (k >> 1) & 1, w = k & 1, p = k >> 1;
+    const M s_late = s == 0 ? back_first : ~back_first;
+    const M e_late = e == 0 ? down_first[s] : ~down_first[s];
+    const M w_late = w == 0 ? flip_first[p] : ~flip_first[p];
+    const M pos = (s_late & (M{} + 4)) | (e_late & (M{} + 2)) | (w_late & one);
+    const M visited = reachable[s] | ~e_late;  // an unreachable shoulder offers one elbow
+    const M rank = b.status[k];
+    const V d = distance(k, 0, 5);  // jointDistance
+    const M better = visited & (rank < 3) &
+                     ((rank < best_rank) | ((rank == best_rank) & (rank == zero ? pos < best_pos : (d < best_d) | ((d == best_d) & (pos < best_pos)))));
+    best = better ? M{} + k : best;
+    best_rank = better ? rank : best_rank;
+    best_pos = better ? pos : best_pos;
+    best_d = better ? d : best_d;
+  }
+  return best;
 }
 
 template <class S>
-IK6R_BATCH_INLINE void writeNearest(const Block<S>& b, int l, int k, Nearest<S>& o) noexcept {
+IK6R_BATCH_INLINE void writeNearest(const Block<S>& b, int l, int k, Status none, Nearest<S>& o) noexcept {
+  if (k < 0) {  // no slot: pick.result(none)
+    o = Nearest<S>{};
+    o.status = none;
+    return;
+  }
   Slot<S>& slot = o.solution;
   for (std::size_t j = 0; j < 6; ++j) slot.q[j] = b.q[k][j][l];
   slot.status = static_cast<Status>(b.status[k][l]);
@@ -499,7 +649,7 @@ IK6R_BATCH_INLINE void writeNearest(const Block<S>& b, int l, int k, Nearest<S>&
   slot.limit_mask = static_cast<std::uint8_t>(b.mask[k][l]);
   slot.distance = SingularityDistance<S>{b.sd[l], b.dist[k >> 2][l], b.sin5[k >> 1][l]};
   o.index = k;
-  o.status = Status::ok;
+  o.status = slot.status;
 }
 
 template <class S>
@@ -516,13 +666,25 @@ std::size_t run(const BatchJob<S>& job, std::uint16_t* fallback) noexcept {
     Block<S> b;
     solveBlock(arm, opt, k, job, in, b);
     using M = typename Isa<S>::M;
-    M taken = ~b.fallback;
+    const M solved = ~b.fallback;
     M index{};
-    if (job.sink == BatchSink::nearest) taken &= pickNearest(b, in, index);
-    const unsigned taken_bits = Isa<S>::bits(taken);
+    if (job.sink == BatchSink::nearest) index = pickNearest(b, in);
+    const unsigned solved_bits = Isa<S>::bits(solved);
+    if constexpr (Isa<S>::kTransposes && kSlotWords<S>) {
+      if (job.sink == BatchSink::solutions) {
+        // Every lane at once (a lane left to the single call is overwritten there).
+        if (count == Isa<S>::W)
+          writeSolutionsBlock<S, true>(b, job.solutions + base, count);
+        else
+          writeSolutionsBlock<S, false>(b, job.solutions + base, count);
+        for (int l = 0; l < count; ++l)
+          if (!(solved_bits >> l & 1u)) fallback[left++] = static_cast<std::uint16_t>(base + static_cast<std::size_t>(l));
+        continue;
+      }
+    }
     for (int l = 0; l < count; ++l) {
       const std::size_t i = base + static_cast<std::size_t>(l);
-      if (!(taken_bits >> l & 1u)) {
+      if (!(solved_bits >> l & 1u)) {
         fallback[left++] = static_cast<std::uint16_t>(i);
         continue;
       }
@@ -536,7 +698,9 @@ std::size_t run(const BatchJob<S>& job, std::uint16_t* fallback) noexcept {
             for (int s = 0; s < 8; ++s) job.arrays.status[8 * i + static_cast<std::size_t>(s)] = static_cast<Status>(b.status[s][l]);
           break;
         }
-        case BatchSink::nearest: writeNearest(b, l, static_cast<int>(index[l]), job.nearest[i]); break;
+        case BatchSink::nearest:
+          writeNearest(b, l, static_cast<int>(index[l]), opt.approximate ? Status::approximate : Status::unreachable, job.nearest[i]);
+          break;
       }
     }
   }
