@@ -6,7 +6,7 @@ values within the limits (a generator seeded by the run's seed and the chunk's n
 them into flange poses with arm.fk_batch, and solves all 8 slots of each with arm.ik_batch.
 A task sends back counts only, so neither the client nor any worker ever holds more than one
 chunk per worker thread: 10^8 poses need no more memory than 10^6 (about 0.6 GB per chunk of
-10^6 in float64).
+10^6 in float64). Each worker thread solves into the same result arrays task after task (out=).
 
     examples/python/dask_batch.py                      # 10^8 poses on a LocalCluster of this machine
     examples/python/dask_batch.py --poses 1e6 --workers 2
@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import threading
 import time
 
 import numpy as np
@@ -31,6 +32,23 @@ def count(text: str) -> int:
     if value < 1 or value != int(value):
         raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text}")
     return int(value)
+
+
+def result_buffers(rows: int, dtype, nearest: bool) -> tuple:
+    """The out= arrays of this worker thread, made once and reused by every task of the same
+    size: fresh result arrays cost the kernel a first touch of each page (on a VM, often more
+    than the solve itself)."""
+    from distributed import get_worker
+
+    worker = get_worker()
+    cache = worker.__dict__.setdefault("_ik6r_buffers", {})
+    key = (threading.get_ident(), rows, np.dtype(dtype).name, nearest)
+    if key not in cache:
+        if nearest:
+            cache[key] = (np.empty((rows, 6), dtype), np.empty(rows, np.uint8), np.empty(rows, np.int8))
+        else:
+            cache[key] = (np.empty((rows, 8, 6), dtype), np.empty((rows, 8), np.uint8))
+    return cache[key]
 
 
 def solve_chunk(arm, chunk: int, rows: int, seed: int, float32: bool, nearest: bool) -> dict:
@@ -44,12 +62,13 @@ def solve_chunk(arm, chunk: int, rows: int, seed: int, float32: bool, nearest: b
     if float32:
         q = q.astype(np.float32)
     poses = arm.fk_batch(q)[:, :3, :]  # (rows, 3, 4): read in place, no copy
+    out = result_buffers(rows, q.dtype, nearest)
     t0 = time.perf_counter()
     if nearest:
-        status = arm.nearest_batch(poses, q).status
+        status = arm.nearest_batch(poses, q, out=out).status
         ok = int((status == 0).sum())
     else:
-        status = arm.ik_batch(poses, q).status
+        status = arm.ik_batch(poses, q, out=out).status
         ok = int((status == 0).any(axis=1).sum())
     seconds = time.perf_counter() - t0
     return {"rows": rows, "ok": ok, "status": np.bincount(status.ravel(), minlength=7).tolist(), "seconds": seconds}
@@ -83,7 +102,8 @@ def main() -> int:
         cluster = None
         client = Client(args.scheduler)
     else:
-        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+        # Worker processes on this machine, listening on loopback only; no dashboard (bokeh).
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=None)
         client = Client(cluster)
     try:

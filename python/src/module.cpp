@@ -1,7 +1,8 @@
 // ik6r._ik6r: the solver for Python. numpy in and out, SI units (metres, radians), the dtype
 // of the input (float64 or float32) picks the solver's precision and is the dtype of the output.
-// The batch forms read the caller's arrays in place through their strides (no copy, whatever
-// the layout), release the GIL while they solve and can split the rows over threads.
+// The batch forms read the caller's arrays through their strides, whatever the layout (never a
+// converted copy of the whole array), feed the solver's batch kernel in chunks that stay in L1,
+// release the GIL while they solve and can split the rows over threads.
 // The pure-Python side (python/ik6r/__init__.py) adds the Status and Flag enums; the stub
 // python/ik6r/_ik6r.pyi documents every name here with its types.
 #include <pybind11/numpy.h>
