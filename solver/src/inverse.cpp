@@ -11,10 +11,8 @@
 #include <type_traits>
 
 #include "atan2_batch.hpp"
-#include "ik6r/sp_fpu.hpp"
 #include "inverse_common.hpp"
 #include "inverse_lanes.hpp"
-#include "sp_fpu_internal.hpp"
 
 namespace ik6r {
 namespace {
@@ -595,14 +593,12 @@ Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& curr
 
 }  // namespace
 
-namespace {
-
-// inverse() into `out`: both paths below write every field; the early returns write them here.
-// Not inlined into inverse(), so that the path for a single-precision FPU (Options::sp_fpu)
-// does not carry this frame on a microcontroller's stack.
 template <class S>
-__attribute__((noinline)) void inverseInto(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
-                                           const Options<S>& opt, Solutions<S>& out) noexcept {
+Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
+                     const Options<S>& opt) noexcept {
+  // Both paths below write every field; the early returns write them here, in place (a zeroed
+  // temporary would be 656 bytes of a microcontroller's stack).
+  Solutions<S> out{Unfilled{}};
   const auto reject = [&out](Status why) {
     for (auto& s : out.slot) {
       s.q = Joints<S>{};
@@ -616,15 +612,15 @@ __attribute__((noinline)) void inverseInto(const BasicArm<S>& arm, const Pose<S>
   };
   if (!finiteJoints(current)) {
     reject(Status::invalid_seed);
-    return;
+    return out;
   }
   Goal<S> g;
   if (!prepareGoal(arm, pose, g)) {
     reject(Status::invalid_pose);
-    return;
+    return out;
   }
   if constexpr (kLanes<S>)
-    if (opt.simd && inverseLanes(arm, g, current, opt, out)) return;
+    if (opt.simd && inverseLanes(arm, g, current, opt, out)) return out;
   // Subgroups 1 and 2: one batch of atan2 for phi1, both shoulders' beta2, alpha2, phi2-phi3.
   Shoulder<S> sh;
   Elbow<S> el[2];
@@ -648,27 +644,7 @@ __attribute__((noinline)) void inverseInto(const BasicArm<S>& arm, const Pose<S>
   out.status = Status::unreachable;
   for (const auto& s : out.slot)
     if (rank(s.status) < rank(out.status)) out.status = s.status;
-}
-
-}  // namespace
-
-template <class S>
-Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
-                     const Options<S>& opt) noexcept {
-  // Written in place (a zeroed temporary would be 656 bytes of a microcontroller's stack).
-  Solutions<S> out{Unfilled{}};
-  if constexpr (std::is_same_v<S, double>)
-    if (opt.sp_fpu) {
-      detail::inverseSpFpuInto(arm, pose, current, opt, out);
-      return out;
-    }
-  inverseInto(arm, pose, current, opt, out);
   return out;
-}
-
-void detail::inversePortable(const BasicArm<double>& arm, const Pose<double>& pose, const Joints<double>& current,
-                             const Options<double>& opt, Solutions<double>& out) noexcept {
-  inverseInto(arm, pose, current, opt, out);
 }
 
 template <class S>
@@ -678,12 +654,9 @@ Nearest<S> nearestOf(const Solutions<S>& solutions, const Joints<S>& current) no
   return pick.result(solutions.status);
 }
 
-namespace {
-
-// nearest(), not inlined into it for the same reason as inverseInto.
 template <class S>
-__attribute__((noinline)) Nearest<S> nearestPortable(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
-                                                     const Options<S>& opt) noexcept {
+Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
+                   const Options<S>& opt) noexcept {
   const auto rejected = [](Status why) {
     Nearest<S> n{};
     n.status = n.solution.status = why;
@@ -755,21 +728,6 @@ __attribute__((noinline)) Nearest<S> nearestPortable(const BasicArm<S>& arm, con
     }
   }
   return pick.result(opt.approximate ? Status::approximate : Status::unreachable);
-}
-
-}  // namespace
-
-template <class S>
-Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
-                   const Options<S>& opt) noexcept {
-  if constexpr (std::is_same_v<S, double>)
-    if (opt.sp_fpu) return nearestSpFpu(arm, pose, current, opt);
-  return nearestPortable(arm, pose, current, opt);
-}
-
-Nearest<double> detail::nearestPortable(const BasicArm<double>& arm, const Pose<double>& pose, const Joints<double>& current,
-                                        const Options<double>& opt) noexcept {
-  return ik6r::nearestPortable(arm, pose, current, opt);
 }
 
 template Solutions<float> inverse(const BasicArm<float>&, const Pose<float>&, const Joints<float>&, const Options<float>&) noexcept;
