@@ -91,6 +91,31 @@ TEST(UrdfArm, TheTipAndTheBaseCanBeNamed) {
   EXPECT_GT(poseError(f, t).rotation, 1.0);
 }
 
+// The KUKA file's two meshes sit where the URDF puts their links, for any q: link_2 after
+// joint_a2 (frame 2), link_6 after joint_a6 (frame 6, the flange).
+TEST(UrdfArm, MeshesRideOnTheSolversFrames) {
+  const RobotModel m = loadUrdfModelFile(kFixtures + "/kuka-kr6-r700.urdf");
+  ASSERT_EQ(m.meshes.size(), 2u);
+  EXPECT_EQ(m.meshes[0].frame, 2);
+  EXPECT_EQ(m.meshes[0].uri, "package://kuka_kr6_support/meshes/kr6r700sixx/visual/link_2.stl");
+  EXPECT_EQ(m.meshes[1].frame, 6);
+  EXPECT_DOUBLE_EQ(m.meshes[1].scale.x, 0.001);
+  const Joints<double> q{0.3, -1.1, 0.8, 0.4, 0.5, -0.6};
+  const JointFrames<double> f = forwardFrames(m.arm.arm, q);
+  // The URDF's own chain, by hand: joint_a1 about -z, a2 and a3 about y, a4 and a6 about -x, a5 about y.
+  const auto T = [](double x, double y, double z) { return Pose<double>{Mat3<double>::identity(), {x, y, z}}; };
+  const auto R = [](const Mat3<double>& r) { return Pose<double>{r, {0, 0, 0}}; };
+  const Pose<double> link2 = T(0, 0, 0.4) * R(rotZ(-q[0])) * T(0.025, 0, 0) * R(rotY(q[1]));
+  const Pose<double> link6 = link2 * T(0.315, 0, 0) * R(rotY(q[2])) * T(0, 0, 0.035) * R(rotX(-q[3])) * T(0.365, 0, 0) *
+                             R(rotY(q[4])) * T(0.080, 0, 0) * R(rotX(-q[5]));
+  const Pose<double> visual6 = link6 * T(0.01, 0, 0) * R(rotY(0.5));
+  EXPECT_LE(poseError(f.frame[2] * m.meshes[0].pose, link2).position, 1e-12);
+  EXPECT_LE(poseError(f.frame[2] * m.meshes[0].pose, link2).rotation, 1e-12);
+  EXPECT_LE(poseError(f.frame[6] * m.meshes[1].pose, visual6).position, 1e-12);
+  EXPECT_LE(poseError(f.frame[6] * m.meshes[1].pose, visual6).rotation, 1e-12);
+  EXPECT_TRUE(loadRobotModel("paper").meshes.empty());
+}
+
 struct Refusal {
   const char* file;
   const char* message;  // a part of what the error says

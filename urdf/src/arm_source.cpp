@@ -10,9 +10,11 @@ bool endsWith(const std::string& s, const std::string& tail) {
 }
 }  // namespace
 
-ArmDescription loadArm(const std::string& path_or_preset, const ChainEnds& ends) {
-  if (endsWith(path_or_preset, ".urdf") || endsWith(path_or_preset, ".URDF")) return loadUrdfFile(path_or_preset, ends);
-  return loadArmDescription(path_or_preset);
+RobotModel loadRobotModel(const std::string& path_or_preset, const ChainEnds& ends) {
+  if (endsWith(path_or_preset, ".urdf") || endsWith(path_or_preset, ".URDF")) return loadUrdfModelFile(path_or_preset, ends);
+  return {loadArmDescription(path_or_preset), {}};
 }
+
+ArmDescription loadArm(const std::string& path_or_preset, const ChainEnds& ends) { return loadRobotModel(path_or_preset, ends).arm; }
 
 }  // namespace ik6r::urdf

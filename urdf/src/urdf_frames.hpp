@@ -12,6 +12,7 @@ namespace ik6r::urdf {
 
 struct ChainJoint {
   std::string name;
+  std::string child;            // the link below the joint
   Pose<double> origin;          // parent link -> joint frame at q = 0
   bool movable = false;         // revolute or continuous; else fixed
   bool continuous = false;

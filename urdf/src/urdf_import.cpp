@@ -81,6 +81,29 @@ std::string defaultTip(const ::urdf::ModelInterface& model, const std::string& b
   return link->name;
 }
 
+// Each link's visual meshes with the number of movable joints above it (the solver frame it
+// moves with) and its pose at q = 0 in the base frame.
+struct LinkMeshes {
+  int frame;
+  Pose<double> link0;
+  std::vector<std::pair<Pose<double>, const ::urdf::Mesh*>> meshes;  // visual origin in the link, mesh
+};
+
+void addMeshes(const ::urdf::Link& link, int frame, const Pose<double>& link0, std::vector<LinkMeshes>& out) {
+  LinkMeshes m{frame, link0, {}};
+  std::vector<::urdf::VisualSharedPtr> visuals = link.visual_array;
+  if (visuals.empty() && link.visual) visuals.push_back(link.visual);
+  for (const auto& v : visuals) {
+    if (!v || !v->geometry || v->geometry->type != ::urdf::Geometry::MESH) continue;
+    const auto* mesh = static_cast<const ::urdf::Mesh*>(v->geometry.get());
+    const ::urdf::Pose& o = v->origin;
+    m.meshes.push_back({{fromQuaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
+                         {o.position.x, o.position.y, o.position.z}},
+                        mesh});
+  }
+  if (!m.meshes.empty()) out.push_back(std::move(m));
+}
+
 std::vector<ChainJoint> walk(const ::urdf::ModelInterface& model, const std::string& base, const std::string& tip) {
   if (!model.getLink(base)) fail("urdf", "no link named '" + base + "' (the base)");
   if (!model.getLink(tip)) fail("urdf", "no link named '" + tip + "' (the tip)");
@@ -90,6 +113,7 @@ std::vector<ChainJoint> walk(const ::urdf::ModelInterface& model, const std::str
     if (!j) fail("urdf", "link '" + tip + "' is not below link '" + base + "'");
     ChainJoint c;
     c.name = j->name;
+    c.child = link->name;
     const ::urdf::Pose& o = j->parent_to_joint_origin_transform;
     c.origin = {fromQuaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w), {o.position.x, o.position.y, o.position.z}};
     switch (j->type) {
@@ -233,7 +257,7 @@ Fit fitPaperFrames(const std::vector<ChainJoint>& chain) {
 
 }  // namespace
 
-ArmDescription importUrdf(const std::string& xml, const ChainEnds& ends) {
+RobotModel importUrdfModel(const std::string& xml, const ChainEnds& ends) {
   const ::urdf::ModelInterfaceSharedPtr model = parse(xml);
   if (!model->getRoot()) fail("urdf", "no root link");
   const std::string base = ends.base.empty() ? model->getRoot()->name : ends.base;
@@ -272,19 +296,41 @@ ArmDescription importUrdf(const std::string& xml, const ChainEnds& ends) {
       fail("urdf", s.str());
     }
   }
-  return d;
+
+  // The chain's meshes, each on the solver frame its link moves with.
+  std::vector<LinkMeshes> links;
+  addMeshes(*model->getLink(base), 0, Pose<double>{}, links);
+  Pose<double> t{};
+  int frame = 0;
+  for (const auto& c : chain) {
+    t = t * c.origin;
+    frame += c.movable ? 1 : 0;
+    addMeshes(*model->getLink(c.child), frame, t, links);
+  }
+  RobotModel model_out{d, {}};
+  const JointFrames<double> zero = forwardFrames(d.arm, Joints<double>{});
+  for (const LinkMeshes& l : links) {
+    const Pose<double> in_frame = inverse(zero.frame[static_cast<std::size_t>(l.frame)]) * l.link0;
+    for (const auto& [origin, mesh] : l.meshes)
+      model_out.meshes.push_back({l.frame, in_frame * origin, mesh->filename, {mesh->scale.x, mesh->scale.y, mesh->scale.z}});
+  }
+  return model_out;
 }
 
-ArmDescription loadUrdfFile(const std::string& path, const ChainEnds& ends) {
+ArmDescription importUrdf(const std::string& xml, const ChainEnds& ends) { return importUrdfModel(xml, ends).arm; }
+
+RobotModel loadUrdfModelFile(const std::string& path, const ChainEnds& ends) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot read the file");
   std::ostringstream text;
   text << in.rdbuf();
   try {
-    return importUrdf(text.str(), ends);
+    return importUrdfModel(text.str(), ends);
   } catch (const std::runtime_error& e) {
     fail(path, e.what());
   }
 }
+
+ArmDescription loadUrdfFile(const std::string& path, const ChainEnds& ends) { return loadUrdfModelFile(path, ends).arm; }
 
 }  // namespace ik6r::urdf

@@ -4,14 +4,32 @@
 // Like parseArmDescription, it allocates and throws (std::runtime_error, a message that names
 // the joint or the element at fault); nothing here runs in the motion path.
 #include <string>
+#include <vector>
 
 #include "ik6r/arm_description.hpp"
+#include "ik6r/pose.hpp"
 
 namespace ik6r::urdf {
 
 struct ChainEnds {
   std::string base;  // empty: the URDF's root link
   std::string tip;   // empty: "tool0" if the file has one, else the chain's only leaf
+};
+
+// A mesh the URDF draws on one of its links, placed on the solver's frame that link moves with:
+// frame 0 the base, 1..5 the frames after joints 1..5, 6 the flange (forwardFrames'
+// JointFrames), so that the link's visual sits at frames[frame] * pose for any q.
+struct MeshVisual {
+  int frame = 0;
+  Pose<double> pose;            // the visual's origin in that frame
+  std::string uri;              // as the file names it: package://pkg/path, file://, or relative
+  Vec3<double> scale{1, 1, 1};
+};
+
+// The arm and the meshes of its chain's links (empty for presets and arm JSON files).
+struct RobotModel {
+  ArmDescription arm;
+  std::vector<MeshVisual> meshes;
 };
 
 // The chain base -> tip as an arm of the solver's class: six revolute (or continuous) joints,
@@ -22,7 +40,9 @@ struct ChainEnds {
 // verified: the solver's forward kinematics must equal the URDF chain's own, computed from its
 // frames, at 1,000 joint vectors within the limits, to 1e-12 m and 1e-12 rad.
 ArmDescription importUrdf(const std::string& xml, const ChainEnds& ends = {});
+RobotModel importUrdfModel(const std::string& xml, const ChainEnds& ends = {});
 ArmDescription loadUrdfFile(const std::string& path, const ChainEnds& ends = {});
+RobotModel loadUrdfModelFile(const std::string& path, const ChainEnds& ends = {});
 
 // A URDF for any arm of the class (a preset included) that importUrdf reads back to the same
 // parameters: links base_link, link_1 .. link_6, tool0; the joints carry the arm's joint names.
@@ -30,5 +50,6 @@ std::string exportUrdf(const ArmDescription& arm);
 
 // What every --arm takes: a preset name, an arm JSON file or a .urdf file.
 ArmDescription loadArm(const std::string& path_or_preset, const ChainEnds& ends = {});
+RobotModel loadRobotModel(const std::string& path_or_preset, const ChainEnds& ends = {});
 
 }  // namespace ik6r::urdf
