@@ -15,3 +15,29 @@ target_link_libraries(test_batch_pool PRIVATE ik6r::solver_threads GTest::gtest 
 target_include_directories(test_batch_pool PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 ik6r_strict_warnings(test_batch_pool)
 gtest_discover_tests(test_batch_pool PROPERTIES LABELS solver TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+# Same bits on every -march: the solver's digest as shipped and as built with -march=native
+# (ik6r_solver_native, solver/CMakeLists.txt), and the lanes and batch tests against the native
+# copy (the SIMD and portable paths compiled with every instruction this machine has).
+add_executable(solver_digest solver_digest.cpp)
+target_link_libraries(solver_digest PRIVATE ik6r::solver)
+target_include_directories(solver_digest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+ik6r_strict_warnings(solver_digest)
+if(TARGET ik6r_solver_native)
+  add_executable(solver_digest_native solver_digest.cpp)
+  target_link_libraries(solver_digest_native PRIVATE ik6r_solver_native)
+  target_include_directories(solver_digest_native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(solver_digest_native PRIVATE -march=native -ffp-contract=off)
+  ik6r_strict_warnings(solver_digest_native)
+  add_test(NAME solver.native_same_bits
+           COMMAND ${CMAKE_COMMAND} -DBASELINE=$<TARGET_FILE:solver_digest> -DNATIVE=$<TARGET_FILE:solver_digest_native>
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_digests.cmake)
+  set_tests_properties(solver.native_same_bits PROPERTIES LABELS solver TIMEOUT 300)
+  foreach(t test_inverse_lanes test_batch)
+    add_executable(${t}_native ${t}.cpp)
+    target_link_libraries(${t}_native PRIVATE ik6r_solver_native GTest::gtest GTest::gtest_main)
+    target_include_directories(${t}_native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_options(${t}_native PRIVATE -march=native -ffp-contract=off)
+    ik6r_strict_warnings(${t}_native)
+    gtest_discover_tests(${t}_native TEST_PREFIX native. PROPERTIES LABELS solver TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+  endforeach()
+endif()
