@@ -1,6 +1,8 @@
 # serial/: Dynamixel Protocol 2.0 bridge (codec, transports, arm driver) and the mock board.
 # The library depends on the C++ standard library, POSIX and the arm description only.
 find_package(Threads REQUIRED)
+# The arm port the driver implements (backend/motion/include/ik6r/motion/arm_port.hpp).
+include(${PROJECT_SOURCE_DIR}/backend/motion/arm_port.cmake)
 
 add_library(ik6r_serial
   src/crc16.cpp
@@ -14,7 +16,7 @@ add_library(ik6r_serial
   src/arm_driver.cpp)
 add_library(ik6r::serial ALIAS ik6r_serial)
 target_include_directories(ik6r_serial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ik6r_serial PUBLIC ik6r::arm_description Threads::Threads)
+target_link_libraries(ik6r_serial PUBLIC ik6r::arm_port ik6r::arm_description Threads::Threads)
 ik6r_strict_warnings(ik6r_serial)
 
 # The simulated bus of the mock board: control tables, motion model, fault injection. A library

@@ -285,7 +285,7 @@ int main(int argc, char** argv) {
     std::cerr << "ik6r-server: built without the serial bridge (IK6R_BUILD_SERIAL=OFF): only --serial none\n";
     return 2;
   }
-  dxl::ArmDriver* driver_ptr = nullptr;
+  motion::ArmPort* driver_ptr = nullptr;
 #endif
   config.serial_port = port;
   config.serial_kind = serialKind(serial);

@@ -8,12 +8,7 @@ add_library(ik6r_motion
   src/snapshot.cpp)
 add_library(ik6r::motion ALIAS ik6r_motion)
 target_include_directories(ik6r_motion PUBLIC include)
-target_link_libraries(ik6r_motion PUBLIC ik6r::solver ik6r::arm_description ik6r::pose_convert Threads::Threads)
-# The supervisor uses the driver contract's types; without the serial bridge the server runs
-# with --serial none only.
-if(TARGET ik6r::serial)
-  target_link_libraries(ik6r_motion PUBLIC ik6r::serial)
-else()
-  target_include_directories(ik6r_motion PUBLIC ${PROJECT_SOURCE_DIR}/serial/include)
-endif()
+include(arm_port.cmake)
+target_link_libraries(ik6r_motion PUBLIC ik6r::arm_port ik6r::solver ik6r::arm_description ik6r::pose_convert
+  Threads::Threads)
 ik6r_strict_warnings(ik6r_motion)

@@ -20,17 +20,6 @@
 
 namespace ik6r::dxl {
 
-const char* to_string(LinkState s) noexcept {
-  switch (s) {
-    case LinkState::connecting: return "connecting";
-    case LinkState::connected: return "connected";
-    case LinkState::lost: return "lost";
-    case LinkState::reconnecting: return "reconnecting";
-    case LinkState::stopped: return "stopped";
-  }
-  return "unknown";
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -133,6 +122,13 @@ void formatBaud(int baud, char* out, std::size_t size) {
   out[o] = '\0';
 }
 
+// What a motor's status packets and Hardware Error Status say, before the port's MotorFault.
+struct DxlMotorStatus {
+  std::uint8_t hardware_error = 0;
+  bool alert = false;  // alert bit of the status packet error byte
+  bool faulted() const noexcept { return alert || hardware_error != 0; }
+};
+
 class DxlArmDriver final : public ArmDriver {
  public:
   explicit DxlArmDriver(const DriverConfig& config) : config_(config) {}
@@ -152,6 +148,7 @@ class DxlArmDriver final : public ArmDriver {
   }
   void command(const Joints6& goal) override;
   void hold() override;
+  void cycleOnce() override;
 
  private:
   struct Request {
@@ -167,6 +164,8 @@ class DxlArmDriver final : public ArmDriver {
   bool readFeedback(bool retry, std::array<bool, 6>& ok);
   bool pollStatus();
   void goalFromPresent();
+  void noteFault(std::size_t joint);
+  bool anyFault() const noexcept;
 
   // --- cycle thread
   void loop();
@@ -194,6 +193,7 @@ class DxlArmDriver final : public ArmDriver {
 
   // Owned by the cycle thread (or start() before it exists).
   ArmState work_;
+  std::array<DxlMotorStatus, 6> status_{};
   Joints6 goal_{};    // last goal sent (or present after a reset)
   Joints6 target_{};  // where the goal is stepping to
   int repeats_left_ = 0;
@@ -243,7 +243,7 @@ bool DxlArmDriver::validateConfig(std::string& error) const {
 bool DxlArmDriver::open(std::string& error) {
   bus_.reset();
   transport_.reset();  // our own lock first: the port is opened exclusively
-  transport_ = openTransport(config_.port, config_.baud, error);
+  transport_ = config_.open_transport ? config_.open_transport(error) : openTransport(config_.port, config_.baud, error);
   if (!transport_) return false;
   bus_ = std::make_unique<Bus>(*transport_, std::chrono::microseconds(long(config_.reply_margin_s * 1e6)));
   tx_link_down_ = false;
@@ -295,7 +295,7 @@ void DxlArmDriver::noteCycle(Clock::time_point started, Clock::time_point ended,
   char text[128];
   const int n = std::snprintf(text, sizeof text, "bus saturated: %.0f Hz of %g Hz asked (%s baud, %.0f ms a cycle on the wire)",
                               rate, config_.cycle_hz, baud, wire * 1e3);
-  if (n > 0) work_.bus_warning.assign(text, std::min(std::size_t(n), sizeof text - 1));  // within the reserve
+  if (n > 0) work_.bus_warning.assign(std::string_view(text, std::min(std::size_t(n), sizeof text - 1)));
 }
 
 // On a reconnect: the bus must be the one start() found (a reopened device name may lead to
@@ -454,7 +454,8 @@ bool DxlArmDriver::readFeedback(bool retry, std::array<bool, 6>& ok) {
       m.position = j.toJoint(pulses);
       m.velocity = double(j.direction) * velocityUnitsToRadPerSecond(*j.model, velocity);
       m.current = double(j.direction) * currentUnitsToAmpere(*j.model, current);
-      m.alert = (r.error & kErrorAlert) != 0;
+      status_[i].alert = (r.error & kErrorAlert) != 0;
+      noteFault(i);
     }
   }
   return std::all_of(ok.begin(), ok.end(), [](bool b) { return b; });
@@ -478,12 +479,29 @@ bool DxlArmDriver::pollStatus() {
     noteTransaction(i, hw[i].ok());
     if (torque[i].ok()) work_.motor[i].torque_on = torque[i].data[0] != 0;
     if (hw[i].ok()) {
-      work_.motor[i].hardware_error = hw[i].data[0];
-      work_.motor[i].alert = (hw[i].error & kErrorAlert) != 0 || hw[i].data[0] != 0;
+      status_[i].hardware_error = hw[i].data[0];
+      status_[i].alert = (hw[i].error & kErrorAlert) != 0 || hw[i].data[0] != 0;
+      noteFault(i);
     }
     all = all && torque[i].ok() && hw[i].ok();
   }
   return all;
+}
+
+// The port's MotorFault from the Dynamixel status; its text is built only when the fault changes.
+void DxlArmDriver::noteFault(std::size_t joint) {
+  const DxlMotorStatus& d = status_[joint];
+  MotorFault& f = work_.motor[joint].fault;
+  if (f.active == d.faulted() && f.code == d.hardware_error) return;
+  f.active = d.faulted();
+  f.code = d.hardware_error;
+  if (!f.active) f.text.clear();
+  else if (d.hardware_error != 0) f.text = hardwareErrorText(d.hardware_error);
+  else f.text = "alert (Hardware Error Status not read yet)";
+}
+
+bool DxlArmDriver::anyFault() const noexcept {
+  return std::any_of(status_.begin(), status_.end(), [](const DxlMotorStatus& d) { return d.faulted(); });
 }
 
 void DxlArmDriver::goalFromPresent() {
@@ -502,7 +520,7 @@ bool DxlArmDriver::start(std::string& error) {
     }
   }
   work_ = ArmState{};
-  work_.bus_warning.reserve(128);  // written by the cycle thread without allocating
+  status_ = {};
   resetCycleRate();
   // A failed start leaves the state saying why (link stopped, message), for status pages.
   const auto fail = [&] {
@@ -522,7 +540,7 @@ bool DxlArmDriver::start(std::string& error) {
   work_.link = LinkState::connected;
   work_.needs_rearm = true;
   work_.torque_on = std::all_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.torque_on; });
-  work_.fault = std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+  work_.fault = anyFault();
   last_good_ = Clock::now();
   quality_.add(cycle_requests_, cycle_good_);
   cycle_requests_ = cycle_good_ = 0;
@@ -531,7 +549,7 @@ bool DxlArmDriver::start(std::string& error) {
     std::lock_guard<std::mutex> lock(mutex_);
     running_ = true;
   }
-  thread_ = std::thread([this] { loop(); });
+  if (config_.cycle_thread) thread_ = std::thread([this] { loop(); });
   return true;
 }
 
@@ -583,6 +601,18 @@ void DxlArmDriver::hold() {
 }
 
 bool DxlArmDriver::request(std::function<bool(std::string&)> run, std::string& error) {
+  if (!config_.cycle_thread) {  // the caller's thread is the cycle's
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!running_) {
+        error = "driver not running";
+        return false;
+      }
+    }
+    const bool ok = run(error);
+    publish();
+    return ok;
+  }
   auto r = std::make_shared<Request>();
   r->run = std::move(run);
   auto done = r->done.get_future();
@@ -653,9 +683,9 @@ bool DxlArmDriver::doEnable(std::string& error) {
     return false;
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    if (work_.motor[i].alert || work_.motor[i].hardware_error != 0) {
+    if (status_[i].faulted()) {
       error = jointName(i, joints_[i]) + " reports a hardware error (" +
-              hardwareErrorText(work_.motor[i].hardware_error) + "): reboot it first";
+              hardwareErrorText(status_[i].hardware_error) + "): reboot it first";
       return false;
     }
   }
@@ -704,7 +734,7 @@ bool DxlArmDriver::doReboot(std::string& error) {
   }
   bool any = false;
   for (std::size_t i = 0; i < 6; ++i) {
-    if (!work_.motor[i].alert && work_.motor[i].hardware_error == 0) continue;
+    if (!status_[i].faulted()) continue;
     any = true;
     const Reply r = bus_->reboot(joints_[i].id);
     noteTransaction(i, r.ok());
@@ -721,7 +751,7 @@ bool DxlArmDriver::doReboot(std::string& error) {
   work_.needs_rearm = true;
   work_.torque_on = false;
   pollStatus();
-  work_.fault = std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+  work_.fault = anyFault();
   goalFromPresent();
   return true;
 }
@@ -771,7 +801,7 @@ void DxlArmDriver::tryReconnect() {
     work_.link = LinkState::connected;
     work_.needs_rearm = true;  // the transport came back; motion does not
     work_.torque_on = std::all_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.torque_on; });
-    work_.fault = std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+    work_.fault = anyFault();
     ++work_.reconnects;
     if (work_.message.rfind("torque already on", 0) != 0) work_.message = "reconnected: re-arm to move";
     last_good_ = Clock::now();
@@ -840,7 +870,7 @@ void DxlArmDriver::runCycle() {
   std::array<bool, 6> ok{};
   bool good = !tx_link_down_ && readFeedback(true, ok);
   const bool poll = (cycle_index_ % std::uint64_t(config_.status_every_cycles)) == 0 ||
-                    std::any_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.alert; });
+                    std::any_of(status_.begin(), status_.end(), [](const DxlMotorStatus& d) { return d.alert; });
   if (good && poll) good = pollStatus();
   quality_.add(cycle_requests_, cycle_good_);
   cycle_requests_ = cycle_good_ = 0;
@@ -862,11 +892,11 @@ void DxlArmDriver::runCycle() {
   // Faults and torque losses: hold where the arm is, and require a deliberate re-arm.
   for (std::size_t i = 0; i < 6; ++i) {
     const MotorState& m = work_.motor[i];
-    const bool faulted = m.alert || m.hardware_error != 0;
+    const bool faulted = status_[i].faulted();
     if (faulted && !work_.fault) {
       work_.fault = true;
       work_.needs_rearm = true;
-      work_.message = jointName(i, joints_[i]) + ": hardware error (" + hardwareErrorText(m.hardware_error) + ")";
+      work_.message = jointName(i, joints_[i]) + ": hardware error (" + hardwareErrorText(status_[i].hardware_error) + ")";
       goalFromPresent();
     }
     if (work_.torque_on && poll && !m.torque_on) {
@@ -876,13 +906,31 @@ void DxlArmDriver::runCycle() {
       goalFromPresent();
     }
   }
-  if (work_.fault && std::none_of(work_.motor.begin(), work_.motor.end(),
-                                  [](const MotorState& m) { return m.alert || m.hardware_error != 0; }))
-    work_.fault = false;  // cleared by a reboot; needs_rearm stays
+  if (work_.fault && !anyFault()) work_.fault = false;  // cleared by a reboot; needs_rearm stays
   if (!work_.torque_on || work_.needs_rearm) {
     std::lock_guard<std::mutex> lock(mutex_);
     command_.reset();
   }
+}
+
+void DxlArmDriver::cycleOnce() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!running_ || config_.cycle_thread) return;
+  }
+  if (work_.link == LinkState::connected) {
+    if (!tx_link_down_) {
+      const Clock::time_point started = Clock::now();
+      const double wire_before = bus_->counters().wire_s;
+      runCycle();
+      if (work_.link == LinkState::connected) noteCycle(started, Clock::now(), bus_->counters().wire_s - wire_before);
+    } else {
+      onLinkDown("the port reported end of file or an I/O error");
+    }
+  } else {
+    tryReconnect();
+  }
+  publish();
 }
 
 void DxlArmDriver::loop() {

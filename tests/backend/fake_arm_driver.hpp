@@ -4,19 +4,19 @@
 #include <mutex>
 #include <vector>
 
-#include "ik6r/dxl/arm_driver.hpp"
+#include "ik6r/motion/arm_port.hpp"
 
 namespace ik6r::test {
 
-class FakeArmDriver : public dxl::ArmDriver {
+class FakeArmDriver : public motion::ArmPort {
  public:
   FakeArmDriver() {
-    state_.link = dxl::LinkState::connected;
+    state_.link = motion::LinkState::connected;
     state_.needs_rearm = true;
   }
   bool start(std::string&) override { return true; }
   void stop() override {}
-  dxl::ArmState state() const override {
+  motion::ArmState state() const override {
     std::lock_guard lock(mutex_);
     return state_;
   }
@@ -42,7 +42,7 @@ class FakeArmDriver : public dxl::ArmDriver {
     state_.goal = goal;
   }
   // accept_clock: plays a driver with its own bus cycle (the test then calls the clock).
-  bool setMotionClock(dxl::MotionClock* c) override {
+  bool setMotionClock(motion::MotionClock* c) override {
     clock = c;
     return accept_clock;
   }
@@ -69,7 +69,7 @@ class FakeArmDriver : public dxl::ArmDriver {
     std::lock_guard lock(mutex_);
     for (std::size_t i = 0; i < 6; ++i) state_.motor[i].position = q[i];
   }
-  void setLink(dxl::LinkState s) {
+  void setLink(motion::LinkState s) {
     std::lock_guard lock(mutex_);
     state_.link = s;
   }
@@ -83,6 +83,17 @@ class FakeArmDriver : public dxl::ArmDriver {
     std::lock_guard lock(mutex_);
     state_.fault = f;
     state_.needs_rearm = f || state_.needs_rearm;
+  }
+  // A motor's fault as a port reports it (code 0 and no text: none).
+  void setMotorFault(std::size_t joint, std::uint32_t code, const char* text) {
+    std::lock_guard lock(mutex_);
+    motion::MotorFault& f = state_.motor[joint].fault;
+    f.active = code != 0 || text[0] != '\0';
+    f.code = code;
+    f.text = text;
+    state_.fault = false;
+    for (const auto& m : state_.motor) state_.fault = state_.fault || m.fault.active;
+    state_.needs_rearm = state_.fault || state_.needs_rearm;
   }
   // A motor rebooted or shut down on its own (torque off): the driver asks for a re-arm.
   void setNeedsRearm(bool v) {
@@ -98,12 +109,12 @@ class FakeArmDriver : public dxl::ArmDriver {
   int holds = 0;
   int reboots = 0;
   bool accept_clock = false;
-  dxl::MotionClock* clock = nullptr;
+  motion::MotionClock* clock = nullptr;
   bool refuse_torque = false;
 
  private:
   mutable std::mutex mutex_;
-  dxl::ArmState state_{};
+  motion::ArmState state_{};
 };
 
 }  // namespace ik6r::test

@@ -77,9 +77,9 @@ TEST_F(SupervisorTest, ArmingNeedsControlNoEstopAndALink) {
   EXPECT_EQ(sup->arm("a").refusal, Refusal::estopped);
   EXPECT_EQ(sup->resetEstop("b").refusal, Refusal::not_controller);
   EXPECT_TRUE(sup->resetEstop("a").ok());
-  driver.setLink(dxl::LinkState::lost);
+  driver.setLink(motion::LinkState::lost);
   EXPECT_EQ(sup->arm("a").refusal, Refusal::no_link);
-  driver.setLink(dxl::LinkState::connected);
+  driver.setLink(motion::LinkState::connected);
   driver.refuse_torque = true;
   EXPECT_EQ(sup->arm("a").refusal, Refusal::driver_error);
   driver.refuse_torque = false;
@@ -265,13 +265,13 @@ TEST_F(SupervisorTest, LinkLossHoldsAndNeedsARearm) {
   armFor("a");
   ASSERT_TRUE(sup->moveTarget("a", offset(0.3), t).ok());
   run(5);
-  driver.setLink(dxl::LinkState::lost);
+  driver.setLink(motion::LinkState::lost);
   run(1);
   const std::size_t before = driver.goalCount();
   auto s = sup->snapshot();
   EXPECT_EQ(s.mode, Mode::holding);
   EXPECT_FALSE(s.armed);
-  driver.setLink(dxl::LinkState::connected);
+  driver.setLink(motion::LinkState::connected);
   run(20);
   EXPECT_EQ(driver.goalCount(), before);
   s = sup->snapshot();
@@ -292,6 +292,35 @@ TEST_F(SupervisorTest, MotorFaultHolds) {
   EXPECT_EQ(driver.goalCount(), before);
   EXPECT_EQ(sup->snapshot().mode, Mode::holding);
   EXPECT_EQ(sup->arm("a").refusal, Refusal::no_link);
+}
+
+// The state message prints the port's fault as the port gives it (code and text), and decodes
+// nothing: the code is passed through, the text is the warning's message.
+TEST_F(SupervisorTest, StateMessageCarriesThePortsMotorFault) {
+  driver.setMotorFault(2, 32, "overload");
+  const SupervisorSnapshot snap = sup->snapshot();
+  const Json st = stateJson(arm, snap, StateContext{}, "");
+  const Json& m = st["motors"][2];
+  EXPECT_EQ(m["error"], 32);
+  EXPECT_EQ(m["alert"], true);
+  EXPECT_EQ(m["fault"], "overload");
+  EXPECT_EQ(st["motors"][1]["error"], 0);
+  EXPECT_EQ(st["motors"][1]["alert"], false);
+  EXPECT_EQ(st["motors"][1]["fault"], "");
+  int faults = 0;
+  for (const auto& w : activeWarnings(snap))
+    if (w["code"] == "MOTOR_FAULT") {
+      ++faults;
+      EXPECT_EQ(w["message"], "overload");
+      EXPECT_EQ(w["value"], 32.0);
+      EXPECT_EQ(w["joint"], 3);
+    }
+  EXPECT_EQ(faults, 1);
+  // A fault known before its code is read: reported, with code 0.
+  driver.setMotorFault(2, 0, "alert (Hardware Error Status not read yet)");
+  const Json st2 = stateJson(arm, sup->snapshot(), StateContext{}, "");
+  EXPECT_EQ(st2["motors"][2]["error"], 0);
+  EXPECT_EQ(st2["motors"][2]["alert"], true);
 }
 
 // Fault matrix S3: a motor (or the board) reboots by itself while armed: torque is off, the

@@ -518,8 +518,11 @@ TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
   ASSERT_TRUE(waitUntil([&] { return driver->state().fault; })) << describe(driver->state());
   ArmState s = driver->state();
   EXPECT_TRUE(s.needs_rearm);
-  EXPECT_TRUE(s.motor[2].alert);
-  EXPECT_EQ(s.motor[2].hardware_error, 0x20);
+  // The port's fault: the Hardware Error Status byte as the code, its bits in words.
+  EXPECT_TRUE(s.motor[2].fault.active);
+  EXPECT_EQ(s.motor[2].fault.code, 0x20u);
+  EXPECT_EQ(s.motor[2].fault.text, "overload") << s.motor[2].fault.text;
+  EXPECT_FALSE(s.motor[1].fault.active);
   EXPECT_NE(s.message.find("joint 3"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("overload"), std::string::npos) << s.message;
   EXPECT_NEAR(s.goal[2], s.motor[2].position, 1e-9);  // goal == present after a fault
@@ -550,7 +553,7 @@ TEST(ArmDriver, MotorFaultedBeforeStartIsReportedAndRefusesArming) {
   ASSERT_TRUE(driver->start(error)) << error;  // connected, so the fault can be seen and cleared
   const ArmState s = driver->state();
   EXPECT_TRUE(s.fault);
-  EXPECT_TRUE(s.motor[5].alert);
+  EXPECT_TRUE(s.motor[5].fault.active);
   EXPECT_FALSE(driver->enableTorque(error));
   EXPECT_NE(error.find("joint 6"), std::string::npos) << error;
   EXPECT_TRUE(goalFrames(mock.recordLines()).empty());

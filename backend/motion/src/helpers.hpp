@@ -16,19 +16,19 @@ inline double maxAbsDiff(const Joints<double>& a, const Joints<double>& b) noexc
   return m;
 }
 
-inline Joints<double> presentPositions(const dxl::ArmState& s) noexcept {
+inline Joints<double> presentPositions(const motion::ArmState& s) noexcept {
   Joints<double> q{};
   for (std::size_t i = 0; i < 6; ++i) q[i] = s.motor[i].position;
   return q;
 }
 
-inline const char* linkReason(dxl::LinkState s) noexcept {
+inline const char* linkReason(motion::LinkState s) noexcept {
   switch (s) {
-    case dxl::LinkState::connecting: return "LINK_CONNECTING";
-    case dxl::LinkState::connected: return "";
-    case dxl::LinkState::lost: return "LINK_LOST";
-    case dxl::LinkState::reconnecting: return "LINK_RECONNECTING";
-    case dxl::LinkState::stopped: return "LINK_STOPPED";
+    case motion::LinkState::connecting: return "LINK_CONNECTING";
+    case motion::LinkState::connected: return "";
+    case motion::LinkState::lost: return "LINK_LOST";
+    case motion::LinkState::reconnecting: return "LINK_RECONNECTING";
+    case motion::LinkState::stopped: return "LINK_STOPPED";
   }
   return "LINK_LOST";
 }

@@ -43,7 +43,7 @@ SupervisorSnapshot Supervisor::snapshot() const {
                                           std::chrono::duration<double>(Clock::now() - handover_at_).count());
   }
   if (driver_ != nullptr) s.driver = driver_->state();
-  else s.driver.link = dxl::LinkState::stopped;
+  else s.driver.link = motion::LinkState::stopped;
 
   if (shut_down_) {
     s.mode = Mode::holding;
@@ -65,7 +65,7 @@ SupervisorSnapshot Supervisor::snapshot() const {
   if (driver_ == nullptr) {
     s.reasons.push_back("NO_SERIAL_LINK");
   } else {
-    if (s.driver.link != dxl::LinkState::connected) s.reasons.push_back(linkReason(s.driver.link));
+    if (s.driver.link != motion::LinkState::connected) s.reasons.push_back(linkReason(s.driver.link));
     if (s.driver.fault) s.reasons.push_back("MOTOR_FAULT");
   }
   return s;

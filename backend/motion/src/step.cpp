@@ -119,7 +119,7 @@ void Supervisor::tick(Clock::time_point now) {
   std::lock_guard lock(mutex_);
   expireHandoverLocked(now);
   if (shut_down_ || driver_ == nullptr) return;
-  const dxl::ArmState s = driver_->state();
+  const motion::ArmState s = driver_->state();
   if (s.bus_saturated != bus_saturated_) {
     bus_saturated_ = s.bus_saturated;
     if (s.bus_saturated) emitLocked("BUS_SATURATED", s.bus_warning, s.cycle_rate_hz);
@@ -133,7 +133,7 @@ bool Supervisor::nextGoal(Clock::time_point now, double dt_s, std::array<double,
   try {
     std::lock_guard lock(mutex_);
     if (shut_down_ || driver_ == nullptr) return false;
-    const dxl::ArmState s = driver_->state();
+    const motion::ArmState s = driver_->state();
     if (!watchLocked(now, s)) return false;
     // A frame's step is for its own dt, up to 1.5 periods of the cycle the bus really runs
     // (the measured rate when the bus is slower than asked): after a stall the arm resumes at
@@ -149,18 +149,18 @@ bool Supervisor::nextGoal(Clock::time_point now, double dt_s, std::array<double,
   }
 }
 
-bool Supervisor::watchLocked(Clock::time_point now, const dxl::ArmState& s) {
-  if (armed_ && (s.link != dxl::LinkState::connected || s.fault || s.needs_rearm)) {
+bool Supervisor::watchLocked(Clock::time_point now, const motion::ArmState& s) {
+  if (armed_ && (s.link != motion::LinkState::connected || s.fault || s.needs_rearm)) {
     fault_hold_ = true;
-    fault_reason_ = s.link != dxl::LinkState::connected ? "LINK_LOST" : s.fault ? "MOTOR_FAULT" : "MOTOR_REBOOTED";
-    holdLocked(s.link != dxl::LinkState::connected ? "LINK_LOST" : "MOTOR_FAULT",
+    fault_reason_ = s.link != motion::LinkState::connected ? "LINK_LOST" : s.fault ? "MOTOR_FAULT" : "MOTOR_REBOOTED";
+    holdLocked(s.link != motion::LinkState::connected ? "LINK_LOST" : "MOTOR_FAULT",
                fault_reason_ + (s.message.empty() ? "" : ": " + s.message) + "; holding, arm again to continue");
     return false;
   }
   if (!armed_) {
     // Disarmed, nothing is commanded: the reference for IK seeds and for the next arming is
     // where the motors are (they may be moved by hand with torque off).
-    if (s.link == dxl::LinkState::connected) target_ = commanded_ = presentPositions(s);
+    if (s.link == motion::LinkState::connected) target_ = commanded_ = presentPositions(s);
     return false;
   }
   if (estop_ || kind_ == TargetKind::none || stale_) return false;

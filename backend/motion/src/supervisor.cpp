@@ -36,7 +36,7 @@ const char* to_string(Refusal r) noexcept {
   return "unknown";
 }
 
-Supervisor::Supervisor(const ArmDescription& arm, dxl::ArmDriver* driver, SupervisorConfig config)
+Supervisor::Supervisor(const ArmDescription& arm, motion::ArmPort* driver, SupervisorConfig config)
     : arm_(arm), driver_(driver), config_(config) {
   for (std::size_t i = 0; i < 6; ++i) {
     vmax_[i] = arm.max_velocity[i] > 0 ? arm.max_velocity[i] : config.default_velocity;
@@ -78,8 +78,8 @@ Verdict Supervisor::arm(const std::string& client) {
     if (Verdict v = holderOpLocked(client); !v.ok()) return v;
     if (estop_) return {Refusal::estopped, "e-stop is latched: reset it first"};
     if (driver_ == nullptr) return {Refusal::no_link, "no serial link (server started with --serial none)"};
-    const dxl::ArmState s = driver_->state();
-    if (s.link != dxl::LinkState::connected) return {Refusal::no_link, std::string("link is ") + linkReason(s.link)};
+    const motion::ArmState s = driver_->state();
+    if (s.link != motion::LinkState::connected) return {Refusal::no_link, std::string("link is ") + linkReason(s.link)};
     if (s.fault) return {Refusal::no_link, "a motor reports a fault: " + s.message};
     if (armed_) return {};
   }

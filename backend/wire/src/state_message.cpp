@@ -5,13 +5,13 @@
 
 namespace ik6r::server {
 
-const char* linkStateName(dxl::LinkState s) noexcept {
+const char* linkStateName(motion::LinkState s) noexcept {
   switch (s) {
-    case dxl::LinkState::connecting: return "connecting";
-    case dxl::LinkState::connected: return "connected";
-    case dxl::LinkState::lost: return "lost";
-    case dxl::LinkState::reconnecting: return "reconnecting";
-    case dxl::LinkState::stopped: return "none";
+    case motion::LinkState::connecting: return "connecting";
+    case motion::LinkState::connected: return "connected";
+    case motion::LinkState::lost: return "lost";
+    case motion::LinkState::reconnecting: return "reconnecting";
+    case motion::LinkState::stopped: return "none";
   }
   return "lost";
 }
@@ -21,9 +21,9 @@ Json activeWarnings(const SupervisorSnapshot& s) {
   if (s.estop) w.push_back(warningJson("ESTOP", "e-stop latched"));
   if (std::find(s.reasons.begin(), s.reasons.end(), "STALE_COMMAND") != s.reasons.end())
     w.push_back(warningJson("STALE_COMMAND", "no fresh target: holding"));
-  if (s.has_driver && s.driver.link != dxl::LinkState::connected)
+  if (s.has_driver && s.driver.link != motion::LinkState::connected)
     w.push_back(warningJson("LINK_LOST", std::string("serial link ") + linkStateName(s.driver.link) +
-                                             (s.driver.message.empty() ? "" : ": " + s.driver.message)));
+                                             (s.driver.message.empty() ? "" : ": " + s.driver.message.str())));
   double slowest = 1.0;
   std::string slowed;
   for (std::size_t i = 0; i < 6; ++i)
@@ -36,14 +36,15 @@ Json activeWarnings(const SupervisorSnapshot& s) {
                                                         std::to_string(slowest).substr(0, 4) + ")", slowest));
   if (s.has_driver && s.driver.bus_saturated)
     w.push_back(warningJson("BUS_SATURATED", s.driver.bus_warning.empty() ? "the serial bus cannot carry the cycle rate asked"
-                                                                          : s.driver.bus_warning,
+                                                                          : s.driver.bus_warning.str(),
                             std::isfinite(s.driver.cycle_rate_hz) ? std::optional<double>(s.driver.cycle_rate_hz) : std::nullopt));
   if (s.deadman && !s.enabled) w.push_back(warningJson("DEADMAN_RELEASED", "dead-man enable not held: live targets are refused"));
+  // The port's fault as it gives it: its code as the value, its text as the message.
   if (s.has_driver)
     for (std::size_t i = 0; i < 6; ++i)
-      if (s.driver.motor[i].hardware_error != 0 || s.driver.motor[i].alert)
-        w.push_back(warningJson("MOTOR_FAULT", "hardware error " + std::to_string(s.driver.motor[i].hardware_error),
-                                double(s.driver.motor[i].hardware_error), int(i) + 1));
+      if (const motion::MotorFault& f = s.driver.motor[i].fault; f.active)
+        w.push_back(warningJson("MOTOR_FAULT", f.text.empty() ? "fault " + std::to_string(f.code) : f.text.str(),
+                                double(f.code), int(i) + 1));
   return w;
 }
 
@@ -56,11 +57,16 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
   if (!finite) measured = s.commanded;  // never serialise NaN (it would become null)
 
   Json motors = Json::array();
-  for (std::size_t i = 0; i < 6; ++i)
+  for (std::size_t i = 0; i < 6; ++i) {
+    // error: the port's fault code (0: none); alert: a fault is reported; fault: its text.
+    const motion::MotorFault none{};
+    const motion::MotorFault& f = s.has_driver ? s.driver.motor[i].fault : none;
     motors.push_back({{"id", arm.motors[i].id},
-                      {"error", s.has_driver ? int(s.driver.motor[i].hardware_error) : 0},
-                      {"alert", s.has_driver && s.driver.motor[i].alert},
+                      {"error", f.code},
+                      {"alert", f.active},
+                      {"fault", f.active ? f.text.str() : std::string()},
                       {"torque", s.has_driver && s.driver.motor[i].torque_on}});
+  }
   const bool controller_is_ws = s.controller && s.controller->rfind("ws-", 0) == 0;
   Json reasons = Json::array();
   for (const auto& r : s.reasons) reasons.push_back(r);
@@ -87,10 +93,10 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
           {"target_pose", s.has_target ? poseJson(forward(arm.arm, s.target)) : Json(nullptr)},
           {"link",
            // A driver that is not running (not started yet, or stopped) has no link: "lost".
-           {{"state", !s.has_driver ? "none" : s.driver.link == dxl::LinkState::stopped ? "lost" : linkStateName(s.driver.link)},
+           {{"state", !s.has_driver ? "none" : s.driver.link == motion::LinkState::stopped ? "lost" : linkStateName(s.driver.link)},
             {"quality", s.has_driver ? quality : 0.0},
             {"age_s", s.has_driver ? age : 0.0},
-            {"message", s.has_driver ? s.driver.message : "no serial link (--serial none)"},
+            {"message", s.has_driver ? s.driver.message.str() : std::string("no serial link (--serial none)")},
             // What the bus carries: a 57,600-baud bus cannot run 6 motors at 100 Hz (fault
             // matrix S10); the driver then runs at what the wire allows and says so.
             {"cycle_rate_hz", s.has_driver && std::isfinite(s.driver.cycle_rate_hz) ? s.driver.cycle_rate_hz : 0.0},

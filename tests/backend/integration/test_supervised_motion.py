@@ -255,6 +255,12 @@ class SupervisedMotion(MockServerTestCase):
                 st = self.state()
                 self.assertEqual(st["mode"], "holding")
                 self.assertTrue(st["motors"][2]["alert"])
+                # The arm port's fault, passed through: the Dynamixel driver's code is the
+                # Hardware Error Status byte (the mock's fault is an overload), its text in words.
+                self.assertEqual(st["motors"][2]["error"], 32)
+                self.assertEqual(st["motors"][2]["fault"], "overload")
+                fault = [w for w in st["warnings"] if w["code"] == "MOTOR_FAULT"]
+                self.assertEqual([(w["joint"], w["value"], w["message"]) for w in fault], [(3, 32, "overload")])
                 # Armed is refused while a motor is faulted; a reboot from an observer is too.
                 async with self.connect() as other:
                     await recv_op(other, "hello")
@@ -270,6 +276,7 @@ class SupervisedMotion(MockServerTestCase):
                 self.assertFalse(st["armed"])
                 self.assertEqual(st["reasons"], ["MOTOR_REBOOTED"])
                 self.assertFalse(any(m["alert"] for m in st["motors"]))
+                self.assertEqual([m["fault"] for m in st["motors"]], [""] * 6)
                 self.assertFalse(st["motors"][2]["torque"])  # the rebooted motor; the others hold
                 time.sleep(0.3)
                 # The reboot moved nothing: no new goal position reached the line.

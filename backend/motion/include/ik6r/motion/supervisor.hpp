@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "ik6r/arm_description.hpp"
-#include "ik6r/dxl/arm_driver.hpp"
+#include "ik6r/motion/arm_port.hpp"
 
 namespace ik6r::server {
 
@@ -95,7 +95,7 @@ struct SupervisorSnapshot {
   Joints<double> target{};
   bool has_target = false;
   std::optional<int> target_branch;
-  dxl::ArmState driver;                // link.state == stopped without a driver
+  motion::ArmState driver;                // link.state == stopped without a driver
   bool has_driver = false;
   std::uint64_t refused_jumps = 0;
   std::uint64_t stale_holds = 0;
@@ -110,16 +110,16 @@ struct SupervisorSnapshot {
 };
 
 // One clock: with a driver that runs its own bus cycle, the supervisor is that driver's motion
-// clock (dxl::MotionClock): every frame sent to the motors asks it for exactly one bounded step,
+// clock (motion::MotionClock): every frame sent to the motors asks it for exactly one bounded step,
 // with the frame's own dt, so a late or missed cycle never doubles a step and no frame repeats
 // a goal the arm should have moved past. tick() then only runs the watchdogs. With a driver
 // that has no cycle (a test double), tick() also steps, at the nominal 1 / control_hz.
-class Supervisor : public dxl::MotionClock {
+class Supervisor : public motion::MotionClock {
  public:
   using Clock = std::chrono::steady_clock;
 
   // driver may be null (no serial link: solve and show only).
-  Supervisor(const ArmDescription& arm, dxl::ArmDriver* driver, SupervisorConfig config = {});
+  Supervisor(const ArmDescription& arm, motion::ArmPort* driver, SupervisorConfig config = {});
   ~Supervisor() override;
   Supervisor(const Supervisor&) = delete;
   Supervisor& operator=(const Supervisor&) = delete;
@@ -171,7 +171,7 @@ class Supervisor : public dxl::MotionClock {
   // One control cycle at `now`: the watchdogs, then (without a motion-clocked driver) one
   // bounded step towards the target.
   void tick(Clock::time_point now);
-  // dxl::MotionClock, public for tests that play the driver's cycle: one bounded step for a
+  // motion::MotionClock, public for tests that play the driver's cycle: one bounded step for a
   // frame sent at `now`, dt_s after the previous one (capped at kMaxFrameDt).
   bool nextGoal(Clock::time_point now, double dt_s, std::array<double, 6>& goal) override;
   bool clockedByDriver() const noexcept { return clocked_; }
@@ -195,7 +195,7 @@ class Supervisor : public dxl::MotionClock {
   Joints<double> boundedStepLocked(double dt);
 
   const ArmDescription arm_;
-  dxl::ArmDriver* const driver_;
+  motion::ArmPort* const driver_;
   const SupervisorConfig config_;
   Joints<double> vmax_{}, amax_{};
 
@@ -222,7 +222,7 @@ class Supervisor : public dxl::MotionClock {
   Verdict jumpGuardLocked(const Joints<double>& q, const Joints<double>& reference, const char* what);
   void singularityScaleLocked(Joints<double>& step, double dt);
   // The watchdogs at `now` (faults, dead-man, stale, move deadline); true when a step may follow.
-  bool watchLocked(Clock::time_point now, const dxl::ArmState& s);
+  bool watchLocked(Clock::time_point now, const motion::ArmState& s);
   // One bounded step of dt; true when the commanded joints moved.
   bool stepLocked(double dt);
   bool clocked_ = false;  // the driver's cycle asks nextGoal() for every frame
