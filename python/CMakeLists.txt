@@ -11,10 +11,11 @@ endif()
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
 
 # A shared object needs position-independent code, and the solver's libraries are built without
 # it (PIC would cost the server and the benchmarks nothing they need). So the module links
-# copies of ik6r_solver and ik6r_arm_description built with -fPIC from the same sources, with
+# copies of ik6r_solver, ik6r_arm_description and ik6r_solver_threads built with -fPIC from the same sources, with
 # the same options, definitions and per-source flags, read off the original targets: a change
 # to solver/CMakeLists.txt reaches the copies without an edit here. Hidden visibility keeps the
 # solver's symbols inside the module (and lets the compiler treat them as not interposable).
@@ -50,13 +51,14 @@ function(ik6r_python_pic_copy original copy)
 endfunction()
 ik6r_python_pic_copy(ik6r_solver ik6r_python_solver)
 ik6r_python_pic_copy(ik6r_arm_description ik6r_python_arm_description)
+ik6r_python_pic_copy(ik6r_solver_threads ik6r_python_solver_threads)
 
 set(IK6R_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "Where the build lays out the ik6r package")
 # NO_EXTRAS: no LTO (the module only calls into the solver copies, which are not LTO objects).
 pybind11_add_module(ik6r_python MODULE NO_EXTRAS src/module.cpp)
 set_target_properties(ik6r_python PROPERTIES OUTPUT_NAME _ik6r
   LIBRARY_OUTPUT_DIRECTORY ${IK6R_PYTHON_DIR}/ik6r)
-target_link_libraries(ik6r_python PRIVATE ik6r_python_solver ik6r_python_arm_description)
+target_link_libraries(ik6r_python PRIVATE ik6r_python_solver ik6r_python_arm_description ik6r_python_solver_threads)
 target_compile_options(ik6r_python PRIVATE -fno-math-errno)
 target_compile_definitions(ik6r_python PRIVATE IK6R_VERSION="${PROJECT_VERSION}")
 ik6r_strict_warnings(ik6r_python)

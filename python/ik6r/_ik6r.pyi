@@ -168,9 +168,11 @@ class Arm:
         """All 8 slots of each pose of an (N, 4, 4) or (N, 3, 4) float64 or float32 array:
         IkBatch(joints (N, 8, 6), status (N, 8) uint8), bit for bit what ik gives pose by pose.
 
-        The poses are read where they lie, through their strides (no copy for float64 or
-        float32 in any layout). seeds: None (zeros), (6,) for every pose, or (N, 6). threads:
-        1 (default), n, or 0 for one per core. out=(joints, status): arrays to write into and
+        Runs on the solver's batch kernel (the poses in the SIMD lanes). float64 or float32
+        poses are read through their strides in any layout, never as a converted copy of the
+        whole array (they reach the kernel in chunks of 256). seeds: None (zeros), (6,) for every pose, or (N, 6). threads:
+        1 (default), n, or 0 for one per core, on the solver's thread pool (one per count,
+        started on first use and kept). out=(joints, status): arrays to write into and
         return (C-contiguous, writeable, exactly the result's dtype and shape), e.g. reused
         chunk after chunk: fresh result arrays cost the kernel a first touch of every page. The
         GIL is released while it solves, so other Python threads run meanwhile. ValueError

@@ -9,6 +9,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,6 +18,8 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -25,6 +29,7 @@
 
 #include "ik6r/arm_description.hpp"
 #include "ik6r/batch.hpp"
+#include "ik6r/batch_pool.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
 
@@ -227,8 +232,13 @@ SeedRows<S> seedRows(py::handle obj, py::ssize_t n, const char* name, bool requi
 }
 
 // ---------------------------------------------------------------------------------------------
-// Threads: the rows split into one contiguous block per thread; the calling thread takes the
-// first. threads = 0 means one per core. Small batches stay on one thread.
+// Threads: the solver's BatchPool (ik6r/batch_pool.hpp), one per thread count asked for, started
+// on first use and kept: no thread starts per call, and the rows go in chunks of kPoolGrain
+// taken in turn from a shared counter, so a busy core takes fewer. threads = 0 means one per
+// core; threads = 1, or a batch of one chunk, runs on the calling thread alone. Two Python
+// threads calling with the same thread count take turns on its pool.
+
+constexpr py::ssize_t kPoolGrain = 1024;
 
 unsigned resolveThreads(int threads) {
   if (threads < 0) throw py::value_error("threads: must be >= 0 (0: one per core)");
@@ -236,32 +246,34 @@ unsigned resolveThreads(int threads) {
   return static_cast<unsigned>(threads);
 }
 
+// Leaked on purpose: joining pool threads during static destruction would race the
+// interpreter's exit. A forked child has none of the parent's threads, so it forgets the
+// pools (without touching them: their locks may be held) and starts its own when asked.
+std::map<unsigned, std::unique_ptr<ik6r::BatchPool>>* g_pools = nullptr;
+void forgetPoolsInChild() noexcept { g_pools = nullptr; }
+
+// With the GIL held (it serialises the creation).
+ik6r::BatchPool* poolFor(unsigned threads, py::ssize_t n) {
+  if (threads <= 1 || n <= kPoolGrain) return nullptr;
+  static const int at_fork = pthread_atfork(nullptr, nullptr, forgetPoolsInChild);
+  (void)at_fork;
+  if (!g_pools) g_pools = new std::map<unsigned, std::unique_ptr<ik6r::BatchPool>>();
+  auto& pool = (*g_pools)[threads];
+  if (!pool) pool = std::make_unique<ik6r::BatchPool>(threads);
+  return pool.get();
+}
+
 template <class F>
-void parallelRows(py::ssize_t n, unsigned threads, const F& body) {
-  constexpr py::ssize_t kMinRowsPerThread = 2048;
-  const py::ssize_t most = std::max<py::ssize_t>(1, n / kMinRowsPerThread);
-  const py::ssize_t t = std::min<py::ssize_t>(static_cast<py::ssize_t>(threads), most);
-  if (t <= 1) {
+void parallelRows(ik6r::BatchPool* pool, py::ssize_t n, const F& body) {
+  if (!pool) {
     body(py::ssize_t{0}, n);
     return;
   }
-  const py::ssize_t chunk = (n + t - 1) / t;
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(t - 1));
-  py::ssize_t inline_from = n;  // rows whose thread could not be started run here
-  for (py::ssize_t k = 1; k < t; ++k) {
-    const py::ssize_t b = k * chunk, e = std::min(n, b + chunk);
-    if (b >= e) break;
-    try {
-      pool.emplace_back([&body, b, e] { body(b, e); });
-    } catch (const std::system_error&) {
-      inline_from = b;
-      break;
-    }
-  }
-  body(py::ssize_t{0}, std::min(n, chunk));
-  if (inline_from < n) body(inline_from, n);
-  for (auto& th : pool) th.join();
+  pool->run(static_cast<std::size_t>(n), static_cast<std::size_t>(kPoolGrain),
+            [](void* context, std::size_t b, std::size_t e) noexcept {
+              (*static_cast<const F*>(context))(static_cast<py::ssize_t>(b), static_cast<py::ssize_t>(e));
+            },
+            const_cast<F*>(&body));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -350,11 +362,11 @@ py::array fkMany(const PyArm& arm, const py::array& q, int threads) {
   }
   py::array_t<S> out({n, py::ssize_t{4}, py::ssize_t{4}});
   S* o = out.mutable_data();
-  const unsigned t = resolveThreads(threads);
+  ik6r::BatchPool* pool = poolFor(resolveThreads(threads), n);
   const BasicArm<S>& model = arm.model<S>();
   {
     py::gil_scoped_release nogil;
-    parallelRows(n, t, [&](py::ssize_t b, py::ssize_t e) {
+    parallelRows(pool, n, [&](py::ssize_t b, py::ssize_t e) noexcept {
       for (py::ssize_t i = b; i < e; ++i) writePose(ik6r::forward(model, readJoints<S>(base + i * row, col)), o + 16 * i);
     });
   }
@@ -514,7 +526,7 @@ py::object ikMany(const PyArm& arm, const py::array& poses, py::handle seeds_obj
   const PoseRows<S> rows = poseRows<S>(poses);
   const py::ssize_t n = poses.shape(0);
   const SeedRows<S> seeds = seedRows<S>(seeds_obj, n, "seeds", false);
-  const unsigned t = resolveThreads(threads);
+  ik6r::BatchPool* pool = poolFor(resolveThreads(threads), n);
   if (!out.is_none()) checkOut(out, 2);
   py::array_t<S> joints = out.is_none() ? py::array_t<S>({n, py::ssize_t{8}, py::ssize_t{6}})
                                         : outArray<S>(out, 0, {n, 8, 6}, "joints");
@@ -526,7 +538,7 @@ py::object ikMany(const PyArm& arm, const py::array& poses, py::handle seeds_obj
   const ik6r::Options<S> opt = options<S>(limits);
   {
     py::gil_scoped_release nogil;
-    parallelRows(n, t, [&](py::ssize_t b, py::ssize_t e) {
+    parallelRows(pool, n, [&](py::ssize_t b, py::ssize_t e) noexcept {
       Pose<S> chunk[kChunk];
       Joints<S> seed_chunk[kChunk];
       for (py::ssize_t c = b; c < e; c += kChunk) {
@@ -551,7 +563,7 @@ py::object nearestMany(const PyArm& arm, const py::array& poses, py::handle seed
   const PoseRows<S> rows = poseRows<S>(poses);
   const py::ssize_t n = poses.shape(0);
   const SeedRows<S> seeds = seedRows<S>(seeds_obj, n, "seeds", true);
-  const unsigned t = resolveThreads(threads);
+  ik6r::BatchPool* pool = poolFor(resolveThreads(threads), n);
   if (!out.is_none()) checkOut(out, 3);
   py::array_t<S> joints = out.is_none() ? py::array_t<S>({n, py::ssize_t{6}}) : outArray<S>(out, 0, {n, 6}, "joints");
   py::array_t<std::uint8_t> status =
@@ -565,7 +577,7 @@ py::object nearestMany(const PyArm& arm, const py::array& poses, py::handle seed
   const ik6r::Options<S> opt = options<S>(limits);
   {
     py::gil_scoped_release nogil;
-    parallelRows(n, t, [&](py::ssize_t b, py::ssize_t e) {
+    parallelRows(pool, n, [&](py::ssize_t b, py::ssize_t e) noexcept {
       Pose<S> chunk[kChunk];
       Joints<S> seed_chunk[kChunk];
       ik6r::Nearest<S> result[kChunk];

@@ -154,3 +154,59 @@ def test_every_batch_kernel_gives_the_same_bits(arm, dtype):
         assert np.array_equal(nb.index, [r.index for r in near]), path
     with pytest.raises(ValueError, match="^_path: expected automatic, portable, avx2 or avx512"):
         arm.ik_batch(poses, _path="sse")
+
+
+def _child_batch(conn, threads):
+    """In a forked child: the parent's pool threads are gone; a threaded batch still runs."""
+    arm = ik6r.Arm.preset("paper")
+    poses, q = poses_of(arm, 5000, seed=21)
+    ref = arm.ik_batch(poses, q)
+    got = arm.ik_batch(poses, q, threads=threads)
+    conn.send(bool(np.array_equal(ref.joints, got.joints) and np.array_equal(ref.status, got.status)))
+
+
+def test_threads_after_fork(paper):
+    """multiprocessing's fork (the Linux default before 3.14) while another thread is inside a
+    threaded batch, holding the pool's locks: the child forgets the parent's pools (their
+    threads are not in it, their locks may stay held for ever) and starts its own."""
+    import multiprocessing
+    import threading
+    import time
+
+    poses, q = poses_of(paper, 5000)
+    big = np.concatenate([poses] * 200)  # 1e6 poses: a few tenths of a second at least
+    busy = threading.Thread(target=lambda: paper.ik_batch(big, threads=2))
+    busy.start()
+    time.sleep(0.05)  # inside the batch by now (if not, the test is merely weaker)
+    ctx = multiprocessing.get_context("fork")
+    parent, child = ctx.Pipe()
+    p = ctx.Process(target=_child_batch, args=(child, 2))
+    p.start()
+    ok = parent.poll(120) and parent.recv()
+    p.join(10)
+    if p.is_alive():
+        p.kill()
+    busy.join()
+    assert ok and p.exitcode == 0
+
+
+def test_pool_is_reused_and_calls_take_turns(paper):
+    """Many threaded calls (no thread started per call), from two Python threads at once."""
+    import threading
+
+    poses, q = poses_of(paper, 4096, seed=3)
+    ref = paper.ik_batch(poses, q)
+    bad = []
+
+    def run():
+        for _ in range(20):
+            got = paper.ik_batch(poses, q, threads=2)
+            if not np.array_equal(got.joints, ref.joints):
+                bad.append(1)
+
+    ts = [threading.Thread(target=run) for _ in range(2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert not bad
