@@ -7,6 +7,7 @@
 #include <thread>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -146,6 +147,7 @@ int main(int argc, char** argv) {
       ("baud", po::value(&baud)->default_value(baud), "serial baud rate (tty only)")
       ("arm", po::value(&arm_name)->default_value(arm_name), "arm description: a preset (paper, kuka-kr6-r700, abb-irb2400), an arm JSON file or a .urdf (root link to tool0)")
       ("web-root", po::value(&config.web_root), "directory of the page (index.html at /)")
+      ("mesh-root", po::value(&config.mesh_root), "directory of the meshes a URDF --arm names (package://P/X is DIR/P/X), served at /meshes/")
       ("token", po::value(&config.token), "access token (generated and printed when binding off loopback)")
       ("allow-origin", po::value(&config.allowed_origins)->composing(), "extra browser Origin allowed (repeatable)")
       ("state-rate", po::value(&config.state_rate_hz)->default_value(config.state_rate_hz, shortest(config.state_rate_hz)), "state messages per second")
@@ -193,7 +195,12 @@ int main(int argc, char** argv) {
 
   ArmDescription arm;
   try {
-    arm = urdf::loadArm(arm_name);
+    urdf::RobotModel model = urdf::loadRobotModel(arm_name);
+    arm = std::move(model.arm);
+    std::vector<std::string> skipped;
+    config.meshes = urdf::servedMeshes(model.meshes, config.mesh_root, skipped);
+    for (const auto& s : skipped) std::cerr << "ik6r-server: mesh not drawn: " << s << "\n";
+    if (!config.meshes.empty()) std::cerr << "ik6r-server: " << config.meshes.size() << " meshes from " << config.mesh_root << "\n";
   } catch (const std::exception& e) {
     std::cerr << "ik6r-server: --arm " << arm_name << ": " << e.what() << "\n";
     return 2;
@@ -244,7 +251,14 @@ int main(int argc, char** argv) {
       return 1;
     }
     const std::string link = mock_dir->path() + "/bus";
-    std::vector<std::string> args{exe, "--pty", "--link", link, "--arm", arm_name};
+    // The mock board models the arm the server loaded, whatever form --arm came in (a URDF
+    // too): it gets it as an arm JSON file.
+    const std::string arm_file = mock_dir->path() + "/arm.json";
+    if (!(std::ofstream(arm_file) << toJson(arm) << "\n")) {
+      std::cerr << "ik6r-server: mock board: cannot write " << arm_file << "\n";
+      return 1;
+    }
+    std::vector<std::string> args{exe, "--pty", "--link", link, "--arm", arm_file};
     if (!mock_record.empty()) args.insert(args.end(), {"--record", mock_record});
     if (!mock_control.empty()) args.insert(args.end(), {"--control", mock_control});
     args.insert(args.end(), mock_args.begin(), mock_args.end());

@@ -4,7 +4,7 @@
 // e-stop and is never turned back on by itself; e-stop is always one key or click away and
 // is sent over both the WebSocket and REST.
 import { ArmView } from './scene.js';
-import { armFromRobot, linkPoints, flangePose } from './kinematics.js';
+import { armFromRobot, linkPoints, armFigure, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
 import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, identifyMessage, handoverMessage, cleanName, whoText, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
 import { jogFromKey, isTypingTarget, isFormControl, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
@@ -655,7 +655,8 @@ function jointSliderMoved() {
   const q = page.names.map((_, i) => Number($(`joint-${i}`).value));
   setTargetPose(flangePose(page.arm, q));
   page.targetTouched = true;
-  view.setSolid(linkPoints(page.arm, q));
+  const fig = armFigure(page.arm, q);
+  view.setSolid(fig.points, { frames: fig.frames });
   page.jog.live = false;
   if (page.live) coalescer.submit({ kind: 'joints', q }, performance.now());
   else coalescer.submit({ kind: 'target', pose: page.targetPose, seed: q }, performance.now());
@@ -757,13 +758,14 @@ function drawIk() {
     const q = positionsInArmOrder(s.joint_state);
     if (!q) return null;
     const label = slotLabel(s, i, { chosen: i === chosen });
-    return { points: linkPoints(page.arm, q), valid: Boolean(s.valid), chosen: i === chosen, label: label.text, short: label.short };
+    const fig = armFigure(page.arm, q);
+    return { points: fig.points, frames: fig.frames, valid: Boolean(s.valid), chosen: i === chosen, label: label.text, short: label.short };
   });
   view.setGhosts(ghosts);
   // An invalid slot drawn as the chosen one (out of reach: the nearest approximation) has
   // the invalid figure and a label saying why: it must not look like a valid arm.
   const shown = chosen >= 0 && ghosts[chosen] ? ghosts[chosen] : null;
-  view.setSolid(shown ? shown.points : null, shown ? { valid: shown.valid, label: shown.label, short: shown.short } : undefined);
+  view.setSolid(shown ? shown.points : null, shown ? { valid: shown.valid, label: shown.label, short: shown.short, frames: shown.frames } : undefined);
   // The first reply is for the arm's real pose (the first state's): frame that, unless the
   // operator has moved the camera already.
   // Later, while the camera is still on a preset (not orbited) and nothing is being dragged, it
@@ -910,7 +912,8 @@ function onState(msg) {
     // Redraw only on motion: a still arm at 50 states/s must not cost 50 frames/s.
     // 1e-4 rad: 0.1 mm at 1 m, under a pixel; the encoder's last bit does not cost frames.
     if (!page.drawnMeasured || meas.some((v, i) => Math.abs(v - page.drawnMeasured[i]) > 1e-4)) {
-      view.setMeasured(linkPoints(page.arm, meas));
+      const fig = armFigure(page.arm, meas);
+      view.setMeasured(fig.points, fig.frames);
       page.drawnMeasured = meas;
     }
     history.push(page.lastStateAt / 1000, meas);
@@ -1360,8 +1363,14 @@ async function main() {
   view = new ArmView($('view'));
   mark('view-created');
   view.setTargetPose(page.targetPose);
-  view.setSolid(linkPoints(page.arm, q0));
-  view.frameArm(framedPoints(linkPoints(page.arm, q0)));
+  const home0 = armFigure(page.arm, q0);
+  view.setSolid(home0.points, { frames: home0.frames });
+  view.frameArm(framedPoints(home0.points));
+  // The URDF's meshes, when the server has them: the stick figures stay until they load.
+  if (Array.isArray(robot.meshes) && robot.meshes.length > 0) {
+    view.loadMeshes(robot.meshes).then((n) => logEvent(`${n} of ${robot.meshes.length} meshes drawn`),
+      (e) => logEvent(`meshes not drawn: ${e.message}`));
+  }
   mark('arm-set');
   bindCamera();
   // The first frame is the arm's: nothing is drawn before the robot is known.

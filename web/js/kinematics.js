@@ -85,7 +85,17 @@ export function forwardFrames(arm, q) {
 // The polyline the page draws as the arm's links: base, shoulder, upper arm, elbow, the
 // a3 offset, wrist point, frame 6, flange.
 export function linkPoints(arm, q) {
+  return armFigure(arm, q).points;
+}
+
+// What a figure of the arm at q needs: its link points (the stick model) and its joint frames
+// (the URDF's meshes ride on them; robot.meshes[i].frame indexes them).
+export function armFigure(arm, q) {
   const { frames, frame6 } = forwardFrames(arm, q);
+  return { points: stickPoints(frames, frame6), frames };
+}
+
+function stickPoints(frames, frame6) {
   const pts = [frames[0].p, frames[1].p, frames[2].p, frames[3].p, frames[4].p, frames[5].p, frame6, frames[6].p];
   // Drop zero-length segments (a1 = 0, a3 = 0, no tool) so cylinders are not degenerate.
   const out = [pts[0]];

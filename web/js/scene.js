@@ -44,6 +44,7 @@ class ArmFigure {
 
   setPoints(points) {
     this.points = points;
+    if (this.meshFrames) return;  // meshes drawn: the sticks stay hidden
     for (let i = 0; i < this.joints.length; ++i) {
       if (!this.joints[i].parent) continue;
       const visible = i < points.length;
@@ -69,6 +70,41 @@ class ArmFigure {
     if (material === this.material) return;
     this.material = material;
     for (const m of [...this.joints, ...this.links]) m.material = material;
+    if (this.meshFrames) this.meshGroup.traverse((o) => { if (o.isMesh) o.material = material; });
+  }
+
+  // The URDF's meshes in place of the sticks: `parts` are {frame, matrix, object}, each
+  // object a mesh (or a group of them) placed by matrix on joint frame `frame`.
+  setMeshes(parts) {
+    this.meshGroup = new THREE.Group();
+    this.meshFrames = [];
+    for (let k = 0; k < 7; ++k) {
+      const g = new THREE.Group();
+      g.matrixAutoUpdate = false;
+      this.meshFrames.push(g);
+      this.meshGroup.add(g);
+    }
+    for (const p of parts) {
+      const o = p.object.clone();
+      o.matrixAutoUpdate = false;
+      o.matrix.copy(p.matrix);
+      o.traverse((m) => { if (m.isMesh) { m.material = this.material; m.frustumCulled = false; } });
+      this.meshFrames[p.frame].add(o);
+    }
+    for (const m of [...this.joints, ...this.links]) m.visible = false;
+    this.group.add(this.meshGroup);
+    if (this.frames) this.setFrames(this.frames);
+  }
+
+  // frames: the joint frames ({R row-major, p}) of kinematics.js armFigure.
+  setFrames(frames) {
+    this.frames = frames;
+    if (!this.meshFrames || !frames) return;
+    frames.forEach((f, k) => {
+      const R = f.R;
+      this.meshFrames[k].matrix.set(R[0][0], R[0][1], R[0][2], f.p[0], R[1][0], R[1][1], R[1][2], f.p[1], R[2][0], R[2][1], R[2][2], f.p[2], 0, 0, 0, 1);
+      this.meshFrames[k].matrixWorldNeedsUpdate = true;
+    });
   }
 
   set visible(v) { this.group.visible = v; }
@@ -496,19 +532,21 @@ export class ArmView {
 
   // points: the chosen slot's link points (null hides it); valid false draws the invalid
   // cage; label: the chosen slot's label (none before the first IK reply: the home arm).
-  setSolid(points, { valid = true, label = '', short = label } = {}) {
+  setSolid(points, { valid = true, label = '', short = label, frames = null } = {}) {
     this.solid.visible = Boolean(points);
     this.solidValid = valid;
     this.solid.setMaterial(valid ? this.validMaterial : this.invalidMaterial);
     if (points) this.solid.setPoints(points);
+    if (frames) this.solid.setFrames(frames);
     this.setLabel(this.chosenLabel, Boolean(points && label), points && points[Math.max(0, points.length - 3)], label, short);
     this.chosenLabelEl.classList.toggle('invalid', !valid);
     this.dirty = true;
   }
 
-  setMeasured(points) {
+  setMeasured(points, frames = null) {
     this.measured.visible = Boolean(points);
     if (points) this.measured.setPoints(points);
+    if (frames) this.measured.setFrames(frames);
     this.dirty = true;
   }
 
@@ -521,10 +559,51 @@ export class ArmView {
       if (!g) return;
       if (g.chosen) fig.labelEl.textContent = g.label;  // read by the tests; the chosen label shows it
       fig.setPoints(g.points);
+      if (g.frames) fig.setFrames(g.frames);
       fig.material.opacity = g.valid ? 0.3 : 0.1;
       fig.labelEl.classList.toggle('invalid', !g.valid);
     });
     this.dirty = true;
+  }
+
+  // The URDF's meshes (GET /robot "meshes": frame, position, row-major rotation, scale, url),
+  // each file fetched once with three's loader for its kind (STL, glTF/GLB, COLLADA; loaded
+  // only when an arm has meshes), then drawn by every figure in the figure's own material:
+  // blue chosen, orange measured outline, light ghosts, the red cage for an invalid slot.
+  // Resolves to how many were drawn; a file that fails is left out.
+  async loadMeshes(meshes) {
+    const byUrl = new Map();
+    const loadOne = async (url) => {
+      const ext = url.split('?')[0].split('.').pop().toLowerCase();
+      if (ext === 'stl') {
+        const { STLLoader } = await import('three/addons/loaders/STLLoader.js');
+        return new THREE.Mesh(await new STLLoader().loadAsync(url), this.validMaterial);
+      }
+      if (ext === 'glb' || ext === 'gltf') {
+        const { GLTFLoader } = await import('three/addons/loaders/GLTFLoader.js');
+        return (await new GLTFLoader().loadAsync(url)).scene;
+      }
+      if (ext === 'dae') {
+        const { ColladaLoader } = await import('three/addons/loaders/ColladaLoader.js');
+        return (await new ColladaLoader().loadAsync(url)).scene;
+      }
+      throw new Error(`${url}: not STL, glTF or COLLADA`);
+    };
+    const parts = [];
+    for (const m of meshes) {
+      if (!byUrl.has(m.url)) byUrl.set(m.url, loadOne(m.url).catch(() => null));
+      const object = await byUrl.get(m.url);
+      if (!object || !(m.frame >= 0 && m.frame <= 6)) continue;
+      const r = m.rotation, p = m.position, s = m.scale || [1, 1, 1];
+      const matrix = new THREE.Matrix4().set(r[0], r[1], r[2], p[0], r[3], r[4], r[5], p[1], r[6], r[7], r[8], p[2], 0, 0, 0, 1)
+        .multiply(new THREE.Matrix4().makeScale(s[0], s[1], s[2]));
+      parts.push({ frame: m.frame, matrix, object });
+    }
+    if (parts.length === 0) return 0;
+    for (const fig of [this.solid, this.measured, ...this.ghosts]) fig.setMeshes(parts);
+    this.meshCount = parts.length;
+    this.dirty = true;
+    return parts.length;
   }
 
   setApproximate(pose, from) {

@@ -265,9 +265,20 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return jsonReply(req, 503, errorJson("server", "at its connection limit: this slot serves only estop, disarm, "
                                                       "GET state and the control holder's calls"));
     }
+    // The URDF's meshes, under --mesh-root and never outside it.
+    if (path.substr(0, 8) == "/meshes/") {
+      if (!get) return jsonReply(req, 405, errorJson("method", "meshes: use GET"), "GET, HEAD");
+      if (shared_.config.mesh_root.empty()) return jsonReply(req, 404, errorJson("path", "no meshes (no --mesh-root)"));
+      return fileReply(req, resolveStaticPath(shared_.config.mesh_root, target.substr(7)));
+    }
     if (shared_.config.web_root.empty()) return jsonReply(req, 404, errorJson("path", "no such route (no --web-root)"));
     if (!get) return jsonReply(req, 405, errorJson("method", "static files: use GET"), "GET, HEAD");
-    const auto file = resolveStaticPath(shared_.config.web_root, target);
+    return fileReply(req, resolveStaticPath(shared_.config.web_root, target));
+  }
+
+  // A file of the page or a mesh (resolved under its root by resolveStaticPath), or a 404.
+  http::message_generator fileReply(const http::request<http::string_body>& req, const std::optional<std::filesystem::path>& file) {
+    const std::string_view target = req.target();
     if (!file) return jsonReply(req, 404, errorJson("path", "not found"));
     beast::error_code ec;
     http::file_body::value_type body;

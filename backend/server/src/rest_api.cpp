@@ -30,6 +30,22 @@ std::string newLease() {
   return buf;
 }
 
+// GET /robot's "meshes": each on the frame it rides (robot.frames' index), its pose there as
+// a position and a row-major rotation, its URL and scale.
+Json withMeshes(Json robot, const std::vector<urdf::MeshVisual>& meshes) {
+  Json list = Json::array();
+  for (const auto& m : meshes) {
+    const auto& R = m.pose.R.m;
+    list.push_back({{"frame", m.frame},
+                    {"position", {m.pose.p.x, m.pose.p.y, m.pose.p.z}},
+                    {"rotation", {R[0][0], R[0][1], R[0][2], R[1][0], R[1][1], R[1][2], R[2][0], R[2][1], R[2][2]}},
+                    {"url", m.uri},
+                    {"scale", {m.scale.x, m.scale.y, m.scale.z}}});
+  }
+  robot["meshes"] = std::move(list);
+  return robot;
+}
+
 Json parseBody(std::string_view body) {
   if (body.empty()) throw ApiError("body", "missing (a JSON object is required)");
   return parseRequest(body);
@@ -38,11 +54,11 @@ Json parseBody(std::string_view body) {
 }  // namespace
 
 RestApi::RestApi(const ArmDescription& arm, Supervisor& supervisor, Json info,
-                 std::function<StateContext()> state_context)
+                 std::function<StateContext()> state_context, const std::vector<urdf::MeshVisual>& meshes)
     : arm_(arm),
       supervisor_(supervisor),
       info_(std::move(info)),
-      robot_(robotJson(arm)),
+      robot_(withMeshes(robotJson(arm), meshes)),
       robot_urdf_(urdf::exportUrdf(arm)),
       openapi_(openApiDocument(arm, info_.value("version", ""))),
       state_context_(std::move(state_context)) {}

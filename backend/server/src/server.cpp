@@ -108,7 +108,7 @@ Server::Server(ServerConfig config, const ArmDescription& arm, Supervisor& super
                {"stale_timeout_s", supervisor.config().stale_timeout_s},
                {"tcp_speed_max", supervisor.config().tcp_speed_max},
                {"token_required", !s.config.token.empty()}};
-  s.rest = std::make_unique<RestApi>(arm, supervisor, std::move(info), [&s] { return s.stateContext(0); });
+  s.rest = std::make_unique<RestApi>(arm, supervisor, std::move(info), [&s] { return s.stateContext(0); }, s.config.meshes);
   s.ws = std::make_unique<WsApi>(arm, supervisor, [&s](const std::string& client) { return s.controlMessage(client); },
                                  [&s] { return s.stamp(); });
 }

@@ -52,4 +52,10 @@ std::string exportUrdf(const ArmDescription& arm);
 ArmDescription loadArm(const std::string& path_or_preset, const ChainEnds& ends = {});
 RobotModel loadRobotModel(const std::string& path_or_preset, const ChainEnds& ends = {});
 
+// The meshes a server can serve from `mesh_root`, their uri turned into the URL "/meshes/REL":
+// package://P/X and a relative X are mesh_root/P/X and mesh_root/X; file:// only inside
+// mesh_root. The others (and all of them without a mesh root) go to `skipped`, each as a line.
+std::vector<MeshVisual> servedMeshes(const std::vector<MeshVisual>& meshes, const std::string& mesh_root,
+                                     std::vector<std::string>& skipped);
+
 }  // namespace ik6r::urdf

@@ -11,6 +11,7 @@
 #include "ik6r/wire/api.hpp"
 #include "ik6r/wire/state_message.hpp"
 #include "ik6r/motion/supervisor.hpp"
+#include "ik6r/urdf/urdf_arm.hpp"
 
 namespace ik6r::server {
 
@@ -34,7 +35,9 @@ struct RestReply {
 class RestApi {
  public:
   // `state_context` supplies the WebSocket-side counters for GET /state.
-  RestApi(const ArmDescription& arm, Supervisor& supervisor, Json info, std::function<StateContext()> state_context);
+  // `meshes`: the URDF's link meshes, listed in GET /robot for the page to draw.
+  RestApi(const ArmDescription& arm, Supervisor& supervisor, Json info, std::function<StateContext()> state_context,
+          const std::vector<urdf::MeshVisual>& meshes = {});
 
   // True for the routes this class answers (under /api/v1, plus /ik and /fk).
   static bool isApiPath(std::string_view path) noexcept;

@@ -12,6 +12,7 @@
 
 #include "ik6r/arm_description.hpp"
 #include "ik6r/motion/supervisor.hpp"
+#include "ik6r/urdf/urdf_arm.hpp"
 
 namespace ik6r::server {
 
@@ -19,6 +20,10 @@ struct ServerConfig {
   std::string bind = "127.0.0.1";
   unsigned short port = 8080;               // 0: ephemeral (see Server::port())
   std::string web_root;                     // empty: no static files
+  // The URDF's meshes (GET /robot "meshes"), their `uri` already the URL under /meshes/, and
+  // the folder /meshes/ serves them from (--mesh-root; empty: no meshes).
+  std::string mesh_root;
+  std::vector<urdf::MeshVisual> meshes;
   std::string token;                        // empty: no token required
   std::vector<std::string> allowed_origins; // extra browser origins for /ws and non-GET routes
   double state_rate_hz = 50.0;
