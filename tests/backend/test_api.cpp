@@ -264,6 +264,7 @@ TEST(RobotJson, TheChainReproducesForwardKinematics) {
     const Json robot = robotJson(d);
     ASSERT_EQ(robot["chain"].size(), 6u);
     const Joints<double> q{0.3, -0.2, 0.4, 0.5, -0.6, 0.7};
+    const JointFrames<double> frames = forwardFrames(d.arm, q);
     Pose<double> f;
     for (std::size_t i = 0; i < 6; ++i) {
       const Json& link = robot["chain"][i];
@@ -271,6 +272,10 @@ TEST(RobotJson, TheChainReproducesForwardKinematics) {
       step.p = {link["origin"][0], link["origin"][1], link["origin"][2]};
       step.R = axisRotation(link["axis"], link["direction"].get<double>() * q[i] + link["offset"].get<double>());
       f = f * step;
+      if (i < 5) {  // each frame is forwardFrames' (the URDF's meshes ride on them); frame 6 carries the tool
+        EXPECT_LT(poseError(f, frames.frame[i + 1]).position, 1e-12) << preset << " frame " << i + 1;
+        EXPECT_LT(poseError(f, frames.frame[i + 1]).rotation, 1e-12) << preset << " frame " << i + 1;
+      }
     }
     f = f * parsePose(robot["tool"], "tool");
     const PoseError<double> e = poseError(f, forward(d.arm, q));

@@ -1,9 +1,8 @@
-// Forward kinematics of the arm class in solver/include/ik6r/arm.hpp, from the GET /robot
-// description, so the page draws 8 ghost arms per IK reply without 8 /fk round trips.
-// The e2e suite checks these frames against the server's POST /fk.
-//   0T1 = Trans(0,0,d1) Rot(z,phi1)        1T2 = Trans(a1,0,0) Rot(y,phi2)
-//   2T3 = Trans(-a2,0,0) Rot(y,-phi3)      3T5 = Trans(d4,0,a3) Rot(x,phi4) Rot(y,-phi5)
-//   5T6 = Trans(d6,0,0) Rot(x,phi6)        flange = 0T6 * tool,  phi_i = direction_i q_i + offset_i
+// Forward kinematics from the GET /robot frame chain, so the page draws 8 ghost arms per IK
+// reply without 8 /fk round trips. The chain is the server's (the solver's forwardFrames):
+//   frame_i = frame_{i-1} * Trans(origin_i) * Rot(axis_i, phi_i),  phi_i = direction_i q_i + offset_i,
+//   flange = frame_6 * tool.
+// The page holds no geometry of its own; the e2e suite checks these frames against POST /fk.
 import { quatToMatrix, matrixToQuat } from './pose.js';
 
 // A transform is {R: row-major 3x3, p: [x,y,z]}.
@@ -19,13 +18,15 @@ function mul(a, b) {
   return { R, p };
 }
 
-const trans = (x, y, z) => ({ R: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], p: [x, y, z] });
-function rot(axis, t) {
-  const c = Math.cos(t), s = Math.sin(t);
-  const R = axis === 'x' ? [[1, 0, 0], [0, c, -s], [0, s, c]]
-    : axis === 'y' ? [[c, 0, s], [0, 1, 0], [-s, 0, c]]
-      : [[c, -s, 0], [s, c, 0], [0, 0, 1]];
-  return { R, p: [0, 0, 0] };
+// Trans(origin) Rot(axis, t): one link of the chain (axis a unit vector; Rodrigues).
+function link(origin, [x, y, z], t) {
+  const c = Math.cos(t), s = Math.sin(t), v = 1 - c;
+  return {
+    R: [[c + x * x * v, x * y * v - z * s, x * z * v + y * s],
+      [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
+      [z * x * v - y * s, z * y * v + x * s, c + z * z * v]],
+    p: origin.slice(),
+  };
 }
 
 function finiteArray(v, n, field) {
@@ -38,14 +39,18 @@ function finiteArray(v, n, field) {
 // The model the FK needs, validated, from the /robot JSON.
 export function armFromRobot(robot) {
   if (!robot || typeof robot !== 'object') throw new RangeError('robot: not an object');
-  const g = robot.geometry || {};
-  const geometry = {};
-  for (const k of ['d1', 'a1', 'a2', 'a3', 'd4', 'd6']) {
-    if (!Number.isFinite(g[k])) throw new RangeError(`robot.geometry.${k}: not a finite number`);
-    geometry[k] = g[k];
-  }
-  const direction = robot.direction === undefined ? [1, 1, 1, 1, 1, 1] : finiteArray(robot.direction, 6, 'robot.direction');
-  const offset = robot.offset === undefined ? [0, 0, 0, 0, 0, 0] : finiteArray(robot.offset, 6, 'robot.offset');
+  if (!Array.isArray(robot.chain) || robot.chain.length !== 6) throw new RangeError('robot.chain: expected 6 links');
+  const chain = robot.chain.map((l, i) => {
+    const where = `robot.chain[${i}]`;
+    if (!l || typeof l !== 'object') throw new RangeError(`${where}: not an object`);
+    const origin = finiteArray(l.origin, 3, `${where}.origin`);
+    const axis = finiteArray(l.axis, 3, `${where}.axis`);
+    const n = Math.hypot(...axis);
+    if (!(Math.abs(n - 1) < 1e-9)) throw new RangeError(`${where}.axis: not a unit vector`);
+    if (l.direction !== 1 && l.direction !== -1) throw new RangeError(`${where}.direction: expected 1 or -1`);
+    if (!Number.isFinite(l.offset)) throw new RangeError(`${where}.offset: not a finite number`);
+    return { origin, axis, direction: l.direction, offset: l.offset };
+  });
   let tool = identity();
   if (robot.tool) {
     const t = robot.tool;
@@ -59,7 +64,7 @@ export function armFromRobot(robot) {
   };
   const names = Array.isArray(robot.joint_names) && robot.joint_names.length === 6
     ? robot.joint_names.slice() : ['joint1', 'joint2', 'joint3', 'joint4', 'joint5', 'joint6'];
-  return { geometry, direction, offset, tool, limits, names };
+  return { chain, tool, limits, names };
 }
 
 // The joint frames as transforms, as the solver's forwardFrames (solver/src/forward.cpp)
@@ -68,18 +73,11 @@ export function armFromRobot(robot) {
 // point after joint 5, [6] the flange (tool applied). frame6 is the origin before the tool.
 export function forwardFrames(arm, q) {
   finiteArray(q, 6, 'joints');
-  const { d1, a1, a2, a3, d4, d6 } = arm.geometry;
-  const phi = q.map((v, i) => arm.direction[i] * v + arm.offset[i]);
-  const f0 = identity();
-  const f1 = mul(trans(0, 0, d1), rot('z', phi[0]));
-  const f2 = mul(mul(f1, trans(a1, 0, 0)), rot('y', phi[1]));
-  const f3 = mul(mul(f2, trans(-a2, 0, 0)), rot('y', -phi[2]));
-  const f4 = mul(mul(f3, trans(0, 0, a3)), rot('x', phi[3]));
-  // Trans(d4,0,0) runs along joint 4's axis, so it commutes with Rot(x, phi4).
-  const f5 = mul(mul(f4, trans(d4, 0, 0)), rot('y', -phi[4]));
-  const f6bare = mul(mul(f5, trans(d6, 0, 0)), rot('x', phi[5]));
-  const f6 = mul(f6bare, arm.tool);
-  return { frames: [f0, f1, f2, f3, f4, f5, f6], frame6: f6bare.p };
+  const frames = [identity()];
+  arm.chain.forEach((l, i) => frames.push(mul(frames[i], link(l.origin, l.axis, l.direction * q[i] + l.offset))));
+  const frame6 = frames[6].p;
+  frames[6] = mul(frames[6], arm.tool);
+  return { frames, frame6 };
 }
 
 // The polyline the page draws as the arm's links: base, shoulder, upper arm, elbow, the

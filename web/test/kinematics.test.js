@@ -5,18 +5,30 @@ import { quatAngle, rpyToQuat } from '../js/pose.js';
 
 const close = (a, b, tol = 1e-12, what = '') => assert.ok(Math.abs(a - b) <= tol, `${what} ${a} != ${b}`);
 
-// The paper's arm (solver/include/ik6r/arm.hpp paperArm) as /robot would describe it.
+// The paper's arm (solver/include/ik6r/arm.hpp paperArm) as /robot describes it: its frame
+// chain as the server writes it (backend/wire robotJson), from the geometry, the directions
+// and the offsets given here.
 const D = Math.PI / 180;
-const paperRobot = {
-  name: 'paper',
-  joint_names: ['joint1', 'joint2', 'joint3', 'joint4', 'joint5', 'joint6'],
+const paper = {
   geometry: { d1: 0.081, a1: 0.077, a2: 0.520, a3: 0.066, d4: 0.409, d6: 0.180 },
   direction: [1, 1, 1, 1, 1, 1],
   offset: [0, 0, 0, 0, 0, 0],
-  tool: { position: { x: 0, y: 0, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 1 } },
-  limits: { lower: [-90 * D, 0, 0, -180 * D, -90 * D, -Math.PI], upper: [90 * D, 180 * D, 180 * D, 180 * D, 90 * D, Math.PI],
-    continuous: [false, false, false, false, false, true] },
 };
+function robotOf({ geometry = paper.geometry, direction = paper.direction, offset = paper.offset, ...rest } = {}) {
+  const g = geometry;
+  const origins = [[0, 0, g.d1], [g.a1, 0, 0], [-g.a2, 0, 0], [0, 0, g.a3], [g.d4, 0, 0], [g.d6, 0, 0]];
+  const axes = [[0, 0, 1], [0, 1, 0], [0, -1, 0], [1, 0, 0], [0, -1, 0], [1, 0, 0]];
+  return {
+    name: 'paper',
+    joint_names: ['joint1', 'joint2', 'joint3', 'joint4', 'joint5', 'joint6'],
+    chain: origins.map((origin, i) => ({ joint: `joint${i + 1}`, origin, axis: axes[i], direction: direction[i], offset: offset[i] })),
+    tool: { position: { x: 0, y: 0, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 1 } },
+    limits: { lower: [-90 * D, 0, 0, -180 * D, -90 * D, -Math.PI], upper: [90 * D, 180 * D, 180 * D, 180 * D, 90 * D, Math.PI],
+      continuous: [false, false, false, false, false, true] },
+    ...rest,
+  };
+}
+const paperRobot = robotOf();
 
 test('upright arm (phi2 = phi3 = 90 deg): flange by hand from the frame chain', () => {
   const arm = armFromRobot(paperRobot);
@@ -38,7 +50,7 @@ test('joint 1 turns the whole arm about z', () => {
 });
 
 test('direction and offset map q to the model angle phi', () => {
-  const flipped = armFromRobot({ ...paperRobot, direction: [-1, 1, 1, 1, 1, 1], offset: [0, Math.PI / 2, 0, 0, 0, 0] });
+  const flipped = armFromRobot(robotOf({ direction: [-1, 1, 1, 1, 1, 1], offset: [0, Math.PI / 2, 0, 0, 0, 0] }));
   const plain = armFromRobot(paperRobot);
   const a = flangePose(flipped, [-0.3, 0.2, 1.0, 0.1, 0.2, 0.3]);
   const b = flangePose(plain, [0.3, 0.2 + Math.PI / 2, 1.0, 0.1, 0.2, 0.3]);
@@ -48,7 +60,7 @@ test('direction and offset map q to the model angle phi', () => {
 
 test('link lengths stay the geometry for any joints; rotations stay orthonormal', () => {
   const arm = armFromRobot(paperRobot);
-  const g = paperRobot.geometry;
+  const g = paper.geometry;
   let seed = 11;
   const rnd = () => { seed = (seed * 16807) % 2147483647; return seed / 2147483647; };
   const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
@@ -88,13 +100,15 @@ test('tool offset is applied in the flange frame', () => {
 });
 
 test('zero-length links are dropped from the drawn polyline', () => {
-  const arm = armFromRobot({ ...paperRobot, geometry: { ...paperRobot.geometry, a1: 0, a3: 0 } });
+  const arm = armFromRobot(robotOf({ geometry: { ...paper.geometry, a1: 0, a3: 0 } }));
   assert.equal(linkPoints(arm, [0, 1, 1, 0, 0, 0]).length, 5);  // no a1, no a3, no tool
 });
 
 test('bad descriptions and joints are rejected with the field named', () => {
-  assert.throws(() => armFromRobot({ ...paperRobot, geometry: { ...paperRobot.geometry, d4: 'x' } }), /geometry.d4/);
-  assert.throws(() => armFromRobot({ ...paperRobot, direction: [1, 1] }), /robot.direction/);
+  assert.throws(() => armFromRobot(robotOf({ geometry: { ...paper.geometry, d4: 'x' } })), /robot.chain\[4\].origin/);
+  assert.throws(() => armFromRobot(robotOf({ direction: [1, 1] })), /robot.chain\[2\].direction/);
+  assert.throws(() => armFromRobot({ ...paperRobot, chain: paperRobot.chain.slice(0, 5) }), /robot.chain: expected 6/);
+  assert.throws(() => armFromRobot({ ...paperRobot, chain: paperRobot.chain.map((l, i) => (i === 1 ? { ...l, axis: [0, 2, 0] } : l)) }), /robot.chain\[1\].axis/);
   assert.throws(() => armFromRobot({ ...paperRobot, limits: {} }), /limits.lower/);
   assert.throws(() => forwardFrames(armFromRobot(paperRobot), [0, 0, 0, 0, 0, NaN]), /joints/);
 });

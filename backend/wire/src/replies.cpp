@@ -224,9 +224,10 @@ Json limitsJson(const ArmDescription& arm) {
 
 Json robotJson(const ArmDescription& arm) {
   const Arm& a = arm.arm;
-  // The paper's frame chain (arm.hpp): frame_i = frame_{i-1} * Trans(origin_i) * Rot(axis_i, phi_i),
-  // phi_i = direction_i * q_i + offset_i; the flange is frame_6 * tool.
-  const double origins[6][3] = {{0, 0, a.d1}, {a.a1, 0, 0}, {-a.a2, 0, 0}, {a.d4, 0, a.a3}, {0, 0, 0}, {a.d6, 0, 0}};
+  // The paper's frame chain (arm.hpp) as forwardFrames builds its JointFrames, frame 4 where the
+  // forearm leaves the a3 offset: frame_i = frame_{i-1} * Trans(origin_i) * Rot(axis_i, phi_i),
+  // phi_i = direction_i * q_i + offset_i; the flange is frame_6 * tool. The page draws from it.
+  const double origins[6][3] = {{0, 0, a.d1}, {a.a1, 0, 0}, {-a.a2, 0, 0}, {0, 0, a.a3}, {a.d4, 0, 0}, {a.d6, 0, 0}};
   const double axes[6][3] = {{0, 0, 1}, {0, 1, 0}, {0, -1, 0}, {1, 0, 0}, {0, -1, 0}, {1, 0, 0}};
   Json chain = Json::array();
   for (std::size_t i = 0; i < 6; ++i)
