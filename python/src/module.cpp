@@ -103,6 +103,10 @@ inline S load(const char* p) noexcept {
   return v;
 }
 
+// How far a (4, 4) pose's last row may be from [0, 0, 0, 1]: the solver's rotation tolerance.
+template <class S>
+constexpr S kLastRowTolerance = S(sizeof(S) == 4 ? 1e-3 : 1e-6);
+
 // A (3,4) or (4,4) pose at `p` with row and column strides in bytes.
 template <class S>
 struct PoseLayout {
@@ -125,7 +129,7 @@ struct PoseLayout {
   // A (4,4) pose's last row is [0, 0, 0, 1] within the solver's rotation tolerance.
   bool bottomRowOk(const char* p) const noexcept {
     if (!four_rows) return true;
-    const S tol = S(sizeof(S) == 4 ? 1e-3 : 1e-6);
+    const S tol = kLastRowTolerance<S>;
     const char* b = p + 3 * row;
     return std::fabs(load<S>(b)) <= tol && std::fabs(load<S>(b + col)) <= tol &&
            std::fabs(load<S>(b + 2 * col)) <= tol && std::fabs(load<S>(b + 3 * col) - S(1)) <= tol;
@@ -500,11 +504,12 @@ constexpr py::ssize_t kChunk = 256;
 
 template <class S>
 void loadPoses(const PoseRows<S>& rows, py::ssize_t b, py::ssize_t m, Pose<S>* out) noexcept {
+  const PoseLayout<S>& l = rows.layout;
   for (py::ssize_t k = 0; k < m; ++k) {
     const char* p = rows.at(b + k);
     Pose<S>& o = out[k];
-    o = rows.layout.read(p);
-    if (!rows.layout.bottomRowOk(p)) o.R.m[0][0] = std::numeric_limits<S>::quiet_NaN();
+    o = l.read(p);
+    if (!l.bottomRowOk(p)) o.R.m[0][0] = std::numeric_limits<S>::quiet_NaN();
   }
 }
 
