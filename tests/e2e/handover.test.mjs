@@ -7,17 +7,9 @@
 // `identify` on the new connection. At each viewport; the server's REST state is checked at
 // every step.
 import assert from 'node:assert/strict';
-import path from 'node:path';
-import { run, startServer, launchBrowser, screenshotDir, getJson, until, armAndGoLive, STEP_MS } from './lib/harness.mjs';
-import { VIEWPORTS, openAt, inViewport } from './lib/viewports.mjs';
+import { run, startServer, launchBrowser, getJson, until, armAndGoLive, STEP_MS } from './lib/harness.mjs';
+import { VIEWPORTS, inViewport, namedPair, shot } from './lib/viewports.mjs';
 
-async function setName(page, name) {
-  await page.fill('#client-name', name);
-  await page.locator('#client-name').press('Enter');
-  await page.locator('#client-name').blur();
-}
-
-const shot = (page, name) => page.screenshot({ path: path.join(screenshotDir(), `${name}.png`) });
 
 async function onScreen(page, sel) {
   return page.evaluate((s) => {
@@ -34,10 +26,7 @@ run('named clients, handover, disarm reasons', async () => {
   const { context } = await launchBrowser();
   for (const vp of VIEWPORTS) {
     const alice = `alice-${vp.name}`, bob = `bob-${vp.name}`;
-    const A = await openAt(context, `${server.url}/`, vp);
-    await setName(A.page, alice);
-    const B = await openAt(context, `${server.url}/`, vp);
-    await setName(B.page, bob);  // localStorage now holds bob's name (the same browser profile)
+    const [A, B] = await namedPair(context, `${server.url}/`, vp, [alice, bob]);  // localStorage now holds bob's name (the same browser profile)
     await armAndGoLive(A.page);
     await until('the server knows alice as the controller', async () => (await state()).controller_name === alice, STEP_MS);
 

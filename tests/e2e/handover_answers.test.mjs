@@ -4,19 +4,11 @@
 // case waits out the server's 10 s), nobody answers: an armed holder keeps control
 // (HANDOVER_EXPIRED, the request goes), a disarmed holder's control passes to the asker.
 import assert from 'node:assert/strict';
-import path from 'node:path';
-import { run, startServer, launchBrowser, screenshotDir, getJson, until, STEP_MS } from './lib/harness.mjs';
-import { VIEWPORTS, openAt, takeControlAndArm } from './lib/viewports.mjs';
+import { run, startServer, launchBrowser, getJson, until, STEP_MS } from './lib/harness.mjs';
+import { VIEWPORTS, takeControlAndArm, namedPair, shot } from './lib/viewports.mjs';
 
 const HANDOVER_TIMEOUT_MS = 10000;  // Supervisor's handover_timeout_s, as documented in docs/protocol.md
 
-async function setName(page, name) {
-  await page.fill('#client-name', name);
-  await page.locator('#client-name').press('Enter');
-  await page.locator('#client-name').blur();
-}
-
-const shot = (page, name) => page.screenshot({ path: path.join(screenshotDir(), `${name}.png`) });
 
 async function ask(B, state, bob) {
   await B.page.waitForFunction(() => !document.getElementById('request-handover').disabled, null, { timeout: STEP_MS });
@@ -30,10 +22,7 @@ run('handover declined, and unanswered', async () => {
   const { context } = await launchBrowser();
   for (const vp of VIEWPORTS) {
     const alice = `alice-${vp.name}`, bob = `bob-${vp.name}`;
-    const A = await openAt(context, `${server.url}/`, vp);
-    await setName(A.page, alice);
-    const B = await openAt(context, `${server.url}/`, vp);
-    await setName(B.page, bob);
+    const [A, B] = await namedPair(context, `${server.url}/`, vp, [alice, bob]);
     await takeControlAndArm(A.page);
     await until('alice controls', async () => (await state()).controller_name === alice, STEP_MS);
 

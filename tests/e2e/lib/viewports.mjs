@@ -1,6 +1,7 @@
 // The sizes the page is checked at (phone portrait, laptop, desktop), and opening the page at
 // one of them (resized after the load: the page must follow a resize, a rotated phone does).
-import { openPage, pageReady, until, STEP_MS } from './harness.mjs';
+import path from 'node:path';
+import { openPage, pageReady, until, screenshotDir, STEP_MS } from './harness.mjs';
 
 export const VIEWPORTS = [
   { name: 'phone', width: 390, height: 844 },
@@ -38,3 +39,20 @@ export async function takeControlAndArm(page) {
 
 // Rectangle helpers run in the page.
 export const inViewport = (r, vw, vh) => r.width > 0 && r.height > 0 && r.left >= -0.5 && r.top >= -0.5 && r.right <= vw + 0.5 && r.bottom <= vh + 0.5;
+
+// Two pages at one viewport, named in their name fields (the server shows names, not session ids).
+export async function setName(page, name) {
+  await page.fill('#client-name', name);
+  await page.locator('#client-name').press('Enter');
+  await page.locator('#client-name').blur();
+}
+
+export async function namedPair(context, url, vp, [first, second]) {
+  const A = await openAt(context, url, vp);
+  await setName(A.page, first);
+  const B = await openAt(context, url, vp);
+  await setName(B.page, second);
+  return [A, B];
+}
+
+export const shot = (page, name) => page.screenshot({ path: path.join(screenshotDir(), `${name}.png`) });
