@@ -55,7 +55,7 @@ def dockerfile_stages(text):
 
 
 def check_dockerfile(dockerfile_text, readme_text):
-    """A list of problems (empty when the Dockerfile matches the README and the issue)."""
+    """A list of problems (empty when the Dockerfile matches the README)."""
     problems = []
     setup, _test = readme_commands(readme_text)
     stages = dockerfile_stages(dockerfile_text)

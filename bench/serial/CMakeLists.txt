@@ -1,6 +1,6 @@
 # Serial bridge speed against the real ik6r-mockboard on a pty: full cycles per second (sync
 # write of 6 goals + sync read of position/velocity/current of 6) and the round-trip latency
-# distribution. Targets (issue 3): >= 500 cycles/s, p99 round trip <= 2 ms.
+# distribution. The bridge is built for >= 500 cycles/s and a p99 round trip <= 2 ms.
 if(NOT TARGET ik6r_serial)  # IK6R_BUILD_SERIAL=OFF
   return()
 endif()

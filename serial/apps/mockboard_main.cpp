@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
     while (options.nonce == 0) options.nonce = static_cast<std::uint32_t>(entropy());
   }
 
-  // Default pose: the 0,90,90,0,45,0 deg for the paper arm (inside its limits); for
+  // Default pose: 0,90,90,0,45,0 deg for the paper arm (inside its limits, clear of its singularities); for
   // any other arm the middle of each limited joint's range.
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   constexpr double kPaperPoseDeg[6] = {0, 90, 90, 0, 45, 0};

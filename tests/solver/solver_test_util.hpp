@@ -1,6 +1,6 @@
 #pragma once
 // Helpers shared by the solver tests: seeded random joints and poses, residuals, and the
-// sample count (IK6R_ROUNDTRIP_SAMPLES, default 100000 as the issue asks).
+// sample count (IK6R_ROUNDTRIP_SAMPLES, default 100000: ten times the paper's 10^4).
 #include <cstdlib>
 #include <string>
 
