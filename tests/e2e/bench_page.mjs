@@ -1,7 +1,7 @@
-// Figures for the closing note, printed, not asserted (speed is a benchmark, not a test):
-// first render of the arm after navigation, frames per second while dragging the gizmo in
-// headless chromium, and slider -> new ghosts on screen latency (p50/p95) on loopback.
-// It asserts only that each measurement really happened (the drag engaged, replies came).
+// Bench (not a test; nothing is asserted about speed): the first render of the arm after
+// navigation, frames per second while dragging the gizmo in headless chromium, and slider ->
+// new ghosts on screen latency (p50/p95) on loopback. It checks only that each measurement
+// really happened (the drag engaged, replies came).   node tests/e2e/bench_page.mjs
 import assert from 'node:assert/strict';
 import os from 'node:os';
 import { run, startServer, launchBrowser, openPage, pageReady, setSlider, STEP_MS } from './lib/harness.mjs';
@@ -103,5 +103,5 @@ run('measure page figures', async () => {
   console.log(`next frame after the arm's (that frame composited): ${figures.next_frame_after_arm_ms.join(', ')} ms`);
   console.log(`gizmo drag: ${figures.drag_fps} fps, worst frame gap ${figures.drag_worst_frame_gap_ms} ms (target >= 30 fps)`);
   console.log(`one frame of the view (WebGL + labels, gl.finish): ${figures.render_ms_per_frame} ms`);
-  console.log(`slider -> new ghosts on screen: p50 ${figures.slider_to_ghosts_ms.p50} ms, p95 ${figures.slider_to_ghosts_ms.p95} ms (target p95 <= 50 ms)`);
+  console.log(`slider -> new ghosts on screen: p50 ${figures.slider_to_ghosts_ms.p50} ms, p95 ${figures.slider_to_ghosts_ms.p95} ms`);
 });
