@@ -186,7 +186,7 @@ class DxlArmDriver final : public ArmDriver {
 
   const DriverConfig config_;
   JointMotors joints_{};
-  std::vector<std::uint8_t> ids_;
+  IdList ids_;
   std::unique_ptr<Transport> transport_;
   std::unique_ptr<Bus> bus_;
   std::optional<BusIdentity> identity_;  // learned by start(), checked on every reconnect
@@ -194,6 +194,8 @@ class DxlArmDriver final : public ArmDriver {
   // Owned by the cycle thread (or start() before it exists).
   ArmState work_;
   std::array<DxlMotorStatus, 6> status_{};
+  Replies replies_;         // the cycle's sync reads (fixed arrays, kept here off the stack)
+  Replies status_replies_;
   Joints6 goal_{};    // last goal sent (or present after a reset)
   Joints6 target_{};  // where the goal is stepping to
   int repeats_left_ = 0;
@@ -367,7 +369,7 @@ bool DxlArmDriver::handshake(std::string& error) {
       return false;
     }
   }
-  std::vector<Reply> info;
+  Replies info;
   bool info_ok = false;
   for (int a = 0; a < attempts && !info_ok; ++a) {
     if (bus_->syncRead(pro::kModelInformation, 4, ids_, info) == TxStatus::link_down) {
@@ -423,24 +425,26 @@ bool DxlArmDriver::handshake(std::string& error) {
 }
 
 // Sync read of position, velocity and current; missing motors are asked again `retries` times.
+// Fixed arrays throughout: this runs every cycle.
 bool DxlArmDriver::readFeedback(bool retry, std::array<bool, 6>& ok) {
   ok.fill(false);
-  std::vector<Reply> replies;
   const int rounds = 1 + (retry ? config_.retries : 0);
   for (int round = 0; round < rounds; ++round) {
-    std::vector<std::uint8_t> ask;
-    std::vector<std::size_t> which;
+    IdList ask;
+    std::array<std::size_t, 6> which{};
+    std::size_t asked = 0;
     for (std::size_t i = 0; i < 6; ++i)
       if (!ok[i]) {
         ask.push_back(joints_[i].id);
-        which.push_back(i);
+        which[asked++] = i;
       }
     if (ask.empty()) break;
-    if (bus_->syncRead(pro::kFeedbackBlock, pro::kFeedbackBlockLength, ask, replies) == TxStatus::link_down) {
+    if (bus_->syncRead(pro::kFeedbackBlock, pro::kFeedbackBlockLength, ask, replies_) == TxStatus::link_down) {
       tx_link_down_ = true;
       return false;
     }
-    for (std::size_t k = 0; k < which.size(); ++k) {
+    const Replies& replies = replies_;
+    for (std::size_t k = 0; k < asked; ++k) {
       const std::size_t i = which[k];
       const Reply& r = replies[k];
       noteTransaction(i, r.ok());
@@ -467,7 +471,8 @@ bool DxlArmDriver::readFeedback(bool retry, std::array<bool, 6>& ok) {
 // once read as Hardware Error Status = 1 ("input voltage") on a loaded machine. Torque Enable is
 // therefore read as two bytes (with LED Red behind it), a length no other read of the cycle uses.
 bool DxlArmDriver::pollStatus() {
-  std::vector<Reply> torque, hw;
+  Replies& torque = replies_;
+  Replies& hw = status_replies_;
   if (bus_->syncRead(pro::kTorqueEnable, 2, ids_, torque) == TxStatus::link_down ||
       bus_->syncRead(pro::kHardwareErrorStatus, 1, ids_, hw) == TxStatus::link_down) {
     tx_link_down_ = true;
@@ -758,7 +763,7 @@ bool DxlArmDriver::doReboot(std::string& error) {
 
 bool DxlArmDriver::sendGoals(const Joints6& q) {
   Bus::Entries entries;
-  for (std::size_t i = 0; i < 6; ++i) entries.push_back({joints_[i].id, le32(joints_[i].toPulses(q[i]))});
+  for (std::size_t i = 0; i < 6; ++i) entries.push_back(syncEntry32(joints_[i].id, joints_[i].toPulses(q[i])));
   ++work_.goal_frames;
   if (bus_->syncWrite(pro::kGoalPosition, 4, entries) == TxStatus::link_down) {
     tx_link_down_ = true;

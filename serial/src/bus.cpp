@@ -29,7 +29,15 @@ const char* to_string(TxStatus s) noexcept {
 }
 
 Bus::Bus(Transport& transport, std::chrono::microseconds reply_margin)
-    : transport_(transport), margin_(reply_margin) {}
+    : transport_(transport), margin_(reply_margin) {
+  frame_.reserve(kMaxFrameBytes);
+  tx_.params.reserve(kMaxFrameBytes);
+  rx_.params.reserve(kMaxFrameBytes);
+}
+
+bool Bus::takeData(Reply& reply, const Packet& status) noexcept {
+  return reply.data.assign(status.params.data(), status.params.size());
+}
 
 Transport::Clock::time_point Bus::replyDeadline(std::size_t reply_bytes, std::size_t statuses) const {
   const auto from = std::max(Transport::Clock::now(), tx_done_);
@@ -80,7 +88,7 @@ IoResult Bus::nextStatus(Packet& packet, bool& saw_corrupt, Transport::Clock::ti
 Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time_point deadline) {
   Reply reply;
   bool saw_corrupt = false;
-  Packet packet;
+  Packet& packet = rx_;
   for (;;) {
     const IoResult io = nextStatus(packet, saw_corrupt, deadline);
     if (io == IoResult::link_down) {
@@ -95,7 +103,8 @@ Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time
       ++counters_.foreign;
       continue;
     }
-    if (expected_length >= 0 && packet.params.size() != static_cast<std::size_t>(expected_length)) {
+    if ((expected_length >= 0 && packet.params.size() != static_cast<std::size_t>(expected_length)) ||
+        packet.params.size() > kMaxReplyData) {
       // A late reply to an earlier request, or a short status (SDK PR #665): never data.
       ++counters_.wrong_length;
       saw_corrupt = true;
@@ -103,7 +112,7 @@ Reply Bus::receive(std::uint8_t id, long expected_length, Transport::Clock::time
     }
     reply.status = TxStatus::ok;
     reply.error = packet.error;
-    reply.data = std::move(packet.params);
+    takeData(reply, packet);
     return reply;
   }
 }
@@ -124,6 +133,7 @@ Reply Bus::transact(const Packet& packet, long expected_length) {
 Reply Bus::ping(std::uint8_t id) { return transact(pingPacket(id), 3); }
 
 Reply Bus::read(std::uint8_t id, std::uint16_t address, std::uint16_t length) {
+  if (length > kMaxReplyData) return Reply{TxStatus::invalid, 0, {}};
   return transact(readPacket(id, address, length), length);
 }
 
@@ -134,13 +144,41 @@ Reply Bus::write(std::uint8_t id, std::uint16_t address, const std::vector<std::
 Reply Bus::reboot(std::uint8_t id) { return transact(rebootPacket(id), 0); }
 
 TxStatus Bus::syncWrite(std::uint16_t address, std::uint16_t length, const Entries& entries) {
-  return send(syncWritePacket(address, length, entries));
+  tx_.id = kBroadcastId;
+  tx_.instruction = Instruction::sync_write;
+  tx_.error = 0;
+  tx_.params.clear();
+  appendLe16(tx_.params, address);
+  appendLe16(tx_.params, length);
+  for (const SyncEntry& e : entries) {
+    if (e.data.size() != length) return TxStatus::invalid;
+    tx_.params.push_back(e.id);
+    tx_.params.insert(tx_.params.end(), e.data.begin(), e.data.end());
+  }
+  return send(tx_);
 }
 
-TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const std::vector<std::uint8_t>& ids,
-                       std::vector<Reply>& replies) {
+TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const IdList& ids, std::vector<Reply>& replies) {
+  Replies fixed;
+  const TxStatus s = syncRead(address, length, ids, fixed);
+  replies.assign(fixed.begin(), fixed.end());
+  return s;
+}
+
+TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const IdList& ids, Replies& replies) {
   replies.assign(ids.size(), Reply{});
-  const TxStatus s = send(syncReadPacket(address, length, ids));
+  if (length > kMaxReplyData) {
+    for (Reply& r : replies) r.status = TxStatus::invalid;
+    return TxStatus::invalid;
+  }
+  tx_.id = kBroadcastId;
+  tx_.instruction = Instruction::sync_read;
+  tx_.error = 0;
+  tx_.params.clear();
+  appendLe16(tx_.params, address);
+  appendLe16(tx_.params, length);
+  tx_.params.insert(tx_.params.end(), ids.begin(), ids.end());
+  const TxStatus s = send(tx_);
   if (s != TxStatus::ok) {
     for (Reply& r : replies) r.status = s;
     return s == TxStatus::link_down ? s : TxStatus::ok;
@@ -151,7 +189,7 @@ TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const std::v
   const auto deadline = replyDeadline(reply_bytes, ids.size());
   std::size_t pending = ids.size();
   bool saw_corrupt = false;
-  Packet packet;
+  Packet& packet = rx_;
   while (pending > 0) {
     const IoResult io = nextStatus(packet, saw_corrupt, deadline);
     if (io == IoResult::link_down) {
@@ -181,7 +219,7 @@ TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const std::v
     Reply& reply = replies[slot];
     reply.error = packet.error;
     reply.status = TxStatus::ok;
-    reply.data = std::move(packet.params);
+    takeData(reply, packet);
   }
   return TxStatus::ok;
 }

@@ -87,21 +87,38 @@ std::vector<std::uint8_t> removeStuffing(const std::uint8_t* data, std::size_t s
   return out;
 }
 
+namespace {
+// Appends b to a frame whose payload starts at `payload`, stuffing an FD after FF FF FD.
+inline void pushStuffed(std::vector<std::uint8_t>& out, std::size_t payload, std::uint8_t b) {
+  out.push_back(b);
+  const std::size_t n = out.size();
+  if (n >= payload + 3 && out[n - 3] == 0xFF && out[n - 2] == 0xFF && out[n - 1] == 0xFD) out.push_back(0xFD);
+}
+}  // namespace
+
+// Straight into `out` (no temporaries): a frame reused across calls stops allocating once it
+// has its size.
 EncodeStatus encode(const Packet& packet, std::vector<std::uint8_t>& out) {
   out.clear();
   if (packet.id == 0xFD || packet.id == 0xFF) return EncodeStatus::invalid_id;
-  std::vector<std::uint8_t> payload;
-  payload.reserve(packet.params.size() + 2);
-  payload.push_back(static_cast<std::uint8_t>(packet.instruction));
-  if (packet.isStatus()) payload.push_back(packet.error);
-  payload.insert(payload.end(), packet.params.begin(), packet.params.end());
-  const std::vector<std::uint8_t> stuffed = addStuffing(payload.data(), payload.size());
-  const std::size_t length = stuffed.size() + 2;
-  if (length + kHeaderBytes > kMaxFrameBytes) return EncodeStatus::too_long;
-  out.reserve(length + kHeaderBytes);
-  out.insert(out.end(), {0xFF, 0xFF, 0xFD, 0x00, packet.id});
-  appendLe16(out, static_cast<std::uint16_t>(length));
-  out.insert(out.end(), stuffed.begin(), stuffed.end());
+  // Stuffing at most adds one byte in three: refuse what cannot fit before writing it.
+  const std::size_t raw = packet.params.size() + (packet.isStatus() ? 2 : 1);
+  if (raw + 2 + kHeaderBytes > kMaxFrameBytes) return EncodeStatus::too_long;
+  for (const std::uint8_t b : {std::uint8_t{0xFF}, std::uint8_t{0xFF}, std::uint8_t{0xFD}, std::uint8_t{0x00}, packet.id})
+    out.push_back(b);
+  out.push_back(0);  // LEN, filled in below
+  out.push_back(0);
+  constexpr std::size_t payload = kHeaderBytes;
+  pushStuffed(out, payload, static_cast<std::uint8_t>(packet.instruction));
+  if (packet.isStatus()) pushStuffed(out, payload, packet.error);
+  for (const std::uint8_t b : packet.params) pushStuffed(out, payload, b);
+  const std::size_t length = out.size() - kHeaderBytes + 2;
+  if (length + kHeaderBytes > kMaxFrameBytes) {
+    out.clear();
+    return EncodeStatus::too_long;
+  }
+  out[5] = static_cast<std::uint8_t>(length & 0xFFu);
+  out[6] = static_cast<std::uint8_t>(length >> 8);
   const std::uint16_t crc = crc16(out.data(), out.size());
   appendLe16(out, crc);
   return EncodeStatus::ok;

@@ -4,6 +4,12 @@
 
 namespace ik6r::dxl {
 
+PacketParser::PacketParser() {
+  // Room for the most feed() holds between compactions, and for one frame's payload.
+  buffer_.reserve(2 * kCapacity + 1024);
+  payload_.reserve(kMaxFrameBytes);
+}
+
 void PacketParser::feed(const std::uint8_t* data, std::size_t size) {
   if (start_ > 0 && (start_ == buffer_.size() || start_ >= kCapacity)) {
     buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(start_));
@@ -64,7 +70,18 @@ ParseResult PacketParser::next(Packet& out) {
       drop(1);  // a real header may hide inside a corrupted frame; rescan from the next byte
       return ParseResult::bad_crc;
     }
-    std::vector<std::uint8_t> payload = removeStuffing(b + kHeaderBytes, total - kHeaderBytes - 2);
+    // Unstuffed into the parser's own buffer and then into out.params: both keep their size,
+    // so a parser and a Packet reused across frames allocate nothing once warm.
+    std::vector<std::uint8_t>& payload = payload_;
+    payload.clear();
+    const std::uint8_t* s = b + kHeaderBytes;
+    const std::size_t size = total - kHeaderBytes - 2;
+    for (std::size_t k = 0; k < size; ++k) {
+      payload.push_back(s[k]);
+      const std::size_t m = payload.size();
+      if (m >= 3 && payload[m - 3] == 0xFF && payload[m - 2] == 0xFF && payload[m - 1] == 0xFD && k + 1 < size && s[k + 1] == 0xFD)
+        ++k;  // the stuffed FD
+    }
     start_ += total;
     out.id = id;
     out.instruction = static_cast<Instruction>(inst);

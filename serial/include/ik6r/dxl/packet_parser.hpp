@@ -21,6 +21,7 @@ enum class ParseResult : std::uint8_t {
 
 class PacketParser {
  public:
+  PacketParser();
   // Appends bytes; if the buffer would exceed its bound the oldest bytes are discarded as junk.
   void feed(const std::uint8_t* data, std::size_t size);
   ParseResult next(Packet& out);
@@ -35,6 +36,7 @@ class PacketParser {
  private:
   void drop(std::size_t count) noexcept;
   std::vector<std::uint8_t> buffer_;
+  std::vector<std::uint8_t> payload_;  // the frame being unstuffed (reused)
   std::size_t start_ = 0;
   std::uint64_t junk_bytes_ = 0;
   std::uint64_t bad_crc_frames_ = 0;

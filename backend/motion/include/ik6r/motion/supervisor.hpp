@@ -148,8 +148,8 @@ class Supervisor : public motion::MotionClock {
   // The controller ends its stream on purpose (a jog key released): hold at the commanded
   // joints now, without waiting for the stale timeout and without a STALE_COMMAND warning.
   Verdict stopStream(const std::string& client);
-  // Reboots the motors that report a hardware error (the only way to clear a Dynamixel
-  // shutdown): the controller only, disarmed, link up. Torque stays off and the goal becomes
+  // Reboots the motors that report a fault (ArmPort::rebootFaulted; on Dynamixel PRO the only
+  // way to clear a shutdown): the controller only, disarmed, link up. Torque stays off and the goal becomes
   // the present position, so arming again moves nothing; arming is a separate, deliberate step.
   Verdict rebootMotors(const std::string& client);
   // The dead-man enable of the controller (WebSocket `enable`): held = true engages dead-man
