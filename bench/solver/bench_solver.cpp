@@ -38,12 +38,12 @@ using bench::kPoses;
 
 // simd = false: the portable subgroup-by-subgroup path (the one a microcontroller runs), for
 // the ratio of the host's 4-lane path to it in the same run.
-template <class S, bool simd = true>
+template <class S, bool simd = true, bool check_limits = false>
 void BM_InverseAll(benchmark::State& state) {
   const DataSet<S>& d = dataSet<S>();
   Options<S> opt;
   opt.simd = simd;
-  opt.check_limits = false;  // the paper's protocol ignores limits
+  opt.check_limits = check_limits;  // the paper's protocol ignores limits
   std::size_t i = 0;
   for (auto _ : state) {
     const Solutions<S> s = inverse(d.arm, d.poses[i], d.joints[i], opt);
@@ -106,6 +106,7 @@ BENCHMARK(BM_Nearest<float>)->Name("nearest/float");
 BENCHMARK(BM_Nearest<double, true>)->Name("nearest_limits/double");
 BENCHMARK(BM_Nearest<double, true, true, true>)->Name("nearest_limits_inside/double");
 BENCHMARK(BM_InverseAll<double, false>)->Name("inverse_all_portable/double");
+BENCHMARK(BM_InverseAll<double, true, true>)->Name("inverse_all_limits/double");  // the limits' own cost
 BENCHMARK(BM_Nearest<double, false, false>)->Name("nearest_portable/double");
 BENCHMARK(BM_Forward<double>)->Name("forward/double");
 BENCHMARK(BM_ReplyAllAndNearest<double, false>)->Name("reply_all_and_nearest_twice/double");

@@ -341,6 +341,8 @@ IK6R_BATCH_INLINE void solveBlock(const BasicArm<S>& arm, const Options<S>& opt,
     const V sin5_squared = m6y[sh] * m6y[sh] + m6z[p] * m6z[p];
     out.sin5[p] = Isa<S>::sqrt(sin5_squared);
     fine &= ~(out.sin5[p] <= opt.wrist_threshold);  // phi4 held: the single call's case
+    // A combined elbow and wrist singularity: the single call settles it (settleCombined).
+    fine &= ~(singular[sh] & (m6y[sh] * m6y[sh] <= opt.wrist_threshold * opt.wrist_threshold));
     y6[p] = -n6x;  // eq. 47
     x6[p] = -o6x;
     const M robust = opt.robust_wrist ? sin5_squared < S(1e-6) : M{};  // as nearWrist

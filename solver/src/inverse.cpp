@@ -264,6 +264,42 @@ bool nearWrist(const Wrist<S>& w) noexcept {
   return w.m6y * w.m6y + w.m6z * w.m6z < S(1e-6);
 }
 
+// A combined elbow and wrist singularity. At a stretched or folded elbow the bend and phi5
+// turn the forearm about one axis (that of joints 2 and 3, which axis 5 is parallel to at
+// phi4 = 0 or pi), so the elbow's rounding, up to about sqrt(2 l slack / (a2 l35)) where slack
+// is what the reach may be off by at the bound l, reaches the wrist as a phi5 of that size
+// (1e-8 rad at rounding alone on the paper arm): enough to miss the wrist threshold, so phi4
+// was not held. Where the rest of the wrist is singular (|m6y| within the threshold) the bend
+// takes that part back: the forearm turns by the angle that zeroes m6z, joint 2 follows the
+// upper arm the turned forearm leaves (the wrist point stays at the bound, within the reach
+// tolerance), and the wrist, now singular, holds phi4 (eq. 59). inverse_lanes.cpp and the
+// batch kernel leave such a pose to this path.
+template <class S>
+void settleCombined(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& sh, int s, Elbow<S>& el, int e,
+                    const Options<S>& opt, Wrist<S>& w) noexcept {
+  if (!el.singular || sh.singular || w.sin5 <= opt.wrist_threshold ||
+      !(w.m6y * w.m6y <= opt.wrist_threshold * opt.wrist_threshold))
+    return;
+  // m6 turned by Rot(y, -d) loses its z component.
+  const S d = w.m6x >= S(0) ? std::atan2(-w.m6z, w.m6x) : std::atan2(w.m6z, -w.m6x);
+  const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3), l_max = arm.a2 + l35;
+  const S slack = opt.reach_tolerance + S(8) * std::numeric_limits<S>::epsilon() * l_max;
+  if (!(std::fabs(d) <= S(2) * std::sqrt(S(2) * l_max * slack / (arm.a2 * l35)))) return;  // a real phi5
+  const S cd = std::cos(d), sd = std::sin(d);
+  const S c23 = el.c23[e] * cd - el.s23[e] * sd, s23 = el.s23[e] * cd + el.c23[e] * sd;
+  // The forearm p35 for that phi2 - phi3 (elbowAlgebra's (c, s) = l35^2 (c23, s23) inverted),
+  // and joint 2 towards the elbow it leaves: (cos, sin phi2) = (fx - x1, z1 - fz) / a2.
+  const S fx = arm.d4 * c23 + arm.a3 * s23, fz = arm.a3 * c23 - arm.d4 * s23;
+  const S x1 = (s == 0 ? g.shoulder_distance : -g.shoulder_distance) - arm.a1, z1 = g.p05.z - arm.d1;
+  const S phi23 = el.phi2[e] - el.phi3[e] + d;
+  const S phi2 = std::atan2(z1 - fz, fx - x1);
+  el.phi2[e] = phi2;
+  el.phi3[e] = phi2 - phi23;
+  el.c23[e] = c23;
+  el.s23[e] = s23;
+  wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], phi2, el.phi3[e], c23, s23, opt, w);
+}
+
 // phi6 that completes a given phi4, phi5 exactly: Rot(x,phi6) = Rot(y,phi5) Rot(x,-phi4) 3R6.
 template <class S>
 std::int8_t pushPhi6For(const Wrist<S>& w, S c4, S s4, S c5, S sn5, Atan2Batch<S>& batch) noexcept {
@@ -639,6 +675,8 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
     for (int e = 0; e < 2; ++e)
       wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], el[s].phi2[e], el[s].phi3[e], el[s].c23[e], el[s].s23[e], opt,
                   wr[2 * s + e]);
+  for (int s = 0; s < 2; ++s)
+    for (int e = 0; e < 2; ++e) settleCombined(arm, g, sh, s, el[s], e, opt, wr[2 * s + e]);
   solveWrists(wr, 4, phi4_current, opt, b1);  // b1's results are all taken
   fillAll(arm, current, opt, g, sh, el, wr, out);
   out.status = Status::unreachable;
@@ -696,6 +734,12 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     elbowAlgebra(arm, g, sh, s, opt, e_s, batch);
     batch.run();
     elbowAngles(e_s, batch);
+    if (e_s.singular)  // before the elbow order, which then sees the settled angles
+      for (int e = 0; e < 2; ++e) {
+        Wrist<S> w;
+        wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], e_s.phi2[e], e_s.phi3[e], e_s.c23[e], e_s.s23[e], opt, w);
+        settleCombined(arm, g, sh, s, e_s, e, opt, w);
+      }
     // Elbow order by eq. 49 over joints 2-3 (within limits first); an unreachable shoulder
     // offers only its approximation.
     int elbow_order[2] = {0, 1};

@@ -70,29 +70,48 @@ __attribute__((always_inline)) inline bool any(M m) noexcept {
 
 // pickJoint on four lanes of wrapped angles q: of q, q - 2 pi and q + 2 pi the one within the
 // limits nearest to the current value (the first of equals), or q itself where none is
-// (`fail`). The same choices in the same order, so the same bits.
+// (`fail`). The same choices in the same order, so the same bits. A candidate that no lane
+// can take (use_* false) is left out: it would change nothing.
 template <class S, class V, class M>
-__attribute__((always_inline)) inline V pickLanes(V q, S lo, S hi, S cur, M& fail) noexcept {
+__attribute__((always_inline)) inline V pickLanes(V q, S lo, S hi, S cur, M& fail, bool use_q, bool use_minus,
+                                                  bool use_plus) noexcept {
   const S two_pi = S(2) * kPi<S>;
   const V none = splat<V>(std::numeric_limits<S>::infinity());
   V best = q, best_d = none;
-  const V candidates[3] = {q, q - two_pi, q + two_pi};
-  for (const V c : candidates) {
+  auto consider = [&](V c) {
     const V e = c - cur;
     const V d = e < S(0) ? -e : e;
     const M take = (c >= lo) & (c <= hi) & (d < best_d);
     best = take ? c : best;
     best_d = take ? d : best_d;
-  }
+  };
+  if (use_q) consider(q);
+  if (use_minus) consider(q - two_pi);
+  if (use_plus) consider(q + two_pi);
   fail = best_d == none;
   return best;
 }
 
+// Bit k of a 4-bit lane mask to bit 16 k: the 8 slots' limit masks are kept as one 64-bit
+// word, a byte a slot (noflip lanes in the even bytes, flip lanes in the odd ones).
+constexpr std::uint64_t kSpread4[16] = {
+    0x0000000000000000, 0x0000000000000001, 0x0000000000010000, 0x0000000000010001,
+    0x0000000100000000, 0x0000000100000001, 0x0000000100010000, 0x0000000100010001,
+    0x0001000000000000, 0x0001000000000001, 0x0001000000010000, 0x0001000000010001,
+    0x0001000100000000, 0x0001000100000001, 0x0001000100010000, 0x0001000100010001};
+
 // Joint j of all 8 slots, as fillAll: the noflip and flip lanes wrap to a turn (near the
 // current value for a continuous joint) and, past a limit, take pickJoint's choice.
+// With limits this is where their cost went (2,480 instructions a call against 1,962): every
+// lane outside a narrow range, and every lane of a range of a full turn (joint 4 of the
+// paper arm), ran all three of pickJoint's candidates, and the limit bits went slot by slot.
+// Now a candidate is tried only where some lane can take it (q itself only where a range is
+// a turn or more: in a narrower one a q outside it cannot be inside it; q - 2 pi only if the
+// largest angle gets above the lower limit with it, q + 2 pi only if the smallest gets below
+// the upper one: rounding is monotonic), and the bits go one word a joint.
 template <class S, class V>
 __attribute__((always_inline)) inline void fillJoint(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt,
-                                                     int j, V noflip, V flip, unsigned (&mask)[8], Solutions<S>& out) noexcept {
+                                                     int j, V noflip, V flip, std::uint64_t& mask, Solutions<S>& out) noexcept {
   using M = decltype(V{} < V{});
   const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
   const std::size_t jj = static_cast<std::size_t>(j);
@@ -120,18 +139,22 @@ __attribute__((always_inline)) inline void fillJoint(const BasicArm<S>& arm, con
   if (opt.check_limits && !continuous) {
     const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
     // A range shorter than a turn that holds the angle leaves nothing to choose (fillAll).
-    const M inside_n = hi - lo < two_pi ? (qn >= lo) & (qn <= hi) : M{};
-    const M inside_f = hi - lo < two_pi ? (qf >= lo) & (qf <= hi) : M{};
+    const bool narrow = hi - lo < two_pi;
+    const M inside_n = narrow ? (qn >= lo) & (qn <= hi) : M{};
+    const M inside_f = narrow ? (qf >= lo) & (qf <= hi) : M{};
     if (laneBits(inside_n & inside_f) != 15) {
+      const V lo_a = an < af ? an : af, hi_a = an > af ? an : af;
+      const V lo4 = __builtin_shufflevector(lo_a, lo_a, 1, 0, 3, 2), hi4 = __builtin_shufflevector(hi_a, hi_a, 1, 0, 3, 2);
+      const V lo2 = lo_a < lo4 ? lo_a : lo4, hi2 = hi_a > hi4 ? hi_a : hi4;
+      const S smallest = lo2[0] < lo2[2] ? lo2[0] : lo2[2], largest = hi2[0] > hi2[2] ? hi2[0] : hi2[2];
+      const bool use_minus = largest - two_pi >= lo, use_plus = smallest + two_pi <= hi;
       M fail_n, fail_f;
-      const V pick_n = pickLanes(an, lo, hi, cur, fail_n), pick_f = pickLanes(af, lo, hi, cur, fail_f);
+      const V pick_n = pickLanes(an, lo, hi, cur, fail_n, !narrow, use_minus, use_plus);
+      const V pick_f = pickLanes(af, lo, hi, cur, fail_f, !narrow, use_minus, use_plus);
       qn = inside_n ? qn : pick_n;
       qf = inside_f ? qf : pick_f;
       const int bad_n = laneBits(~inside_n & fail_n), bad_f = laneBits(~inside_f & fail_f);
-      for (int k = 0; k < 4; ++k) {
-        if (bad_n >> k & 1) mask[2 * k] |= 1u << j;
-        if (bad_f >> k & 1) mask[2 * k + 1] |= 1u << j;
-      }
+      mask |= (kSpread4[bad_n] | kSpread4[bad_f] << 8) << j;
     }
   }
   for (int k = 0; k < 4; ++k) {
@@ -227,6 +250,9 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const V sin5_squared = m6y * m6y + m6z * m6z;
   const V sin5 = sqrtLanes(sin5_squared);
   if (any(sin5 <= opt.wrist_threshold)) return false;  // phi4 held: the portable path's case
+  // A singular elbow with a wrist singular but for the elbow's own rounding: the portable path
+  // settles the two (inverse.cpp, settleCombined).
+  if (any(singular & (m6y * m6y <= opt.wrist_threshold * opt.wrist_threshold))) return false;
   V y6 = -n6x, x6 = -o6x;                               // eq. 47
   const M robust = opt.robust_wrist ? sin5_squared < S(1e-6) : M{};  // as nearWrist
   if (any(robust)) {  // as pushPhi6For: phi6 from phi4 near the singularity
@@ -278,7 +304,7 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   const V phi1v = {phi1, phi1, phi1 + pi, phi1 + pi};
 
   // As fillAll, with the 8 slots as 4 noflip and 4 flip lanes.
-  unsigned mask[8] = {};
+  std::uint64_t mask = 0;  // byte k: slot k's limit_mask
   fillJoint(arm, current, opt, 0, phi1v, phi1v, mask, out);
   fillJoint(arm, current, opt, 1, phi2, phi2, mask, out);
   fillJoint(arm, current, opt, 2, phi3, phi3, mask, out);
@@ -290,7 +316,7 @@ __attribute__((always_inline)) inline bool solveLanes(const BasicArm<S>& arm, co
   out.status = Status::unreachable;
   for (int k = 0; k < 8; ++k) {
     Slot<S>& slot = out.slot[static_cast<std::size_t>(k)];
-    slot.limit_mask = static_cast<std::uint8_t>(mask[k]);
+    slot.limit_mask = static_cast<std::uint8_t>(mask >> (8 * k));
     slot.status = slotStatus(opt, (exact_bits >> (k >> 1) & 1) != 0, slot.limit_mask);
     if (rank(slot.status) < rank(out.status)) out.status = slot.status;
   }

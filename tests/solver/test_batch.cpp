@@ -228,7 +228,10 @@ void oddPoses() {
     Joints<S> seed = q;
     switch (i % 9) {
       case 1: q[4] = S(0); break;                     // wrist singular (phi4 held)
-      case 2: q[2] = kPi<S> - std::atan2(arm.a3, arm.d4); break;  // elbow stretched
+      case 2:  // elbow stretched, every other one with the wrist singular too (settleCombined)
+        q[2] = kPi<S> - std::atan2(arm.a3, arm.d4);
+        if (i % 2) q[4] = S(0);
+        break;
       case 3: seed[2] = nan; break;                   // invalid seed
       case 4: seed[0] = inf; break;
       case 7: q[4] = S(1e-7); break;                  // near the wrist singularity

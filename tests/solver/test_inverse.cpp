@@ -202,6 +202,56 @@ TEST(Singular, Combinations) {
   expectSolvedAt(arm, c, c, kShoulderSingular | kWristSingular, true);
 }
 
+// A singular elbow (stretched, or folded onto the triangle with and without the fold limit)
+// with a singular wrist (phi5 = 0 or pi), exactly and at offsets within both thresholds: the
+// elbow's rounding reaches the wrist as a phi5 of about 1e-8, which used to miss the wrist
+// threshold (1e-10), so joint 4 was not held at the seed. Every such case now holds it, flags
+// both singularities, and still reaches the pose; inverse(), nearest() and the pick from the
+// 8 slots agree.
+TEST(Singular, CombinedElbowAndWristHoldJoint4) {
+  const Arm arm = paperArm<double>();
+  const double beta3 = std::atan2(arm.a3, arm.d4);
+  int cases = 0;
+  for (bool fold_limit : {false, true})
+    for (int elbow = 0; elbow < 2; ++elbow)  // 0 stretched, 1 folded
+      for (double phi5 : {0.0, kPi<double>})
+        for (double de : {0.0, 1e-12, 1e-9, 1e-7})      // off the elbow bound (within its tolerance)
+          for (double dw : {0.0, 1e-12, 3e-11})         // off the wrist singularity (within its threshold)
+            for (double q2 : {1.2, 0.4, 2.6}) {
+              const Joints<double> q{0.4, q2, (elbow == 0 ? kPi<double> - beta3 : -beta3) - de, 0.3, phi5 + dw, 0.1};
+              Joints<double> seed = q;
+              seed[3] = -0.9;  // the held joint 4 must come from the seed
+              Options<double> o = noLimits();
+              o.fold_limit = fold_limit;
+              const Pose<double> pose = forward(arm, q);
+              const Nearest<double> best = nearest(arm, pose, seed, o);
+              SCOPED_TRACE(::testing::Message() << "fold_limit " << fold_limit << " elbow " << elbow << " phi5 " << phi5
+                                                << " de " << de << " dw " << dw << " q2 " << q2);
+              ASSERT_EQ(best.status, Status::ok);
+              ASSERT_TRUE(best.solution.flags & kElbowSingular) << "flags " << best.solution.flags;
+              ++cases;
+              EXPECT_TRUE(best.solution.flags & kWristSingular) << "flags " << best.solution.flags;
+              EXPECT_NEAR(best.solution.q[3], -0.9, 1e-12);  // eq. 59: phi4 held
+              const PoseError<double> e = residual(arm, best.solution.q, pose);
+              EXPECT_LE(e.position, kResidual);
+              EXPECT_LE(e.rotation, kResidual);
+              const Solutions<double> all = inverse(arm, pose, seed, o);
+              const Nearest<double> picked = nearest(all, seed, o);
+              EXPECT_EQ(picked.index, best.index);
+              for (std::size_t j = 0; j < 6; ++j) EXPECT_EQ(picked.solution.q[j], best.solution.q[j]);
+              // Every slot of a singular elbow and a singular wrist holds joint 4 (flip: + pi).
+              for (int k = 0; k < 8; ++k) {
+                const Slot<double>& slot = all.slot[static_cast<std::size_t>(k)];
+                if (!(slot.flags & kElbowSingular) || !(slot.flags & kWristSingular)) continue;
+                EXPECT_NEAR(wrapToPi(slot.q[3] - (slotWrist(k) ? -0.9 + kPi<double> : -0.9)), 0.0, 1e-12) << "slot " << k;
+                const PoseError<double> es = residual(arm, slot.q, pose);
+                EXPECT_LE(es.position, kResidual) << "slot " << k;
+                EXPECT_LE(es.rotation, kResidual) << "slot " << k;
+              }
+            }
+  EXPECT_EQ(cases, 2 * 2 * 2 * 4 * 3 * 3);
+}
+
 TEST(Singular, NearFlagsCarryDistances) {
   const Arm arm = paperArm<double>();
   const Joints<double> q{0.3, 1.4, 1.2, 0.7, 0.05, -0.5};
