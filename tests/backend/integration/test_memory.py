@@ -36,8 +36,12 @@ class Memory(unittest.TestCase):
             burst(REQUESTS)
             after = server.rss_kib()
             http.close()
-            # Allocator noise is a few hundred KiB; a leak of even 100 bytes per request is more.
-            self.assertLess(after - before, max(1024, before // 20), "RSS %d -> %d KiB" % (before, after))
+            # Allocator noise is a few hundred KiB, so the margin is 1 MiB (or 5 % of the RSS): over
+            # REQUESTS requests that catches a leak of margin / REQUESTS bytes per request and more
+            # (about 260 B at the default 4000; IK6R_MEMORY_REQUESTS=40000 sees 26 B).
+            margin = max(1024, before // 20)
+            self.assertLess(after - before, margin, "RSS %d -> %d KiB over %d requests (this run sees a leak of %d B per "
+                            "request and more)" % (before, after, REQUESTS, margin * 1024 // REQUESTS))
 
 
 if __name__ == "__main__":
