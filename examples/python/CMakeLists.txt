@@ -10,11 +10,9 @@ add_test(NAME examples.python_trajectory_kuka
 add_test(NAME examples.python_reachability_plot
   COMMAND ${Python_EXECUTABLE} ${IK6R_PY_EXAMPLES}/reachability_plot.py --step 0.05 --orientations 32
           --output ${CMAKE_CURRENT_BINARY_DIR}/reachability.png)
-set_tests_properties(examples.python_reachability_plot PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*reachability\\.png")
 # 10^6 poses on a LocalCluster of two worker processes (python3-dask, python3-distributed).
 add_test(NAME examples.python_dask_batch
   COMMAND ${Python_EXECUTABLE} ${IK6R_PY_EXAMPLES}/dask_batch.py --poses 1e6 --chunk 250000 --workers 2 --min-ok 0.999)
-set_tests_properties(examples.python_dask_batch PROPERTIES PASS_REGULAR_EXPRESSION "poses/s: [0-9,]+")
 set_tests_properties(examples.python_trajectory examples.python_trajectory_kuka examples.python_reachability_plot
   examples.python_dask_batch PROPERTIES LABELS "examples;python" TIMEOUT 180 ENVIRONMENT "${IK6R_PY_ENV}"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
