@@ -24,6 +24,7 @@ import os
 import threading
 import time
 import timeit
+from typing import Any, Callable
 
 import numpy as np
 
@@ -81,6 +82,9 @@ def main() -> int:
         poses = poses64.astype(dtype)
         seeds = q.astype(dtype)
         for nearest in (False, True):
+            out: Any
+            py: Callable[[], object]
+            py_out: Callable[[], object]
             if nearest:
                 out = (np.empty((n, 6), dtype), np.empty(n, np.uint8), np.empty(n, np.int8))
                 py = lambda: arm.nearest_batch(poses, seeds)  # noqa: E731

@@ -116,20 +116,21 @@ def main() -> int:
         t0 = time.perf_counter()
         futures = [client.submit(solve_chunk, arm_future, k, n, args.seed, args.float32, args.nearest, pure=False)
                    for k, n in enumerate(sizes)]
-        total = {"rows": 0, "ok": 0, "status": np.zeros(7, dtype=np.int64), "seconds": 0.0}
+        rows, ok, seconds = 0, 0, 0.0
+        by_status = np.zeros(7, dtype=np.int64)
         done = 0
         next_report = 0.1
         for fut in as_completed(futures):
             r = fut.result()
             fut.release()
-            total["rows"] += r["rows"]
-            total["ok"] += r["ok"]
-            total["status"] += r["status"]
-            total["seconds"] += r["seconds"]
+            rows += r["rows"]
+            ok += r["ok"]
+            by_status += r["status"]
+            seconds += r["seconds"]
             done += 1
             if done / len(sizes) >= next_report and done < len(sizes):
                 elapsed = time.perf_counter() - t0
-                print(f"  {total['rows']:,} poses, {elapsed:.1f} s, {total['rows'] / elapsed:,.0f} poses/s")
+                print(f"  {rows:,} poses, {elapsed:.1f} s, {rows / elapsed:,.0f} poses/s")
                 next_report += 0.1
         wall = time.perf_counter() - t0
     finally:
@@ -137,14 +138,13 @@ def main() -> int:
         if cluster is not None:
             cluster.close()
 
-    rows = total["rows"]
     names = [s.name.lower() for s in ik6r.Status]
     print(f"poses/s: {rows / wall:,.0f} ({rows:,} poses in {wall:.2f} s wall, made and solved)")
-    print(f"solving alone: {rows / total['seconds']:,.0f} poses/s per worker "
-          f"({total['seconds'] / rows * 1e9:.0f} ns/pose inside arm.{'nearest' if args.nearest else 'ik'}_batch)")
-    share = total["ok"] / rows if rows else 0.0
+    print(f"solving alone: {rows / seconds:,.0f} poses/s per worker "
+          f"({seconds / rows * 1e9:.0f} ns/pose inside arm.{'nearest' if args.nearest else 'ik'}_batch)")
+    share = ok / rows if rows else 0.0
     print(f"poses with an exact solution within the limits: {share:.4%}")
-    print("slots by status: " + ", ".join(f"{n} {c:,}" for n, c in zip(names, total["status"]) if c))
+    print("slots by status: " + ", ".join(f"{n} {c:,}" for n, c in zip(names, by_status.tolist()) if c))
     if rows != args.poses:
         print(f"dask_batch: {rows:,} poses came back of {args.poses:,}", file=sys.stderr)
         return 1

@@ -53,6 +53,6 @@ class Flag(_enum.IntFlag):
 # The enums restate the C++ ones; the compiled module lists those, so a drift fails at import.
 if [s.name.lower() for s in Status] != list(_ik6r._status_names):
     raise ImportError(f"ik6r: Status is out of date with the compiled module ({_ik6r._status_names})")
-if {f.name.lower(): int(f) for f in Flag} != dict(_ik6r._flag_values):
+if {(f.name or "").lower(): int(f) for f in Flag} != dict(_ik6r._flag_values):
     raise ImportError(f"ik6r: Flag is out of date with the compiled module ({_ik6r._flag_values})")
 _ik6r._set_status_enum(Status)

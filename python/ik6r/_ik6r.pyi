@@ -13,6 +13,8 @@ from typing import Any, NamedTuple, Optional, Union
 import numpy as np
 import numpy.typing as npt
 
+from . import Status
+
 __version__: str
 
 ArrayLike = npt.ArrayLike
@@ -34,7 +36,7 @@ class NearestBatch(NamedTuple):
     """(N, 6) the chosen solution of each pose, rad, in the poses' dtype."""
     status: npt.NDArray[np.uint8]
     """(N,) Status code of each chosen solution."""
-    index: npt.NDArray[np.int8]
+    index: npt.NDArray[np.int8]  # type: ignore[assignment]  # the field, not tuple.index
     """(N,) its slot in arm.ik's order, -1 if none."""
 
 class Solutions:
@@ -62,7 +64,7 @@ class Solutions:
     def valid(self) -> npt.NDArray[np.bool_]:
         """(8,) True where the slot is exact and within the limits (Status.OK)."""
     @property
-    def overall(self) -> Any:
+    def overall(self) -> Status:
         """ik6r.Status of the pose: OK if any slot is OK, else the best reason."""
     @property
     def workspace_margin(self) -> float:
@@ -83,7 +85,7 @@ class Nearest:
     def joints(self) -> FloatArray:
         """(6,) joint values, rad (the pose's dtype)."""
     @property
-    def status(self) -> Any:
+    def status(self) -> Status:
         """ik6r.Status of the chosen solution: OK (exact, within the limits), JOINT_LIMIT
         (limits=True and no slot inside them), APPROXIMATE (outside the workspace)."""
     @property
@@ -198,12 +200,26 @@ _flag_values: dict[str, int]
 def _set_status_enum(cls: type) -> None: ...
 
 class _bench:
+    """The C++ path timed from Python, for bench/python (a submodule, typed here as a class)."""
+
     @staticmethod
     def time_cpp(
-        arm: Arm, poses: ArrayLike, seeds: Optional[ArrayLike] = None, limits: bool = True, nearest: bool = False,
+        arm: Arm,
+        poses: ArrayLike,
+        seeds: Optional[ArrayLike] = None,
+        limits: bool = True,
+        nearest: bool = False,
+        batch: bool = False,
         repeat: int = 3,
     ) -> float:
-        """ns per pose of a plain C++ loop over inverse() (or nearest()) on these poses."""
+        """ns per pose of a plain C++ loop over inverse() (or nearest()) on these poses, or with
+        batch=True of one inverseBatch() (nearestBatch()) call, best of `repeat`."""
     @staticmethod
     def time_cpp_single(arm: Arm, pose: ArrayLike, limits: bool = True, calls: int = 100000) -> float:
         """ns per call of what arm.ik(pose) runs in C++ (inverse() and the best slot)."""
+    @staticmethod
+    def batch_path() -> str:
+        """The instruction set the batch kernel runs on here: avx512, avx2 or portable."""
+    @staticmethod
+    def batch_paths() -> list[str]:
+        """The batch kernels that can run here (the _path= of ik_batch and nearest_batch)."""

@@ -210,3 +210,14 @@ def test_pool_is_reused_and_calls_take_turns(paper):
     for t in ts:
         t.join()
     assert not bad
+
+
+def test_other_byte_orders_and_read_only_inputs(paper):
+    poses, q = poses_of(paper, 50)
+    ref = paper.ik_batch(poses, q)
+    swapped = paper.ik_batch(poses.astype(">f8"), q.astype(">f8"))
+    assert swapped.joints.dtype == np.float64 and np.array_equal(swapped.joints, ref.joints)
+    poses.flags.writeable = False
+    q.flags.writeable = False
+    assert np.array_equal(paper.ik_batch(poses, q).joints, ref.joints)
+    assert np.array_equal(paper.ik(poses[0].astype(">f8")).joints, paper.ik(poses[0]).joints)

@@ -41,6 +41,11 @@ def test_stub_lists_every_public_name():
         assert not extra, f"{name}: in the stub but not in the module: {sorted(extra)}"
 
 
+def test_stub_lists_the_bench_functions():
+    names = {n for n in dir(_ik6r._bench) if not n.startswith("_")}
+    assert names == stub_classes()["_bench"]
+
+
 def test_keyword_arguments_match():
     """The stub's parameter names are the module's (pybind11 writes them into the docstrings)."""
     tree = ast.parse(STUB.read_text())
