@@ -15,6 +15,7 @@
 #include "ik6r/arm_description.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
+#include "ik6r/slot_names.hpp"
 
 namespace {
 
@@ -25,19 +26,9 @@ bool parseAngle(const char* text, double& out) {
 }
 
 std::string flagText(std::uint16_t flags) {
-  struct Name {
-    std::uint16_t bit;
-    const char* text;
-  };
-  static constexpr Name kNames[] = {
-      {ik6r::kNearShoulderSingularity, "near-shoulder"}, {ik6r::kNearElbowSingularity, "near-elbow"},
-      {ik6r::kNearWristSingularity, "near-wrist"},       {ik6r::kShoulderSingular, "shoulder-singular"},
-      {ik6r::kElbowSingular, "elbow-singular"},          {ik6r::kWristSingular, "wrist-singular"},
-      {ik6r::kApproximate, "approximate"},               {ik6r::kOutsideFoldLimit, "fold-limit"},
-  };
   std::string out;
-  for (const Name& n : kNames)
-    if (flags & n.bit) out += (out.empty() ? "" : ",") + std::string(n.text);
+  for (const ik6r::SlotFlagName& n : ik6r::kSlotFlagNames)
+    if (flags & n.flag) out += (out.empty() ? "" : ",") + std::string(n.name);
   return out.empty() ? "-" : out;
 }
 
@@ -80,8 +71,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 8; ++i) {
     const ik6r::Slot<double>& s = all.slot[static_cast<std::size_t>(i)];
     std::printf("%4d %-8s %-5s %-7s %-12s %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f  %s\n", i,
-                ik6r::slotShoulder(i) ? "back" : "front", ik6r::slotElbow(i) ? "down" : "up",
-                ik6r::slotWrist(i) ? "flip" : "noflip", ik6r::to_string(s.status), s.q[0], s.q[1], s.q[2], s.q[3],
+                ik6r::branchName(i, ik6r::BranchPart::shoulder), ik6r::branchName(i, ik6r::BranchPart::elbow),
+                ik6r::branchName(i, ik6r::BranchPart::wrist), ik6r::to_string(s.status), s.q[0], s.q[1], s.q[2], s.q[3],
                 s.q[4], s.q[5], flagText(s.flags).c_str());
     if (s.status == ik6r::Status::ok || s.status == ik6r::Status::joint_limit) {
       const ik6r::PoseError<double> e = ik6r::poseError(pose, ik6r::forward(arm, s.q));

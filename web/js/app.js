@@ -6,7 +6,7 @@
 import { ArmView } from './scene.js';
 import { armFromRobot, linkPoints, armFigure, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, identifyMessage, handoverMessage, cleanName, whoText, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, identifyMessage, handoverMessage, cleanName, whoText, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
 import { jogFromKey, isTypingTarget, isFormControl, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
 import { padJog, firstPad, PAD_POLL_MS } from './gamepad.js';
@@ -795,9 +795,10 @@ function buildSolutionRows() {
   solutionRows = Array.from({ length: 8 }, (_, i) => {
     const tr = document.createElement('tr');
     tr.dataset.index = String(i);
-    tr.innerHTML = `<td>${i}</td><td>${branchLabel(branchOf(i))}</td><td class="status"></td><td></td><td><button class="use-branch">use</button></td>`;
+    const branch = branchLabel(page.robot.slots[i].branch);  // the server's words (GET /robot slots)
+    tr.innerHTML = `<td>${i}</td><td>${branch}</td><td class="status"></td><td></td><td><button class="use-branch">use</button></td>`;
     const use = tr.querySelector('button');
-    use.setAttribute('aria-label', `use slot ${i} (${branchLabel(branchOf(i))}) and lock its branch`);
+    use.setAttribute('aria-label', `use slot ${i} (${branch}) and lock its branch`);
     use.addEventListener('click', () => {
       page.lockedBranch = i;
       $('branch-lock').checked = true;

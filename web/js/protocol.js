@@ -121,15 +121,6 @@ export function pingMessage(id, t0) {
   return { op: 'ping', id, t0 };
 }
 
-// Branch of a slot index: index = 4*shoulder + 2*elbow + wrist (solver/include/ik6r/inverse.hpp).
-export function branchOf(index) {
-  return {
-    shoulder: (index >> 2) & 1 ? 'back' : 'front',
-    elbow: (index >> 1) & 1 ? 'down' : 'up',
-    wrist: index & 1 ? 'flip' : 'noflip',
-  };
-}
-
 export function branchLabel(branch) {
   return `${branch.shoulder}/${branch.elbow}/${branch.wrist}`;
 }
@@ -178,7 +169,7 @@ export function slotReason(slot) {
 // The label of a slot in the 3D view: {text, valid}. A slot that is not valid says why (and,
 // drawn as the chosen one, that it is not sent): it must never read like a valid arm.
 export function slotLabel(slot, index, { chosen = false } = {}) {
-  const name = `${index} ${branchLabel(slot.branch || branchOf(index))}`;
+  const name = `${index} ${branchLabel(slot.branch)}`;
   // short: for a view too small for the full labels (the table has the rest).
   if (slot.valid) return { text: chosen ? `${name} · chosen` : name, short: chosen ? `${index} chosen` : `${index}`, valid: true };
   const why = slotReason(slot) || 'invalid';

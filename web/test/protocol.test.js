@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, parseServerMessage, branchOf, branchLabel, chosenIndex, slotReason, slotLabel } from '../js/protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, parseServerMessage, branchLabel, chosenIndex, slotReason, slotLabel } from '../js/protocol.js';
 
 const pose = { position: { x: 0.6, y: 0.1, z: 0.4 }, orientation: { x: 0, y: 0, z: 0, w: 1 } };
 
@@ -41,10 +41,8 @@ test('server messages are checked before use', () => {
   assert.equal(parseServerMessage('{"op":"ack","id":"c1","of":"arm","armed":true}').of, 'arm');
 });
 
-test('branch order: index = 4 shoulder + 2 elbow + wrist', () => {
-  assert.deepEqual(branchOf(0), { shoulder: 'front', elbow: 'up', wrist: 'noflip' });
-  assert.deepEqual(branchOf(5), { shoulder: 'back', elbow: 'up', wrist: 'flip' });
-  assert.equal(branchLabel(branchOf(6)), 'back/down/noflip');
+test('a branch reads shoulder/elbow/wrist', () => {
+  assert.equal(branchLabel({ shoulder: 'back', elbow: 'down', wrist: 'noflip' }), 'back/down/noflip');
 });
 
 test('chosen index and invalid-slot reasons', () => {
@@ -77,10 +75,12 @@ test('jog messages: the Cartesian and the joint form, within the server bounds',
 });
 
 test('slot labels: the chosen one says so, an invalid one says why and, chosen, that it is not sent', () => {
-  assert.deepEqual(slotLabel({ valid: true }, 0), { text: '0 front/up/noflip', short: '0', valid: true });
-  assert.deepEqual(slotLabel({ valid: true }, 1, { chosen: true }), { text: '1 front/up/flip · chosen', short: '1 chosen', valid: true });
-  assert.deepEqual(slotLabel({ valid: false, reasons: ['JOINT_LIMIT:j3'] }, 2), { text: '2 front/down/noflip ✕ joint 3 limit', short: '2 ✕', valid: false });
-  assert.deepEqual(slotLabel({ valid: false, reasons: ['UNREACHABLE'], status: 'approximate' }, 0, { chosen: true }),
+  // Slots as replies carry them: the branch in the server's words.
+  const b = (shoulder, elbow, wrist) => ({ shoulder, elbow, wrist });
+  assert.deepEqual(slotLabel({ valid: true, branch: b('front', 'up', 'noflip') }, 0), { text: '0 front/up/noflip', short: '0', valid: true });
+  assert.deepEqual(slotLabel({ valid: true, branch: b('front', 'up', 'flip') }, 1, { chosen: true }), { text: '1 front/up/flip · chosen', short: '1 chosen', valid: true });
+  assert.deepEqual(slotLabel({ valid: false, branch: b('front', 'down', 'noflip'), reasons: ['JOINT_LIMIT:j3'] }, 2), { text: '2 front/down/noflip ✕ joint 3 limit', short: '2 ✕', valid: false });
+  assert.deepEqual(slotLabel({ valid: false, branch: b('front', 'up', 'noflip'), reasons: ['UNREACHABLE'], status: 'approximate' }, 0, { chosen: true }),
     { text: '0 front/up/noflip · NOT VALID (unreachable): not sent', short: '0 NOT VALID: not sent', valid: false });
 });
 

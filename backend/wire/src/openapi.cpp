@@ -1,5 +1,7 @@
 #include "ik6r/wire/openapi.hpp"
 
+#include "ik6r/slot_names.hpp"
+
 namespace ik6r::server {
 namespace {
 
@@ -10,6 +12,8 @@ Json jsonContent(Json schema, Json example = nullptr) {
   if (!example.is_null()) media["example"] = std::move(example);
   return {{"application/json", std::move(media)}};
 }
+
+Json branchEnum(BranchPart part) { return {{"enum", {branchWord(part, 0), branchWord(part, 1)}}}; }
 
 Json reply(const char* description, const char* schema) {
   return {{"description", description}, {"content", jsonContent(ref(schema))}};
@@ -84,7 +88,7 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
       {"type", "object"},
       {"properties",
        {{"index", {{"type", "integer"}, {"minimum", 0}, {"maximum", 7}}},
-        {"branch", {{"type", "object"}, {"properties", {{"shoulder", {{"enum", {"front", "back"}}}}, {"elbow", {{"enum", {"up", "down"}}}}, {"wrist", {{"enum", {"noflip", "flip"}}}}}}}},
+        {"branch", {{"type", "object"}, {"properties", {{"shoulder", branchEnum(BranchPart::shoulder)}, {"elbow", branchEnum(BranchPart::elbow)}, {"wrist", branchEnum(BranchPart::wrist)}}}}},
         {"valid", {{"type", "boolean"}}},
         {"status", {{"enum", {"ok", "approximate", "joint_limit", "unreachable", "singular", "invalid_pose", "invalid_seed"}}}},
         {"reasons", {{"type", "array"}, {"items", {{"type", "string"}}}}},

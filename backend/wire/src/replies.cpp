@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ik6r/slot_names.hpp"
 #include "ik6r/wire/json_writer.hpp"
 #include "ik6r/wire/pose_convert.hpp"
 #include "readers.hpp"
@@ -15,24 +16,6 @@ namespace ik6r::server {
 using namespace wire_detail;
 namespace {
 
-const char* const kShoulder[2] = {"front", "back"};
-const char* const kElbow[2] = {"up", "down"};
-const char* const kWrist[2] = {"noflip", "flip"};
-
-struct FlagName {
-  std::uint16_t bit;
-  const char* name;
-};
-constexpr FlagName kFlagNames[] = {
-    {kNearShoulderSingularity, "near_shoulder_singularity"},
-    {kNearElbowSingularity, "near_elbow_singularity"},
-    {kNearWristSingularity, "near_wrist_singularity"},
-    {kShoulderSingular, "shoulder_singular"},
-    {kElbowSingular, "elbow_singular"},
-    {kWristSingular, "wrist_singular"},
-    {kApproximate, "approximate"},
-    {kOutsideFoldLimit, "outside_fold_limit"},
-};
 
 Json singularityJson(const SingularityDistance<double>& d) {
   return {{"shoulder", d.shoulder}, {"elbow", d.elbow}, {"wrist", d.wrist}};
@@ -114,8 +97,8 @@ std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json
     const Slot<double>& s = a.solutions.slot[static_cast<std::size_t>(i)];
     const bool finite = finiteJoints(s.q);
     w.beginObject().key("index").value(i).key("branch").beginObject();
-    w.key("shoulder").value(kShoulder[slotShoulder(i)]).key("elbow").value(kElbow[slotElbow(i)]);
-    w.key("wrist").value(kWrist[slotWrist(i)]).endObject();
+    w.key("shoulder").value(branchName(i, BranchPart::shoulder)).key("elbow").value(branchName(i, BranchPart::elbow));
+    w.key("wrist").value(branchName(i, BranchPart::wrist)).endObject();
     w.key("valid").value(finite && s.valid()).key("status").value(finite ? to_string(s.status) : "unreachable");
     w.key("reasons").beginArray();
     if (!finite) {
@@ -136,8 +119,8 @@ std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json
       if (s.flags & kOutsideFoldLimit) w.value("FOLD_LIMIT");
     }
     w.endArray().key("flags").beginArray();
-    for (const auto& f : kFlagNames)
-      if (s.flags & f.bit) w.value(f.name);
+    for (const SlotFlagName& f : kSlotFlagNames)
+      if (s.flags & f.flag) w.value(f.name);
     w.endArray().key("joint_state");
     // A non-finite slot reports the seed so that no null reaches the client (protocol.md: the
     // joint_state is always present).
@@ -236,6 +219,14 @@ Json robotJson(const ArmDescription& arm) {
                      {"axis", {axes[i][0], axes[i][1], axes[i][2]}},
                      {"direction", a.direction[i]},
                      {"offset", a.offset[i]}});
+  // The 8 slots' branches in the words of every reply (slot_names.hpp): the page labels its
+  // table from these before the first IK reply.
+  Json slots = Json::array();
+  for (int i = 0; i < 8; ++i)
+    slots.push_back({{"index", i},
+                     {"branch", {{"shoulder", branchName(i, BranchPart::shoulder)},
+                                 {"elbow", branchName(i, BranchPart::elbow)},
+                                 {"wrist", branchName(i, BranchPart::wrist)}}}});
   Json motors = Json::array();
   for (const auto& m : arm.motors)
     motors.push_back({{"id", m.id}, {"model", m.model}, {"direction", m.direction}, {"zero_offset", m.zero_offset}});
@@ -251,6 +242,7 @@ Json robotJson(const ArmDescription& arm) {
           {"offset", a.offset},
           {"tool", poseJson(a.tool)},
           {"chain", std::move(chain)},
+          {"slots", std::move(slots)},
           {"limits", limitsJson(arm)},
           {"motors", std::move(motors)},
           {"home", jointStateJson(arm, home)},
