@@ -15,7 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "batch_command.hpp"
 #include "ik6r/arm_description.hpp"
+#include "ik6r/batch.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
 #include "ik6r/paper_protocol.hpp"
@@ -311,94 +313,36 @@ int runBatch(int argc, char** argv) {
     Args args(argc, argv);
     const ArmDescription d = loadArm(args);
     const Options<double> opt = loadOptions(args);
+    BatchArgs b;
     const auto input = args.value("--input");
-    const auto output = args.value("--output");
-    if (!input) throw UsageError("--input FILE is required ('-' for stdin)");
+    if (!input) throw UsageError("--input FILE is required ('-' for CSV on stdin)");
+    b.input = *input;
+    b.output = args.value("--output");
+    b.seeds = args.value("--seeds");
+    b.status = args.value("--status");
+    b.all = args.flag("--all");
+    if (auto v = args.value("--threads")) {
+      const double x = parseNumber(*v, "--threads");
+      if (x < 0 || x > 1024 || x != std::floor(x)) throw UsageError("--threads: must be an integer 0..1024 (0: every core)");
+      b.threads = static_cast<unsigned>(x);
+    }
+    if (auto v = args.value("--chunk")) {
+      const double x = parseNumber(*v, "--chunk");
+      if (x < 1 || x > 1e7 || x != std::floor(x)) throw UsageError("--chunk: must be an integer 1..1e7");
+      b.chunk = static_cast<std::size_t>(x);
+    }
     if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
-    std::ifstream fin;
-    std::istream* in = &std::cin;
-    if (*input != "-") {
-      fin.open(*input);
-      if (!fin) throw std::runtime_error("cannot open input '" + *input + "'");
-      in = &fin;
+    try {
+      return runBatchWith(d, opt, b);  // batch_command.cpp
+    } catch (const BatchInputError& e) {
+      throw UsageError(e.what());
     }
-    std::FILE* out = stdout;
-    if (output && *output != "-") {
-      out = std::fopen(output->c_str(), "w");
-      if (!out) throw std::runtime_error("cannot open output '" + *output + "'");
-    }
-    std::fputs("status,q1,q2,q3,q4,q5,q6\n", out);
-    std::string line;
-    std::size_t row = 0, bad = 0, unsolved = 0;
-    std::vector<double> v;
-    v.reserve(18);
-    // One row in, one row out: constant memory for any file size.
-    while (std::getline(*in, line)) {
-      ++row;
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      if (line.find_first_not_of(" \t") == std::string::npos) {
-        std::fprintf(stderr, "ik6r batch: row %zu: empty row\n", row);
-        std::fputs("error,,,,,,\n", out);
-        ++bad;
-        continue;
-      }
-      v.clear();
-      std::string err;
-      std::size_t pos = 0;
-      while (pos <= line.size()) {
-        std::size_t next = line.find_first_of(",; \t", pos);
-        if (next == std::string::npos) next = line.size();
-        const std::string cell = line.substr(pos, next - pos);
-        pos = next + 1;
-        if (cell.empty()) continue;
-        char* end = nullptr;
-        const double x = std::strtod(cell.c_str(), &end);
-        if (end != cell.c_str() + cell.size()) {
-          err = "'" + cell + "' is not a number";
-          break;
-        }
-        if (!std::isfinite(x)) {
-          err = "'" + cell + "' is not finite";
-          break;
-        }
-        v.push_back(x);
-      }
-      if (row == 1 && !err.empty()) continue;  // a header row
-      if (err.empty() && v.size() != 12 && v.size() != 18)
-        err = "expected 12 numbers (or 18 with seed joints), got " + std::to_string(v.size());
-      Pose<double> pose;
-      Joints<double> seed{};
-      if (err.empty()) {
-        for (int i = 0; i < 3; ++i) {
-          for (int j = 0; j < 3; ++j) pose.R.m[i][j] = v[static_cast<std::size_t>(4 * i + j)];
-        }
-        pose.p = {v[3], v[7], v[11]};
-        if (v.size() == 18)
-          for (std::size_t i = 0; i < 6; ++i) seed[i] = v[12 + i];
-        err = server::checkRotation(pose.R);
-      }
-      if (!err.empty()) {
-        std::fprintf(stderr, "ik6r batch: row %zu: %s\n", row, err.c_str());
-        std::fputs("error,,,,,,\n", out);
-        ++bad;
-        continue;
-      }
-      const Nearest<double> n = nearest(d.arm, pose, seed, opt);
-      if (n.status != Status::ok) ++unsolved;
-      if (n.index < 0) {
-        std::fprintf(out, "%s,,,,,,\n", to_string(n.status));
-        continue;
-      }
-      std::fprintf(out, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", to_string(n.status), n.solution.q[0], n.solution.q[1],
-                   n.solution.q[2], n.solution.q[3], n.solution.q[4], n.solution.q[5]);
-    }
-    if (out != stdout) std::fclose(out);
-    std::fprintf(stderr, "ik6r batch: %zu rows, %zu bad, %zu without an exact solution\n", row, bad, unsolved);
-    return bad ? kExitUsage : kExitOk;
   });
 }
 
 namespace {
+
+constexpr std::size_t kPaperChunk = 1024;
 
 template <class S>
 void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const char* scalar, bool strict) {
@@ -419,10 +363,16 @@ void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const 
     s.max_errors = max_errors.data();
     s.capacity = n;
     for (std::size_t i = 0; i < n; ++i) s.add(paper::evaluate(arm, joints[i], opt));
-    // Time IK + selection alone, as the paper's Table 4 does.
+    // Time IK + selection alone, as the paper's Table 4 does: all 8 slots through the batch API
+    // (the single call's bits, ik6r/batch.hpp), in chunks, on one core, then eq. 49's pick.
     volatile S sink = S(0);
+    std::vector<Solutions<S>> all(kPaperChunk);
     const auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < n; ++i) sink = sink + nearestOf(inverse(arm, poses[i], joints[i], opt), joints[i]).solution.q[0];
+    for (std::size_t i = 0; i < n; i += kPaperChunk) {
+      const std::size_t m = n - i < kPaperChunk ? n - i : kPaperChunk;
+      inverseBatch(arm, poses.data() + i, joints.data() + i, m, all.data(), opt);
+      for (std::size_t k = 0; k < m; ++k) sink = sink + nearestOf(all[k], joints[i + k]).solution.q[0];
+    }
     const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
     double pct[8];
     paper::percentiles(max_errors.data(), n, pct);

@@ -131,6 +131,204 @@ class Batch(unittest.TestCase):
         self.assertEqual(len(out.strip().split("\n")), 2)
 
 
+def write_npy(path, descr, shape, values):
+    """A .npy file without numpy: header version 1.0, C order, little-endian."""
+    import struct
+    fmt = {"<f8": "d", "<f4": "f", "<i4": "i"}[descr]
+    header = "{'descr': '%s', 'fortran_order': False, 'shape': (%s), }" % (
+        descr, ", ".join(map(str, shape)) + ("," if len(shape) == 1 else ""))
+    header += " " * ((64 - (10 + len(header) + 1) % 64) % 64) + "\n"
+    with open(path, "wb") as f:
+        f.write(b"\x93NUMPY\x01\x00" + struct.pack("<H", len(header)) + header.encode())
+        f.write(struct.pack("<%d%s" % (len(values), fmt), *values))
+
+
+def read_npy(path):
+    import ast
+    import struct
+    with open(path, "rb") as f:
+        data = f.read()
+    assert data[:6] == b"\x93NUMPY", path
+    n = struct.unpack("<H", data[8:10])[0]
+    h = ast.literal_eval(data[10:10 + n].decode())
+    fmt = {"<f8": "d", "<f4": "f", "|u1": "B"}[h["descr"]]
+    count = 1
+    for d in h["shape"]:
+        count *= d
+    return h["shape"], h["descr"], list(struct.unpack("<%d%s" % (count, fmt), data[10 + n:]))
+
+
+def random_rows(n, seed=5):
+    """n poses (rotation by rows and position: 12 numbers) and n seeds, some out of reach."""
+    import random
+    rnd = random.Random(seed)
+    poses, seeds = [], []
+    for _ in range(n):
+        q = [rnd.gauss(0, 1) for _ in range(4)]
+        s = math.sqrt(sum(v * v for v in q))
+        x, y, z, w = (v / s for v in q)
+        R = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+             [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+        p = [rnd.uniform(-0.7, 0.7), rnd.uniform(-0.7, 0.7), rnd.uniform(-0.3, 1.0)]
+        poses.append([R[0][0], R[0][1], R[0][2], p[0], R[1][0], R[1][1], R[1][2], p[1], R[2][0], R[2][1], R[2][2], p[2]])
+        seeds.append([rnd.uniform(-3, 3) for _ in range(6)])
+    return poses, seeds
+
+
+class BatchNpy(unittest.TestCase):
+    N = 1500
+
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.d = self.dir.name
+        self.poses, self.seeds = random_rows(self.N)
+        self.src = os.path.join(self.d, "poses.npy")
+        write_npy(self.src, "<f8", (self.N, 3, 4), [v for r in self.poses for v in r])
+        self.seed_file = os.path.join(self.d, "seeds.npy")
+        write_npy(self.seed_file, "<f8", (self.N, 6), [v for r in self.seeds for v in r])
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def path(self, name):
+        return os.path.join(self.d, name)
+
+    def test_nearest_equals_the_csv_form(self):
+        rc, _, err = run("batch", "--input", self.src, "--seeds", self.seed_file, "--output", self.path("q.npy"))
+        self.assertEqual(rc, 0, err)
+        shape, descr, q = read_npy(self.path("q.npy"))
+        self.assertEqual((shape, descr), ((self.N, 6), "<f8"))
+        sshape, sdescr, status = read_npy(self.path("q.status.npy"))
+        self.assertEqual((sshape, sdescr), ((self.N,), "|u1"))
+        csv = self.path("in.csv")
+        with open(csv, "w") as f:
+            for p, s in zip(self.poses, self.seeds):
+                f.write(",".join(repr(v) for v in p + s) + "\n")
+        rc, out, err = run("batch", "--input", csv)
+        self.assertEqual(rc, 0, err)
+        names = ["ok", "approximate", "joint_limit", "unreachable", "singular", "invalid_pose", "invalid_seed"]
+        rows = out.strip().split("\n")[1:]
+        self.assertEqual(len(rows), self.N)
+        solved = 0
+        for i, row in enumerate(rows):
+            cells = row.split(",")
+            self.assertEqual(cells[0], names[status[i]], i)
+            if cells[1]:
+                self.assertEqual([float(c) for c in cells[1:]], q[6 * i:6 * i + 6], i)
+                solved += cells[0] == "ok"
+            else:
+                self.assertTrue(all(math.isnan(v) for v in q[6 * i:6 * i + 6]))
+        self.assertGreater(solved, self.N // 10)
+
+    def test_four_by_four_rows_chunks_and_threads_change_nothing(self):
+        rc, _, err = run("batch", "--input", self.src, "--seeds", self.seed_file, "--output", self.path("a.npy"))
+        self.assertEqual(rc, 0, err)
+        src4 = self.path("poses4.npy")
+        write_npy(src4, "<f8", (self.N, 4, 4), [v for r in self.poses for v in r + [0.0, 0.0, 0.0, 1.0]])
+        rc, _, err = run("batch", "--input", src4, "--seeds", self.seed_file, "--output", self.path("b.npy"), "--chunk", "7",
+                         "--threads", "3")
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(read_npy(self.path("a.npy")), read_npy(self.path("b.npy")))
+        self.assertEqual(read_npy(self.path("a.status.npy")), read_npy(self.path("b.status.npy")))
+
+    def test_all_eight_slots(self):
+        rc, _, err = run("batch", "--input", self.src, "--seeds", self.seed_file, "--all", "--output", self.path("all.npy"),
+                         "--status", self.path("st.npy"))
+        self.assertEqual(rc, 0, err)
+        shape, _, q = read_npy(self.path("all.npy"))
+        self.assertEqual(shape, (self.N, 8, 6))
+        sshape, _, status = read_npy(self.path("st.npy"))
+        self.assertEqual(sshape, (self.N, 8))
+        self.assertTrue(all(0 <= s <= 6 for s in status))
+        # The nearest solution is one of the 8 slots.
+        run("batch", "--input", self.src, "--seeds", self.seed_file, "--output", self.path("n.npy"))
+        _, _, nq = read_npy(self.path("n.npy"))
+        _, _, ns = read_npy(self.path("n.status.npy"))
+        for i in range(self.N):
+            if ns[i] != 0:
+                continue
+            self.assertIn(nq[6 * i:6 * i + 6], [q[48 * i + 6 * k:48 * i + 6 * k + 6] for k in range(8)])
+
+    def test_float32_is_solved_in_float(self):
+        src = self.path("f.npy")
+        write_npy(src, "<f4", (self.N, 3, 4), [v for r in self.poses for v in r])
+        rc, _, err = run("batch", "--input", src, "--output", self.path("qf.npy"))
+        self.assertEqual(rc, 0, err)
+        shape, descr, _ = read_npy(self.path("qf.npy"))
+        self.assertEqual((shape, descr), ((self.N, 6), "<f4"))
+
+    def test_bad_rows_are_reported_and_the_rest_solved(self):
+        poses = [list(p) for p in self.poses[:20]]
+        poses[3][0] = float("nan")
+        poses[7][0] = 2.0  # not a rotation
+        src = self.path("bad_rows.npy")
+        write_npy(src, "<f8", (20, 3, 4), [v for r in poses for v in r])
+        rc, _, err = run("batch", "--input", src, "--output", self.path("o.npy"))
+        self.assertEqual(rc, 2)
+        self.assertIn("row 4:", err)
+        self.assertIn("row 8:", err)
+        _, _, status = read_npy(self.path("o.status.npy"))
+        self.assertEqual(status[3], 5)
+        self.assertEqual(status[7], 5)
+        self.assertEqual(sum(1 for s in status if s == 5), 2)
+
+    def test_bad_input_one_line_and_exit_2(self):
+        wrong_shape = self.path("wrong.npy")
+        write_npy(wrong_shape, "<f8", (4, 3), [0.0] * 12)
+        ints = self.path("ints.npy")
+        write_npy(ints, "<i4", (2, 3, 4), [0] * 24)
+        short = self.path("short.npy")
+        write_npy(short, "<f8", (2, 3, 4), [0.0] * 24)
+        with open(short, "r+b") as f:
+            f.truncate(os.path.getsize(short) - 8)
+        garbage = self.path("garbage.npy")
+        with open(garbage, "wb") as f:
+            f.write(b"not numpy at all")
+        seeds_bad = self.path("seeds_bad.npy")
+        write_npy(seeds_bad, "<f8", (self.N, 5), [0.0] * (5 * self.N))
+        cases = [["--input", wrong_shape, "--output", self.path("x.npy")],
+                 ["--input", ints, "--output", self.path("x.npy")],
+                 ["--input", short, "--output", self.path("x.npy")],
+                 ["--input", garbage, "--output", self.path("x.npy")],
+                 ["--input", self.path("missing.npy"), "--output", self.path("x.npy")],
+                 ["--input", self.src, "--seeds", seeds_bad, "--output", self.path("x.npy")],
+                 ["--input", self.src, "--all", "--output", self.path("x.csv")],
+                 ["--input", self.src, "--threads", "-1"]]
+        for args in cases:
+            rc, out, err = run("batch", *args)
+            self.assertEqual(rc, 2, (args, err))
+            self.assertEqual(len(err.strip().split("\n")), 1, (args, err))
+            self.assertTrue(err.startswith("ik6r batch: "), (args, err))
+
+    def test_progress_only_on_a_terminal(self):
+        import pty
+        env = dict(os.environ, IK6R_PROGRESS_AFTER_MS="0")
+        # Not a terminal: no bar.
+        p = subprocess.run([IK6R, "batch", "--input", self.src, "--output", self.path("p.npy"), "--chunk", "100"],
+                           capture_output=True, text=True, env=env, timeout=120)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertNotIn("\r", p.stderr)
+        # A terminal: the bar, redrawn in place.
+        master, slave = pty.openpty()
+        p = subprocess.run([IK6R, "batch", "--input", self.src, "--output", self.path("p.npy"), "--chunk", "100"],
+                           stdout=subprocess.DEVNULL, stderr=slave, env=env, timeout=120)
+        os.close(slave)
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            seen += chunk
+        os.close(master)
+        self.assertEqual(p.returncode, 0)
+        self.assertIn(b"\r", seen)
+        self.assertIn(b"100%", seen)
+
+
 class PaperTable(unittest.TestCase):
     def test_prints_both_tables_for_every_variant(self):
         rc, out, err = run("paper-table", "--samples", "2000", "--seed", "3")
