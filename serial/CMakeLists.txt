@@ -13,7 +13,9 @@ add_library(ik6r_serial
   src/transport.cpp
   src/termios_speed.cpp
   src/bus.cpp
-  src/arm_driver.cpp)
+  src/arm_driver.cpp
+  src/driver_link.cpp
+  src/driver_cycle.cpp)
 add_library(ik6r::serial ALIAS ik6r_serial)
 target_include_directories(ik6r_serial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ik6r_serial PUBLIC ik6r::arm_port ik6r::arm_description Threads::Threads)
