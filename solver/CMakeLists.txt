@@ -60,9 +60,10 @@ if(IK6R_BUILD_TESTS AND IK6R_HAVE_MARCH_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHE
   ik6r_add_solver_library(ik6r_solver_native -march=native)
 endif()
 
-# Threads for the batch API (ik6r/batch_pool.hpp): a pool started once; host only.
+# Threads for the batch API (ik6r/batch_pool.hpp): a pool started once, and the reachability
+# map on it (ik6r/reachability.hpp); host only.
 find_package(Threads REQUIRED)
-add_library(ik6r_solver_threads src/batch_pool.cpp)
+add_library(ik6r_solver_threads src/batch_pool.cpp src/reachability.cpp)
 add_library(ik6r::solver_threads ALIAS ik6r_solver_threads)
 target_link_libraries(ik6r_solver_threads PUBLIC ik6r::solver Threads::Threads)
 target_compile_options(ik6r_solver_threads PRIVATE -O3)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "batch_command.hpp"
+#include "reachability_command.hpp"
 #include "ik6r/arm_description.hpp"
 #include "ik6r/batch.hpp"
 #include "ik6r/forward.hpp"
@@ -453,6 +454,34 @@ int runPaperTable(int argc, char** argv) {
       if (floor) paperFloor<float, double>(d, n, seed, "float", "double", strict);
     }
     return kExitOk;
+  });
+}
+
+int runReachability(int argc, char** argv) {
+  return guarded("reachability", [&] {
+    Args args(argc, argv);
+    const ArmDescription d = loadArm(args);
+    ReachabilityArgs r;
+    const auto output = args.value("--output");
+    if (!output) throw UsageError("--output FILE.npy is required");
+    r.output = *output;
+    if (auto v = args.value("--voxel")) {
+      r.voxel = parseNumber(*v, "--voxel");
+      if (!(r.voxel >= 0.005 && r.voxel <= 1.0)) throw UsageError("--voxel: must be 0.005 .. 1 m");
+    }
+    if (auto v = args.value("--orientations")) {
+      const double x = parseNumber(*v, "--orientations");
+      if (x < 1 || x > 100000 || x != std::floor(x)) throw UsageError("--orientations: must be an integer 1..100000");
+      r.orientations = static_cast<int>(x);
+    }
+    if (auto v = args.value("--threads")) {
+      const double x = parseNumber(*v, "--threads");
+      if (x < 0 || x > 1024 || x != std::floor(x)) throw UsageError("--threads: must be an integer 0..1024 (0: every core)");
+      r.threads = static_cast<unsigned>(x);
+    }
+    r.check_limits = !args.flag("--no-limits");
+    if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
+    return runReachabilityWith(d, r);  // reachability_command.cpp
   });
 }
 

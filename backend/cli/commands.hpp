@@ -13,6 +13,7 @@ int runFk(int argc, char** argv);
 int runIk(int argc, char** argv);
 int runBatch(int argc, char** argv);
 int runPaperTable(int argc, char** argv);
+int runReachability(int argc, char** argv);
 int runArm(int argc, char** argv);
 
 }  // namespace ik6r::cli

@@ -27,6 +27,10 @@ constexpr const char* kUsage =
     "  paper-table [--samples N] [--seed S] [--double-only] [--strict-paper] [--floor]\n"
     "                                  the paper's protocol: Tables 3 and 4 for every variant\n"
     "                                  (--floor: the same poses solved in a wider type)\n"
+    "  reachability --output M.npy [--voxel 0.05] [--orientations 200] [--threads N] [--no-limits]\n"
+    "                                  for each voxel of the workspace box: x, y, z, the fraction of\n"
+    "                                  a fixed uniform set of orientations with an exact solution\n"
+    "                                  within the limits, the best manipulability (N x 5 float32)\n"
     "  arm [--to-urdf]                 print the arm description as JSON (or as a URDF)\n"
     "  arm --from-urdf F.urdf [--base LINK] [--tip LINK] [--to-urdf]\n"
     "                                  read an arm from a URDF (checked against the arm class and\n"
@@ -56,6 +60,7 @@ int main(int argc, char** argv) {
   if (cmd == "batch") return ik6r::cli::runBatch(argc - 1, argv + 1);
   if (cmd == "paper-table") return ik6r::cli::runPaperTable(argc - 1, argv + 1);
   if (cmd == "arm") return ik6r::cli::runArm(argc - 1, argv + 1);
+  if (cmd == "reachability") return ik6r::cli::runReachability(argc - 1, argv + 1);
 #ifdef IK6R_HAVE_REMOTE
   if (cmd == "remote") return runRemote(argc - 1, argv + 1);
 #else

@@ -12,3 +12,6 @@ if(orocos_kdl_FOUND)
 else()
   message(STATUS "bench_solver: KDL not found, the KDL comparison is left out")
 endif()
+# Instructions per pose (valgrind --tool=callgrind; bench/solver/instructions.sh runs it).
+add_executable(bench_solver_count count_instructions.cpp)
+target_link_libraries(bench_solver_count PRIVATE ik6r::solver)

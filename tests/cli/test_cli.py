@@ -329,6 +329,39 @@ class BatchNpy(unittest.TestCase):
         self.assertIn(b"100%", seen)
 
 
+class Reachability(unittest.TestCase):
+    def test_map_rows(self):
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "map.npy")
+            rc, _, err = run("reachability", "--arm", "paper", "--voxel", "0.25", "--orientations", "12", "--output", out)
+            self.assertEqual(rc, 0, err)
+            self.assertIn("voxels reachable", err)
+            shape, descr, v = read_npy(out)
+        self.assertEqual(descr, "<f4")
+        self.assertEqual(len(shape), 2)
+        self.assertEqual(shape[1], 5)
+        rows = [v[5 * i:5 * i + 5] for i in range(shape[0])]
+        self.assertTrue(all(0.0 <= r[3] <= 1.0 and r[4] >= 0.0 for r in rows))
+        reachable = [r for r in rows if r[3] > 0]
+        self.assertGreater(len(reachable), 0)
+        # Fractions are multiples of 1/12 (12 orientations); a reachable voxel has a manipulability.
+        for r in reachable:
+            self.assertAlmostEqual(r[3] * 12, round(r[3] * 12), places=4)
+            self.assertGreater(r[4], 0.0)
+        # Nothing beyond the arm's reach (a1 + a2 + l35 + d6 = 1.19 m from the shoulder).
+        for r in reachable:
+            self.assertLess(math.sqrt(r[0] ** 2 + r[1] ** 2 + (r[2] - 0.081) ** 2), 1.2 + 0.25)
+
+    def test_bad_arguments(self):
+        for args in (["reachability"], ["reachability", "--output", "/tmp/x.npy", "--voxel", "0"],
+                     ["reachability", "--output", "/tmp/x.npy", "--orientations", "1.5"],
+                     ["reachability", "--output", "/tmp/x.npy", "--arm", "nope"]):
+            rc, _, err = run(*args)
+            self.assertEqual(rc, 2, args)
+            self.assertTrue(err.startswith("ik6r reachability: "), err)
+            self.assertEqual(len(err.strip().split("\n")), 1, err)
+
+
 class PaperTable(unittest.TestCase):
     def test_prints_both_tables_for_every_variant(self):
         rc, out, err = run("paper-table", "--samples", "2000", "--seed", "3")
