@@ -61,29 +61,6 @@ Joints<double> six(const json& j, const char* key, const std::string& where) {
   return r;
 }
 
-Mat3<double> quaternionToMatrix(double x, double y, double z, double w) {
-  return Mat3<double>{{{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
-                       {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
-                       {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}}};
-}
-
-void matrixToQuaternion(const Mat3<double>& R, double& x, double& y, double& z, double& w) {
-  const double tr = R.m[0][0] + R.m[1][1] + R.m[2][2];
-  if (tr > 0) {
-    const double s = std::sqrt(tr + 1.0) * 2;
-    w = 0.25 * s; x = (R.m[2][1] - R.m[1][2]) / s; y = (R.m[0][2] - R.m[2][0]) / s; z = (R.m[1][0] - R.m[0][1]) / s;
-  } else if (R.m[0][0] > R.m[1][1] && R.m[0][0] > R.m[2][2]) {
-    const double s = std::sqrt(1.0 + R.m[0][0] - R.m[1][1] - R.m[2][2]) * 2;
-    w = (R.m[2][1] - R.m[1][2]) / s; x = 0.25 * s; y = (R.m[0][1] + R.m[1][0]) / s; z = (R.m[0][2] + R.m[2][0]) / s;
-  } else if (R.m[1][1] > R.m[2][2]) {
-    const double s = std::sqrt(1.0 + R.m[1][1] - R.m[0][0] - R.m[2][2]) * 2;
-    w = (R.m[0][2] - R.m[2][0]) / s; x = (R.m[0][1] + R.m[1][0]) / s; y = 0.25 * s; z = (R.m[1][2] + R.m[2][1]) / s;
-  } else {
-    const double s = std::sqrt(1.0 + R.m[2][2] - R.m[0][0] - R.m[1][1]) * 2;
-    w = (R.m[1][0] - R.m[0][1]) / s; x = (R.m[0][2] + R.m[2][0]) / s; y = (R.m[1][2] + R.m[2][1]) / s; z = 0.25 * s;
-  }
-  if (w < 0) { x = -x; y = -y; z = -z; w = -w; }
-}
 
 }  // namespace
 
@@ -182,8 +159,8 @@ ArmDescription parseArmDescription(const std::string& text) {
       const double x = number(q, "x", "tool.orientation"), y = number(q, "y", "tool.orientation"),
                    z = number(q, "z", "tool.orientation"), w = number(q, "w", "tool.orientation");
       const double n = std::sqrt(x * x + y * y + z * z + w * w);
-      if (std::fabs(n - 1) > 1e-6) fail("tool.orientation", "quaternion norm " + std::to_string(n) + " is not 1");
-      tool.R = quaternionToMatrix(x / n, y / n, z / n, w / n);
+      if (std::fabs(n - 1) > kQuaternionNormTolerance) fail("tool.orientation", "quaternion norm " + std::to_string(n) + " is not 1");
+      tool.R = rotationOf(Quaternion<double>{x, y, z, w});
     }
     a.tool = opw_tool * tool;
   }
@@ -239,10 +216,9 @@ std::string toJson(const ArmDescription& d) {
     joints.push_back(jj);
   }
   j["joints"] = joints;
-  double x, y, z, w;
-  matrixToQuaternion(a.tool.R, x, y, z, w);
+  const Quaternion<double> q = quaternionOf(a.tool.R);
   j["tool"] = {{"position", {{"x", a.tool.p.x}, {"y", a.tool.p.y}, {"z", a.tool.p.z}}},
-               {"orientation", {{"x", x}, {"y", y}, {"z", z}, {"w", w}}}};
+               {"orientation", {{"x", q.x}, {"y", q.y}, {"z", q.z}, {"w", q.w}}}};
   json motors = json::array();
   for (const MotorConfig& m : d.motors)
     motors.push_back({{"id", m.id}, {"model", m.model}, {"direction", m.direction}, {"zero_offset", m.zero_offset}});

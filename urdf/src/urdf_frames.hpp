@@ -26,13 +26,7 @@ inline Mat3<double> fromColumns(const Vec3<double>& x, const Vec3<double>& y, co
 }
 
 // urdfdom keeps rotations as unit quaternions (x, y, z, w).
-inline Mat3<double> fromQuaternion(double x, double y, double z, double w) {
-  const double n = std::sqrt(x * x + y * y + z * z + w * w);
-  x /= n; y /= n; z /= n; w /= n;
-  return Mat3<double>{{{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
-                       {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
-                       {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}}};
-}
+inline Mat3<double> fromQuaternion(double x, double y, double z, double w) { return rotationOf(Quaternion<double>{x, y, z, w}); }
 
 // Rotation by angle about the unit axis u (Rodrigues).
 inline Mat3<double> aboutAxis(const Vec3<double>& u, double angle) {
@@ -53,13 +47,10 @@ inline Pose<double> chainForward(const std::vector<ChainJoint>& chain, const Joi
   return t;
 }
 
-// URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
+// URDF's rpy is REP 103's: R = Rz(yaw) Ry(pitch) Rx(roll).
 inline Vec3<double> rollPitchYaw(const Mat3<double>& R) {
-  const double pitch = std::atan2(-R.m[2][0], std::hypot(R.m[0][0], R.m[1][0]));
-  if (std::hypot(R.m[0][0], R.m[1][0]) < 1e-12) {  // gimbal lock: put the whole turn in yaw
-    return {0.0, pitch, std::atan2(-R.m[0][1], R.m[1][1])};
-  }
-  return {std::atan2(R.m[2][1], R.m[2][2]), pitch, std::atan2(R.m[1][0], R.m[0][0])};
+  const Rpy<double> r = rpyOf(R);
+  return {r.roll, r.pitch, r.yaw};
 }
 
 }  // namespace ik6r::urdf

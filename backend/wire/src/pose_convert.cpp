@@ -72,42 +72,10 @@ Mat3<double> nearestRotation(const Mat3<double>& R) noexcept {
   return fromEigen(u * svd.matrixV().transpose());
 }
 
-Mat3<double> toRotation(const Quaternion& q) noexcept {
-  const Eigen::Quaterniond e(q.w, q.x, q.y, q.z);
-  return fromEigen(e.normalized().toRotationMatrix());
-}
-
-Mat3<double> toRotation(const Rpy& r) noexcept {
-  // Fixed axes X, Y, Z (REP 103): R = Rz(yaw) * Ry(pitch) * Rx(roll).
-  const Eigen::Matrix3d m = (Eigen::AngleAxisd(r.yaw, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(r.pitch, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(r.roll, Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
-  return fromEigen(m);
-}
-
-Quaternion toQuaternion(const Mat3<double>& R) noexcept {
-  Eigen::Quaterniond e(toEigen(R));
-  e.normalize();
-  if (e.w() < 0) e.coeffs() = -e.coeffs();
-  return {e.x(), e.y(), e.z(), e.w()};
-}
-
-Rpy toRpy(const Mat3<double>& R) noexcept {
-  // Inverse of Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2]. At pitch = +-pi/2 roll is
-  // folded into yaw (gimbal lock), which still reproduces R.
-  const double sp = -R.m[2][0];
-  const double pitch = std::atan2(sp, std::sqrt(R.m[0][0] * R.m[0][0] + R.m[1][0] * R.m[1][0]));
-  double roll, yaw;
-  if (std::fabs(sp) < 1.0 - 1e-12) {
-    roll = std::atan2(R.m[2][1], R.m[2][2]);
-    yaw = std::atan2(R.m[1][0], R.m[0][0]);
-  } else {
-    roll = 0.0;
-    yaw = std::atan2(-R.m[0][1], R.m[1][1]);
-  }
-  return {roll, pitch, yaw};
-}
+Mat3<double> toRotation(const Quaternion& q) noexcept { return rotationOf(q); }
+Mat3<double> toRotation(const Rpy& r) noexcept { return rotationOf(r); }
+Quaternion toQuaternion(const Mat3<double>& R) noexcept { return quaternionOf(R); }
+Rpy toRpy(const Mat3<double>& R) noexcept { return rpyOf(R); }
 
 Manipulability manipulability(const BasicArm<double>& arm, const Joints<double>& q) noexcept {
   // Geometric Jacobian from the joint frames: joint 1 turns about z0, 2 and 3 about the y

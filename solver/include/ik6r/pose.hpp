@@ -59,4 +59,67 @@ inline bool isRotation(const Mat3<S>& R, S tol) noexcept {
   return ok && dot(c0, cross(c1, c2)) > S(0);
 }
 
+// Rotation forms at the interfaces, one owner: a unit quaternion (x, y, z, w) and roll-pitch-yaw
+// about fixed X, Y, Z (REP 103: R = Rz(yaw) Ry(pitch) Rx(roll)). The arm files, the wire, the
+// CLI and the URDF import all convert through these.
+template <class S>
+struct Quaternion {
+  S x{0}, y{0}, z{0}, w{1};
+};
+template <class S>
+struct Rpy {
+  S roll{0}, pitch{0}, yaw{0};  // rad
+};
+
+// How far from 1 a given quaternion's norm may be (6 decimals written by hand pass).
+inline constexpr double kQuaternionNormTolerance = 1e-6;
+
+// q need not be normalised exactly: it is here.
+template <class S>
+inline Mat3<S> rotationOf(Quaternion<S> q) noexcept {
+  const S n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  const S x = q.x / n, y = q.y / n, z = q.z / n, w = q.w / n;
+  return Mat3<S>{{{S(1) - S(2) * (y * y + z * z), S(2) * (x * y - z * w), S(2) * (x * z + y * w)},
+                  {S(2) * (x * y + z * w), S(1) - S(2) * (x * x + z * z), S(2) * (y * z - x * w)},
+                  {S(2) * (x * z - y * w), S(2) * (y * z + x * w), S(1) - S(2) * (x * x + y * y)}}};
+}
+
+// The unit quaternion of a rotation, w >= 0 (Shepperd: the largest of w, x, y, z first).
+template <class S>
+inline Quaternion<S> quaternionOf(const Mat3<S>& R) noexcept {
+  const auto& m = R.m;
+  const S tr = m[0][0] + m[1][1] + m[2][2];
+  Quaternion<S> q;
+  if (tr > S(0)) {
+    const S s = std::sqrt(tr + S(1)) * S(2);
+    q = {(m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s, s / S(4)};
+  } else if (m[0][0] > m[1][1] && m[0][0] > m[2][2]) {
+    const S s = std::sqrt(S(1) + m[0][0] - m[1][1] - m[2][2]) * S(2);
+    q = {s / S(4), (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s, (m[2][1] - m[1][2]) / s};
+  } else if (m[1][1] > m[2][2]) {
+    const S s = std::sqrt(S(1) + m[1][1] - m[0][0] - m[2][2]) * S(2);
+    q = {(m[0][1] + m[1][0]) / s, s / S(4), (m[1][2] + m[2][1]) / s, (m[0][2] - m[2][0]) / s};
+  } else {
+    const S s = std::sqrt(S(1) + m[2][2] - m[0][0] - m[1][1]) * S(2);
+    q = {(m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, s / S(4), (m[1][0] - m[0][1]) / s};
+  }
+  const S n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w) * (q.w < S(0) ? S(-1) : S(1));
+  return {q.x / n, q.y / n, q.z / n, q.w / n};
+}
+
+template <class S>
+inline Mat3<S> rotationOf(const Rpy<S>& r) noexcept {
+  return rotZ(r.yaw) * rotY(r.pitch) * rotX(r.roll);
+}
+
+// Pitch in [-pi/2, pi/2]; at pitch = +-pi/2 (gimbal lock) roll is folded into yaw, which still
+// reproduces R.
+template <class S>
+inline Rpy<S> rpyOf(const Mat3<S>& R) noexcept {
+  const S sp = -R.m[2][0];
+  const S pitch = std::atan2(sp, std::sqrt(R.m[0][0] * R.m[0][0] + R.m[1][0] * R.m[1][0]));
+  if (std::fabs(sp) < S(1) - S(1e-12)) return {std::atan2(R.m[2][1], R.m[2][2]), pitch, std::atan2(R.m[1][0], R.m[0][0])};
+  return {S(0), pitch, std::atan2(-R.m[0][1], R.m[1][1])};
+}
+
 }  // namespace ik6r

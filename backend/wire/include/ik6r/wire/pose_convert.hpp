@@ -11,14 +11,9 @@
 
 namespace ik6r::server {
 
-struct Quaternion {
-  double x = 0, y = 0, z = 0, w = 1;
-};
-struct Rpy {
-  double roll = 0, pitch = 0, yaw = 0;  // rad, R = Rz(yaw) Ry(pitch) Rx(roll) (REP 103)
-};
-
-inline constexpr double kQuaternionNormTolerance = 1e-6;
+// The rotation forms and their conversions are the solver's (pose.hpp); kQuaternionNormTolerance too.
+using Quaternion = ::ik6r::Quaternion<double>;
+using Rpy = ::ik6r::Rpy<double>;  // rad, R = Rz(yaw) Ry(pitch) Rx(roll) (REP 103)
 // max |R^T R - I| a given matrix may have. A rotation written with 6 decimals (entries off by
 // up to 5e-7) is off by up to about 3e-6 there; 1e-5 takes it, while a shear or a scale that
 // is a real mistake (2 I, a 1 % stretch) stays far outside.
