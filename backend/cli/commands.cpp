@@ -22,6 +22,7 @@
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
 #include "ik6r/paper_protocol.hpp"
+#include "ik6r/slot_names.hpp"
 #include "ik6r/urdf/urdf_arm.hpp"
 #include "ik6r/wire/pose_convert.hpp"
 
@@ -126,21 +127,10 @@ Options<double> loadOptions(Args& args) {
   return o;
 }
 
-const char* branchName(int index, int which) {
-  static const char* names[3][2] = {{"front", "back"}, {"up", "down"}, {"noflip", "flip"}};
-  const int bit = which == 0 ? slotShoulder(index) : which == 1 ? slotElbow(index) : slotWrist(index);
-  return names[which][bit];
-}
-
 std::vector<std::string> flagNames(std::uint16_t f) {
   std::vector<std::string> r;
-  const std::pair<std::uint16_t, const char*> names[] = {
-      {kNearShoulderSingularity, "near_shoulder_singularity"}, {kNearElbowSingularity, "near_elbow_singularity"},
-      {kNearWristSingularity, "near_wrist_singularity"},       {kShoulderSingular, "shoulder_singular"},
-      {kElbowSingular, "elbow_singular"},                      {kWristSingular, "wrist_singular"},
-      {kApproximate, "approximate"},                           {kOutsideFoldLimit, "outside_fold_limit"}};
-  for (const auto& [bit, name] : names)
-    if (f & bit) r.emplace_back(name);
+  for (const SlotFlagName& n : kSlotFlagNames)
+    if (f & n.flag) r.emplace_back(n.name);
   return r;
 }
 
@@ -275,7 +265,7 @@ int runIk(int argc, char** argv) {
           if (s.limit_mask & (1u << k)) reasons.push_back("JOINT_LIMIT:j" + std::to_string(k + 1));
         if (s.status == Status::approximate || s.status == Status::unreachable) reasons.push_back("UNREACHABLE");
         slots.push_back({{"index", i},
-                         {"branch", {{"shoulder", branchName(i, 0)}, {"elbow", branchName(i, 1)}, {"wrist", branchName(i, 2)}}},
+                         {"branch", {{"shoulder", branchName(i, BranchPart::shoulder)}, {"elbow", branchName(i, BranchPart::elbow)}, {"wrist", branchName(i, BranchPart::wrist)}}},
                          {"valid", s.valid()},
                          {"status", to_string(s.status)},
                          {"reasons", reasons},
@@ -296,8 +286,8 @@ int runIk(int argc, char** argv) {
         for (const auto& f : flagNames(s.flags)) flags += (flags.empty() ? "" : ",") + f;
         for (int k = 0; k < 6; ++k)
           if (s.limit_mask & (1u << k)) flags += (flags.empty() ? "limit:j" : ",limit:j") + std::to_string(k + 1);
-        std::printf("%-4d %-8s %-5s %-6s %-12s %12.9f %12.9f %12.9f %12.9f %12.9f %12.9f  %s\n", i, branchName(i, 0),
-                    branchName(i, 1), branchName(i, 2), to_string(s.status), s.q[0], s.q[1], s.q[2], s.q[3], s.q[4], s.q[5],
+        std::printf("%-4d %-8s %-5s %-6s %-12s %12.9f %12.9f %12.9f %12.9f %12.9f %12.9f  %s\n", i, branchName(i, BranchPart::shoulder),
+                    branchName(i, BranchPart::elbow), branchName(i, BranchPart::wrist), to_string(s.status), s.q[0], s.q[1], s.q[2], s.q[3], s.q[4], s.q[5],
                     flags.c_str());
       }
       if (best.index >= 0)
