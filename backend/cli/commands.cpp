@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "args.hpp"
 #include "batch_command.hpp"
 #include "reachability_command.hpp"
 #include "ik6r/arm_description.hpp"
@@ -30,102 +31,6 @@ namespace ik6r::cli {
 namespace {
 
 using nlohmann::json;
-
-// A usage or input error: reported as one stderr line, exit code 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// Minimal flag reader: flags with a fixed count of values, plus positionals.
-class Args {
- public:
-  Args(int argc, char** argv) : args_(argv + 1, argv + argc) {}
-
-  bool flag(const std::string& name) {
-    for (std::size_t i = 0; i < args_.size(); ++i)
-      if (args_[i] == name) {
-        args_.erase(args_.begin() + static_cast<std::ptrdiff_t>(i));
-        return true;
-      }
-    return false;
-  }
-  std::optional<std::vector<std::string>> values(const std::string& name, std::size_t count) {
-    for (std::size_t i = 0; i < args_.size(); ++i) {
-      if (args_[i] != name) continue;
-      if (i + count >= args_.size()) throw UsageError(name + " needs " + std::to_string(count) + " value(s)");
-      std::vector<std::string> v(args_.begin() + static_cast<std::ptrdiff_t>(i + 1),
-                                 args_.begin() + static_cast<std::ptrdiff_t>(i + 1 + count));
-      args_.erase(args_.begin() + static_cast<std::ptrdiff_t>(i), args_.begin() + static_cast<std::ptrdiff_t>(i + 1 + count));
-      return v;
-    }
-    return std::nullopt;
-  }
-  std::optional<std::string> value(const std::string& name) {
-    auto v = values(name, 1);
-    if (!v) return std::nullopt;
-    return (*v)[0];
-  }
-  // Whatever is left must be positionals (no unknown flags).
-  std::vector<std::string> positionals() const {
-    for (const auto& a : args_)
-      if (a.size() > 1 && a[0] == '-' && !(std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))
-        throw UsageError("unknown option '" + a + "'");
-    return args_;
-  }
-
- private:
-  std::vector<std::string> args_;
-};
-
-double parseNumber(const std::string& text, const std::string& what) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE)
-    throw UsageError(what + ": '" + text + "' is not a number");
-  if (!std::isfinite(v)) throw UsageError(what + ": '" + text + "' is not finite");
-  return v;
-}
-
-std::vector<double> parseNumbers(const std::vector<std::string>& v, const std::string& what) {
-  std::vector<double> r;
-  for (std::size_t i = 0; i < v.size(); ++i) r.push_back(parseNumber(v[i], what + "[" + std::to_string(i) + "]"));
-  return r;
-}
-
-Variant parseVariant(const std::string& s) {
-  for (Variant v : paper::kVariants)
-    if (s == to_string(v)) return v;
-  throw UsageError("--variant: unknown variant '" + s + "' (implicit-1..3, explicit-1..3)");
-}
-
-// --arm A (a preset, an arm JSON or a .urdf; --base and --tip pick the URDF's chain), or
-// --from-urdf F, the same as --arm for a file that is a URDF whatever its name.
-ArmDescription loadArm(Args& args) {
-  urdf::ChainEnds ends;
-  ends.base = args.value("--base").value_or("");
-  ends.tip = args.value("--tip").value_or("");
-  const std::optional<std::string> from_urdf = args.value("--from-urdf");
-  const std::optional<std::string> arm = args.value("--arm");
-  if (from_urdf && arm) throw UsageError("--from-urdf: give either --arm or --from-urdf");
-  try {
-    if (from_urdf) return urdf::loadUrdfFile(*from_urdf, ends);
-    if ((!ends.base.empty() || !ends.tip.empty()) && !(arm && arm->size() > 5 && arm->substr(arm->size() - 5) == ".urdf"))
-      throw UsageError("--base/--tip: only for an arm given as a URDF");
-    return urdf::loadArm(arm.value_or("paper"), ends);
-  } catch (const UsageError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw UsageError(std::string(from_urdf ? "--from-urdf: " : "--arm: ") + e.what());
-  }
-}
-
-Options<double> loadOptions(Args& args) {
-  Options<double> o;
-  if (auto v = args.value("--variant")) o.variant = parseVariant(*v);
-  if (args.flag("--no-limits")) o.check_limits = false;
-  return o;
-}
 
 std::vector<std::string> flagNames(std::uint16_t f) {
   std::vector<std::string> r;
@@ -191,19 +96,6 @@ void printPoseTable(const Pose<double>& p) {
   std::printf("rpy         roll %.9f  pitch %.9f  yaw %.9f  (rad)\n", r.roll, r.pitch, r.yaw);
   std::printf("matrix      [%.9f %.9f %.9f; %.9f %.9f %.9f; %.9f %.9f %.9f]\n", p.R.m[0][0], p.R.m[0][1], p.R.m[0][2],
               p.R.m[1][0], p.R.m[1][1], p.R.m[1][2], p.R.m[2][0], p.R.m[2][1], p.R.m[2][2]);
-}
-
-template <class F>
-int guarded(const char* command, F&& body) {
-  try {
-    return body();
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "ik6r %s: %s\n", command, e.what());
-    return kExitUsage;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ik6r %s: %s\n", command, e.what());
-    return kExitFailure;
-  }
 }
 
 }  // namespace
@@ -328,122 +220,6 @@ int runBatch(int argc, char** argv) {
     } catch (const BatchInputError& e) {
       throw UsageError(e.what());
     }
-  });
-}
-
-namespace {
-
-constexpr std::size_t kPaperChunk = 1024;
-
-template <class S>
-void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const char* scalar, bool strict) {
-  const BasicArm<S> arm = d.arm.template cast<S>();
-  std::vector<Joints<S>> joints(n);
-  std::vector<Pose<S>> poses(n);
-  paper::Rng rng(seed);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Joints<double> q = paper::randomJoints(rng);
-    for (std::size_t k = 0; k < 6; ++k) joints[i][k] = static_cast<S>(q[k]);
-    poses[i] = forward(arm, joints[i]);
-  }
-  std::vector<S> max_errors(n);
-  char buf[2048];
-  for (Variant v : paper::kVariants) {
-    const Options<S> opt = paper::protocolOptions<S>(v, !strict);
-    paper::Summary<S> s;
-    s.max_errors = max_errors.data();
-    s.capacity = n;
-    for (std::size_t i = 0; i < n; ++i) s.add(paper::evaluate(arm, joints[i], opt));
-    // Time IK + selection alone, as the paper's Table 4 does: all 8 slots through the batch API
-    // (the single call's bits, ik6r/batch.hpp), in chunks, on one core, then eq. 49's pick.
-    volatile S sink = S(0);
-    std::vector<Solutions<S>> all(kPaperChunk);
-    const auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < n; i += kPaperChunk) {
-      const std::size_t m = n - i < kPaperChunk ? n - i : kPaperChunk;
-      inverseBatch(arm, poses.data() + i, joints.data() + i, m, all.data(), opt);
-      for (std::size_t k = 0; k < m; ++k) sink = sink + nearestOf(all[k], joints[i + k]).solution.q[0];
-    }
-    const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
-    double pct[8];
-    paper::percentiles(max_errors.data(), n, pct);
-    paper::formatVariant(buf, sizeof buf, scalar, v, pct, s.meanError(), static_cast<double>(s.worst_position),
-                         static_cast<double>(s.worst_rotation), s.count, s.unsolved, s.non_finite, ns, "ns");
-    std::fputs(buf, stdout);
-  }
-}
-
-// The floor under a tail: the same S poses solved in the wider type W (x87 long double for
-// double, double for float), nearest to the same joints. What this still misses, no solver in S
-// can recover: it is the conditioning of the pose after its rounding, not the solver's.
-template <class S, class W>
-void paperFloor(const ArmDescription& d, std::size_t n, std::uint64_t seed, const char* scalar, const char* wide,
-                bool strict) {
-  const BasicArm<S> arm = d.arm.template cast<S>();
-  const BasicArm<W> wide_arm = d.arm.template cast<W>();
-  Options<W> opt = paper::protocolOptions<W>(Variant::explicit_2, !strict);
-  // The poses are only as exact as S: a stretched or folded arm may land outside by S's rounding.
-  opt.reach_tolerance = static_cast<W>(paper::protocolOptions<S>(Variant::explicit_2, !strict).reach_tolerance);
-  std::vector<double> max_errors(n);
-  double sum = 0;
-  paper::Rng rng(seed);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Joints<double> q = paper::randomJoints(rng);
-    Joints<S> qs{};
-    Joints<W> qw{};
-    for (std::size_t k = 0; k < 6; ++k) {
-      qs[k] = static_cast<S>(q[k]);
-      qw[k] = static_cast<W>(qs[k]);
-    }
-    const Pose<W> pose = forward(arm, qs).template cast<W>();
-    const Nearest<W> best = nearestOf(inverse(wide_arm, pose, qw, opt), qw);
-    double worst = 0;
-    for (std::size_t k = 0; k < 6; ++k) {
-      const double e = static_cast<double>(std::fabs(wrapToPi(best.solution.q[k] - qw[k])));
-      sum += e;
-      worst = std::max(worst, e);
-    }
-    max_errors[i] = worst;
-  }
-  double pct[8];
-  paper::percentiles(max_errors.data(), n, pct);
-  std::printf("FLOOR scalar=%s solved_in=%s variant=explicit-2 samples=%zu mean=%.3e p50=%.3e p99=%.3e p100=%.3e"
-              "  (the %s poses solved in %s: the part of the error that is the pose's rounding)\n",
-              scalar, wide, n, sum / (6.0 * static_cast<double>(n)), pct[3], pct[6], pct[7], scalar, wide);
-}
-
-}  // namespace
-
-int runPaperTable(int argc, char** argv) {
-  return guarded("paper-table", [&] {
-    Args args(argc, argv);
-    const ArmDescription d = loadArm(args);
-    std::size_t n = 100000;
-    std::uint64_t seed = 1;
-    if (auto v = args.value("--samples")) {
-      const double x = parseNumber(*v, "--samples");
-      if (x < 1 || x > 1e8 || x != std::floor(x)) throw UsageError("--samples: must be an integer 1..1e8");
-      n = static_cast<std::size_t>(x);
-    }
-    if (auto v = args.value("--seed")) {
-      const double x = parseNumber(*v, "--seed");
-      if (x < 0 || x != std::floor(x) || x > 9e15) throw UsageError("--seed: must be a non-negative integer");
-      seed = static_cast<std::uint64_t>(x);
-    }
-    const bool only_double = args.flag("--double-only");
-    const bool strict = args.flag("--strict-paper");
-    const bool floor = args.flag("--floor");
-    if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
-    char buf[512];
-    paper::formatHeader(buf, sizeof buf, n, seed);
-    std::fputs(buf, stdout);
-    paperRun<double>(d, n, seed, "double", strict);
-    if (floor) paperFloor<double, long double>(d, n, seed, "double", "long-double", strict);
-    if (!only_double) {
-      paperRun<float>(d, n, seed, "float", strict);
-      if (floor) paperFloor<float, double>(d, n, seed, "float", "double", strict);
-    }
-    return kExitOk;
   });
 }
 
