@@ -450,9 +450,9 @@ IK6R_BATCH_INLINE void solveBlock(const BasicArm<S>& arm, const Options<S>& opt,
 template <class S>
 IK6R_BATCH_INLINE void gather(const BatchJob<S>& job, std::size_t base, int count, BlockIn<S>& in) noexcept {
   constexpr int W = Isa<S>::W;
-  if constexpr (Isa<S>::kTransposes && sizeof(Pose<S>) == 12 * sizeof(S) && sizeof(Joints<S>) == 6 * sizeof(S) && W == 4) {
-    // A pose is 12 values in a row (R by rows, then p), a seed 6: three and one and a half
-    // 4 x 4 transposes.
+  if constexpr (Isa<S>::kTransposes && sizeof(Pose<S>) == 12 * sizeof(S) && sizeof(Joints<S>) == 6 * sizeof(S)) {
+    // A pose is 12 values in a row (R by rows, then p), a seed 6: transposed into lanes in
+    // registers (batch_avx2.cpp).
     static const Joints<S> zero{};
     const S* pose[W];
     const S* seed[W];
@@ -461,25 +461,11 @@ IK6R_BATCH_INLINE void gather(const BatchJob<S>& job, std::size_t base, int coun
       pose[l] = &job.poses[i].R.m[0][0];
       seed[l] = job.seeds ? job.seeds[i].data() : zero.data();
     }
-    typename Isa<S>::V c[4];
-    for (int part = 0; part < 3; ++part) {
-      const S* rows[W];
-      for (int l = 0; l < W; ++l) rows[l] = pose[l] + 4 * part;
-      Isa<S>::load4(rows, c);
-      for (int k = 0; k < 4; ++k) {
-        const int v = 4 * part + k;
-        if (v < 9) in.R[v / 3][v % 3] = c[k];
-        else in.p[v - 9] = c[k];
-      }
-    }
-    Isa<S>::load4(seed, c);
-    for (int k = 0; k < 4; ++k) in.cur[k] = c[k];
-    const S* rows[W];
-    for (int l = 0; l < W; ++l) rows[l] = seed[l] + 4;
-    typename Isa<S>::V c2[2];
-    Isa<S>::load2(rows, c2);
-    in.cur[4] = c2[0];
-    in.cur[5] = c2[1];
+    typename Isa<S>::V c[12];
+    Isa<S>::loadRows12(pose, c);
+    for (int v = 0; v < 9; ++v) in.R[v / 3][v % 3] = c[v];
+    for (int v = 0; v < 3; ++v) in.p[v] = c[9 + v];
+    Isa<S>::loadRows6(seed, in.cur);
     return;
   }
   // Lane by lane into scalars, then into vectors: the compiler turns the pair into inserts.
@@ -508,13 +494,17 @@ IK6R_BATCH_INLINE int rankOf(int status) noexcept {
                                                              : 3;
 }
 
-// All lanes' Solutions of a block at once, where the slot is ten 8-byte words (double): the
-// joints, status/flags/limit_mask packed in one word (the padding written as zero), the three
-// distances; each slot of each lane then takes three stores.
+// All lanes' Solutions of a block at once: a slot is ten 8-byte words (double: the joints,
+// status/flags/limit_mask packed in one word with the padding as zero, the three distances)
+// or eleven 4-byte ones (float: the joints, status/flags, limit_mask, the distances), written
+// row by row from registers (batch_avx2.cpp's storeSlot).
 template <class S>
-constexpr bool kSlotWords = std::is_same_v<S, double> && sizeof(Slot<S>) == 80 && offsetof(Slot<S>, status) == 48 &&
-                            offsetof(Slot<S>, flags) == 50 && offsetof(Slot<S>, limit_mask) == 52 &&
-                            offsetof(Slot<S>, distance) == 56 && sizeof(SingularityDistance<S>) == 24;
+constexpr bool kSlotWords =
+    (std::is_same_v<S, double> && sizeof(Slot<S>) == 80 && offsetof(Slot<S>, status) == 48 && offsetof(Slot<S>, flags) == 50 &&
+     offsetof(Slot<S>, limit_mask) == 52 && offsetof(Slot<S>, distance) == 56 && sizeof(SingularityDistance<S>) == 24) ||
+    (std::is_same_v<S, float> && sizeof(Slot<S>) == 44 && offsetof(Slot<S>, status) == 24 && offsetof(Slot<S>, flags) == 26 &&
+     offsetof(Slot<S>, limit_mask) == 28 && offsetof(Slot<S>, distance) == 32 && sizeof(SingularityDistance<S>) == 12 &&
+     offsetof(Solutions<S>, status) == 8 * sizeof(Slot<S>));
 
 template <class S, bool kFull>
 IK6R_BATCH_INLINE void writeSolutionsBlock(const Block<S>& b, Solutions<S>* out, int count) noexcept {
@@ -525,18 +515,18 @@ IK6R_BATCH_INLINE void writeSolutionsBlock(const Block<S>& b, Solutions<S>* out,
   S* lane[W];
   for (int l = 0; l < W; ++l) lane[l] = reinterpret_cast<S*>(&out[kFull || l < count ? l : 0].slot[0]);
   for (std::size_t k = 0; k < 8; ++k) {
-    S* r0[W];
-    S* r4[W];
-    S* r8[W];
-    for (int l = 0; l < W; ++l) {
-      r0[l] = lane[l] + kWords * k;
-      r4[l] = r0[l] + 4;
-      r8[l] = r0[l] + 8;
+    S* rows[W];
+    for (int l = 0; l < W; ++l) rows[l] = lane[l] + kWords * k;
+    if constexpr (std::is_same_v<S, double>) {
+      const M word = b.status[k] | (b.flags[k >> 1] << 16) | (b.mask[k] << 32);
+      Isa<S>::template storeSlot<kFull>(b.q[k][0], b.q[k][1], b.q[k][2], b.q[k][3], b.q[k][4], b.q[k][5], (V)word, b.sd,
+                                        b.dist[k >> 2], b.sin5[k >> 1], rows, count);
+    } else {
+      const M word = b.status[k] | (b.flags[k >> 1] << 16);
+      const V words[11] = {b.q[k][0], b.q[k][1], b.q[k][2], b.q[k][3], b.q[k][4],     b.q[k][5],
+                           (V)word,   (V)b.mask[k], b.sd,   b.dist[k >> 2], b.sin5[k >> 1]};
+      Isa<S>::template storeSlot<kFull>(words, rows, count);  // its 12th word lands on the next slot's (or the status), written after
     }
-    const M word = b.status[k] | (b.flags[k >> 1] << 16) | (b.mask[k] << 32);
-    Isa<S>::template store4<kFull>(b.q[k][0], b.q[k][1], b.q[k][2], b.q[k][3], r0, count);
-    Isa<S>::template store4<kFull>(b.q[k][4], b.q[k][5], (V)word, b.sd, r4, count);
-    Isa<S>::template store2<kFull>(b.dist[k >> 2], b.sin5[k >> 1], r8, count);
   }
   // The best status (rank is the value for the four a lane holds) and the larger margin.
   M best = b.status[0];
@@ -547,6 +537,22 @@ IK6R_BATCH_INLINE void writeSolutionsBlock(const Block<S>& b, Solutions<S>* out,
     out[l].status = static_cast<Status>(best[l]);
     out[l].workspace_margin = margin[l];
   }
+}
+
+// SlotArrays of a block: each slot's 6 joints a row (q[(8 i + k) * 6 + j]), from registers.
+template <class S, bool kFull>
+IK6R_BATCH_INLINE void writeArraysBlock(const Block<S>& b, SlotArrays<S> out, std::size_t base, int count) noexcept {
+  constexpr int W = Isa<S>::W;
+  for (std::size_t k = 0; k < 8; ++k) {
+    S* rows[W];
+    for (int l = 0; l < W; ++l) rows[l] = out.q + (8 * (base + static_cast<std::size_t>(kFull || l < count ? l : 0)) + k) * 6;
+    Isa<S>::template storeRows6<kFull>(b.q[k], rows, count);
+  }
+  if (out.status)
+    for (int l = 0; l < W; ++l) {
+      if (!kFull && l >= count) break;
+      for (std::size_t k = 0; k < 8; ++k) out.status[8 * (base + static_cast<std::size_t>(l)) + k] = static_cast<Status>(b.status[k][l]);
+    }
 }
 
 template <class S>
@@ -672,13 +678,22 @@ std::size_t run(const BatchJob<S>& job, std::uint16_t* fallback) noexcept {
     M index{};
     if (job.sink == BatchSink::nearest) index = pickNearest(b, in);
     const unsigned solved_bits = Isa<S>::bits(solved);
-    if constexpr (Isa<S>::kTransposes && kSlotWords<S>) {
-      if (job.sink == BatchSink::solutions) {
+    if constexpr (Isa<S>::kTransposes) {
+      if ((job.sink == BatchSink::solutions && kSlotWords<S>) || job.sink == BatchSink::arrays) {
         // Every lane at once (a lane left to the single call is overwritten there).
-        if (count == Isa<S>::W)
-          writeSolutionsBlock<S, true>(b, job.solutions + base, count);
-        else
-          writeSolutionsBlock<S, false>(b, job.solutions + base, count);
+        const bool full = count == Isa<S>::W;
+        if (job.sink == BatchSink::solutions) {
+          if constexpr (kSlotWords<S>) {
+            if (full)
+              writeSolutionsBlock<S, true>(b, job.solutions + base, count);
+            else
+              writeSolutionsBlock<S, false>(b, job.solutions + base, count);
+          }
+        } else if (full) {
+          writeArraysBlock<S, true>(b, job.arrays, base, count);
+        } else {
+          writeArraysBlock<S, false>(b, job.arrays, base, count);
+        }
         for (int l = 0; l < count; ++l)
           if (!(solved_bits >> l & 1u)) fallback[left++] = static_cast<std::uint16_t>(base + static_cast<std::size_t>(l));
         continue;
