@@ -4,4 +4,5 @@ set(IK6R_SOLVER_PORTABLE_SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/src/forward.cpp
     ${CMAKE_CURRENT_LIST_DIR}/src/inverse.cpp
     ${CMAKE_CURRENT_LIST_DIR}/src/inverse_lanes.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/src/atan2_batch.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/src/atan2_batch.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/src/sp_fpu.cpp)

@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#ifdef IK6R_SOLVER_ATAN2F_POLY
+#include "atan2f_poly.hpp"  // the firmware's single-precision FPU (firmware/target/CMakeLists.txt)
+#endif
+
 namespace ik6r::detail {
 
 #ifdef IK6R_SOLVER_SLEEF
@@ -24,7 +28,11 @@ void atan2Batch(const float* y, const float* x, float* out, int n) noexcept {
 #ifdef IK6R_SOLVER_SLEEF
   if (kHaveAvx2) return atan2BatchSleefAvx2(y, x, out, n);
 #endif
+#ifdef IK6R_SOLVER_ATAN2F_POLY
+  for (int i = 0; i < n; ++i) out[i] = atan2fPoly(y[i], x[i]);
+#else
   for (int i = 0; i < n; ++i) out[i] = std::atan2(y[i], x[i]);
+#endif
 }
 
 #ifdef IK6R_SOLVER_EXTENDED

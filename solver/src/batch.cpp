@@ -83,8 +83,9 @@ template <class S>
 void run(BatchJob<S> job, BatchPath requested) noexcept {
   const std::size_t n = job.n;
   BatchPath path = resolve(requested);
-  // The lanes are explicit-2's; simd = false asks for the portable path, as in a single call.
-  if (job.options->variant != Variant::explicit_2 || !job.options->simd) path = BatchPath::portable;
+  // The lanes are explicit-2's; simd = false asks for the portable path, as in a single call, and
+  // so does sp_fpu (the single call's path for a single-precision FPU, ik6r/sp_fpu.hpp).
+  if (job.options->variant != Variant::explicit_2 || !job.options->simd || job.options->sp_fpu) path = BatchPath::portable;
   const Pose<S>& tool = job.arm->tool;
   job.plain_tool = tool.p.x == S(0) && tool.p.y == S(0) && tool.p.z == S(0) && tool.R.m[0][0] == S(1) &&
                    tool.R.m[1][1] == S(1) && tool.R.m[2][2] == S(1);  // as prepareGoal

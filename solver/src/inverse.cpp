@@ -11,8 +11,10 @@
 #include <type_traits>
 
 #include "atan2_batch.hpp"
+#include "ik6r/sp_fpu.hpp"
 #include "inverse_common.hpp"
 #include "inverse_lanes.hpp"
+#include "sp_fpu_internal.hpp"
 
 namespace ik6r {
 namespace {
@@ -437,9 +439,10 @@ bool wrapLanes(const S* phi, S dir, S off, S ref, S* q) noexcept {
   const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
   for (int k = 0; k < 8; ++k) {
     S a = dir * (phi[k] - off) - ref;
-    if (a > S(3) * pi || a < S(-3) * pi) return false;
-    a = a > pi ? a - two_pi : a;
-    a = a <= -pi ? a + two_pi : a;
+    const S magnitude = std::fabs(a);
+    if (magnitude > S(3) * pi) return false;
+    // a > pi: a - 2 pi; a <= -pi: a + 2 pi, which is a - (-2 pi): the same roundings.
+    if (magnitude > pi || a == -pi) a -= std::copysign(two_pi, a);
     q[k] = ref + a;
   }
   return true;
@@ -629,12 +632,12 @@ Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& curr
 
 }  // namespace
 
+namespace {
+
+// inverse() into `out`: both paths below write every field; the early returns write them here.
 template <class S>
-Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
-                     const Options<S>& opt) noexcept {
-  // Both paths below write every field; the early returns write them here, in place (a zeroed
-  // temporary would be 656 bytes of a microcontroller's stack).
-  Solutions<S> out{Unfilled{}};
+__attribute__((always_inline)) inline void inverseInto(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
+                                           const Options<S>& opt, Solutions<S>& out) noexcept {
   const auto reject = [&out](Status why) {
     for (auto& s : out.slot) {
       s.q = Joints<S>{};
@@ -648,15 +651,15 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
   };
   if (!finiteJoints(current)) {
     reject(Status::invalid_seed);
-    return out;
+    return;
   }
   Goal<S> g;
   if (!prepareGoal(arm, pose, g)) {
     reject(Status::invalid_pose);
-    return out;
+    return;
   }
   if constexpr (kLanes<S>)
-    if (opt.simd && inverseLanes(arm, g, current, opt, out)) return out;
+    if (opt.simd && inverseLanes(arm, g, current, opt, out)) return;
   // Subgroups 1 and 2: one batch of atan2 for phi1, both shoulders' beta2, alpha2, phi2-phi3.
   Shoulder<S> sh;
   Elbow<S> el[2];
@@ -682,7 +685,37 @@ Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S
   out.status = Status::unreachable;
   for (const auto& s : out.slot)
     if (rank(s.status) < rank(out.status)) out.status = s.status;
+}
+
+// Not inlined into inverse<double>, so that the path for a single-precision FPU
+// (Options::sp_fpu) does not carry this frame on a microcontroller's stack.
+__attribute__((noinline)) void inverseIntoDouble(const BasicArm<double>& arm, const Pose<double>& pose,
+                                                 const Joints<double>& current, const Options<double>& opt,
+                                                 Solutions<double>& out) noexcept {
+  inverseInto(arm, pose, current, opt, out);
+}
+
+}  // namespace
+
+template <class S>
+Solutions<S> inverse(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
+                     const Options<S>& opt) noexcept {
+  // Written in place (a zeroed temporary would be 656 bytes of a microcontroller's stack).
+  Solutions<S> out{Unfilled{}};
+  if constexpr (std::is_same_v<S, double>) {
+    if (opt.sp_fpu)
+      detail::inverseSpFpuInto(arm, pose, current, opt, out);
+    else
+      inverseIntoDouble(arm, pose, current, opt, out);
+  } else {
+    inverseInto(arm, pose, current, opt, out);
+  }
   return out;
+}
+
+void detail::inversePortable(const BasicArm<double>& arm, const Pose<double>& pose, const Joints<double>& current,
+                             const Options<double>& opt, Solutions<double>& out) noexcept {
+  inverseIntoDouble(arm, pose, current, opt, out);
 }
 
 template <class S>
@@ -692,9 +725,12 @@ Nearest<S> nearestOf(const Solutions<S>& solutions, const Joints<S>& current) no
   return pick.result(solutions.status);
 }
 
+namespace {
+
+// nearest() itself; not inlined into nearest<double> for the same reason as inverseIntoDouble.
 template <class S>
-Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
-                   const Options<S>& opt) noexcept {
+__attribute__((always_inline)) inline Nearest<S> nearestPortable(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
+                                                     const Options<S>& opt) noexcept {
   const auto rejected = [](Status why) {
     Nearest<S> n{};
     n.status = n.solution.status = why;
@@ -772,6 +808,27 @@ Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>&
     }
   }
   return pick.result(opt.approximate ? Status::approximate : Status::unreachable);
+}
+
+__attribute__((noinline)) Nearest<double> nearestDouble(const BasicArm<double>& arm, const Pose<double>& pose,
+                                                        const Joints<double>& current, const Options<double>& opt) noexcept {
+  return nearestPortable(arm, pose, current, opt);
+}
+
+}  // namespace
+
+template <class S>
+Nearest<S> nearest(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
+                   const Options<S>& opt) noexcept {
+  if constexpr (std::is_same_v<S, double>)
+    return opt.sp_fpu ? nearestSpFpu(arm, pose, current, opt) : nearestDouble(arm, pose, current, opt);
+  else
+    return nearestPortable(arm, pose, current, opt);
+}
+
+Nearest<double> detail::nearestPortable(const BasicArm<double>& arm, const Pose<double>& pose, const Joints<double>& current,
+                                        const Options<double>& opt) noexcept {
+  return nearestDouble(arm, pose, current, opt);
 }
 
 template Solutions<float> inverse(const BasicArm<float>&, const Pose<float>&, const Joints<float>&, const Options<float>&) noexcept;

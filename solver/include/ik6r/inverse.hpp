@@ -69,6 +69,10 @@ struct Options {
   // same arithmetic, the same bits); false forces the subgroup-by-subgroup path that a
   // microcontroller runs, so the two can be compared.
   bool simd = true;
+  // double only: the path for a CPU whose FPU has single precision only (ik6r/sp_fpu.hpp):
+  // the same equations and decisions, atan2, sqrt and 1/x in fixed point, comparisons on the
+  // bits. Its slots agree with the default path's to rounding, at a fraction of the cost there.
+  bool sp_fpu = false;
 };
 
 // inverse() writes every field of every slot, so it builds its result from this tag and
