@@ -51,7 +51,7 @@ ExternalProject_Add(ik6r_firmware
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
   BUILD_BYPRODUCTS ${ik6r_firmware_dir}/ik6r-firmware.elf ${ik6r_firmware_dir}/ik6r-solver-float.elf
-                   ${ik6r_firmware_dir}/ik6r-solver-double.elf)
+                   ${ik6r_firmware_dir}/ik6r-solver-double.elf ${ik6r_firmware_dir}/ik6r-solver-dblsp.elf)
 
 # The host twin: the firmware's protocol steps on the build machine, for the comparison.
 add_executable(ik6r-firmware-host-twin host/paper_table_host.cpp)
@@ -67,15 +67,19 @@ if(IK6R_BUILD_TESTS)
   # Accuracy on target and equality with the host for the same seed.
   add_test(NAME firmware.paper_table
            COMMAND ${ik6r_firmware_check} --host-twin $<TARGET_FILE:ik6r-firmware-host-twin> --check accuracy)
-  # Deterministic cost (instructions under -icount), stack high-water mark and code size,
-  # against issue 7's targets (float explicit-2 nearest measures about 2,880 instructions per
-  # call, all 8 about 6,750); the test output prints MET/MISSED for each.
+  # Deterministic cost (instructions under -icount), stack high-water mark and code size. The
+  # ceilings hold what is measured (explicit-2, 300 poses: float nearest about 2,340
+  # instructions per call, all 8 about 4,900; dbl-sp, double on the single-precision FPU,
+  # about 16,600 and 30,800) against regressions; dbl-sp's are issue 21's targets. The test
+  # output prints MET/MISSED against issue 21's targets for each.
   add_test(NAME firmware.cost
            COMMAND ${ik6r_firmware_check} --check cost
-                   --max-float-nearest 3000 --max-float-inverse 8000 --max-stack 2048 --max-solver-text 12288
+                   --max-float-nearest 2600 --max-float-inverse 5500 --max-dblsp-nearest 25000
+                   --max-dblsp-inverse 50000 --max-stack 2048 --max-solver-text 12288
                    --size-tool ${IK6R_ARM_SIZE} --solver-library ${ik6r_firmware_dir}/libik6r_solver_m7.a
                    --size-map ${ik6r_firmware_dir}/ik6r-solver-float.map
-                   --size-map ${ik6r_firmware_dir}/ik6r-solver-double.map)
+                   --size-map ${ik6r_firmware_dir}/ik6r-solver-double.map
+                   --size-map ${ik6r_firmware_dir}/ik6r-solver-dblsp.map)
   # A bad command line is an error status, never a hang.
   add_test(NAME firmware.bad_arguments
            COMMAND ${ik6r_firmware_check} --check bad-arguments)

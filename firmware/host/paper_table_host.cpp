@@ -50,9 +50,13 @@ int main(int argc, char** argv) {
   std::vector<float> errors_float(static_cast<std::size_t>(samples));
   ik6r::firmware::writeTables<double>(write, no_cost, "not-timed", static_cast<std::size_t>(samples), seed,
                                       errors_double.data());
+  ik6r::firmware::writeTables<double>(write, no_cost, "not-timed", static_cast<std::size_t>(samples), seed,
+                                      errors_double.data(), ik6r::firmware::kSpFpuPath);
   ik6r::firmware::writeTables<float>(write, no_cost, "not-timed", static_cast<std::size_t>(samples), seed,
                                      errors_float.data());
-  for (const ik6r::Variant v : ik6r::paper::kVariants)
+  for (const ik6r::Variant v : ik6r::paper::kVariants) {
     ik6r::firmware::writeSolutions<double>(write, v, static_cast<std::size_t>(samples), seed);
+    ik6r::firmware::writeSolutions<double>(write, v, static_cast<std::size_t>(samples), seed, ik6r::firmware::kSpFpuPath);
+  }
   return 0;
 }

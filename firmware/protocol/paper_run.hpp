@@ -17,6 +17,26 @@ constexpr const char* scalarName<float>() noexcept { return "float"; }
 template <>
 constexpr const char* scalarName<double>() noexcept { return "double"; }
 
+// The paths the tables print: float, double (the plain solve: libgcc soft-float and the C
+// library's atan2/sqrt on a single-precision FPU) and dbl-sp (double through the path for a
+// single-precision FPU, Options<double>::sp_fpu, ik6r/sp_fpu.hpp).
+struct Path {
+  const char* label;
+  bool sp_fpu;
+};
+template <class S>
+constexpr Path plainPath() noexcept {
+  return Path{scalarName<S>(), false};
+}
+constexpr Path kSpFpuPath{"dbl-sp", true};
+
+template <class S>
+Options<S> pathOptions(Variant variant, const Path& path) noexcept {
+  Options<S> o = paper::protocolOptions<S>(variant);
+  o.sp_fpu = path.sp_fpu;
+  return o;
+}
+
 template <class S>
 Joints<S> toScalar(const Joints<double>& q) noexcept {
   Joints<S> r{};
@@ -36,9 +56,10 @@ struct VariantFigures {
 
 // `max_errors` must hold `samples` values.
 template <class S>
-VariantFigures runVariant(Variant variant, std::size_t samples, std::uint64_t seed, S* max_errors) noexcept {
+VariantFigures runVariant(Variant variant, std::size_t samples, std::uint64_t seed, S* max_errors,
+                          const Path& path = plainPath<S>()) noexcept {
   const BasicArm<S> arm = paperArm<S>();
-  const Options<S> options = paper::protocolOptions<S>(variant);
+  const Options<S> options = pathOptions<S>(variant, path);
   paper::Rng rng(seed);
   paper::Summary<S> summary;
   summary.max_errors = max_errors;
@@ -59,11 +80,11 @@ VariantFigures runVariant(Variant variant, std::size_t samples, std::uint64_t se
 // `cost(variant)` is the platform's per-call figure in `cost_unit`.
 template <class S, class Write, class Cost>
 void writeTables(Write& write, Cost& cost, const char* cost_unit, std::size_t samples, std::uint64_t seed,
-                 S* max_errors) noexcept {
+                 S* max_errors, const Path& path = plainPath<S>()) noexcept {
   char line[1024];
   for (const Variant v : paper::kVariants) {
-    const VariantFigures f = runVariant<S>(v, samples, seed, max_errors);
-    paper::formatVariant(line, sizeof line, scalarName<S>(), v, f.percentile, f.mean_error, f.worst_position,
+    const VariantFigures f = runVariant<S>(v, samples, seed, max_errors, path);
+    paper::formatVariant(line, sizeof line, path.label, v, f.percentile, f.mean_error, f.worst_position,
                          f.worst_rotation, f.samples, f.unsolved, f.non_finite, cost(v), cost_unit);
     write(line);
   }
@@ -73,9 +94,10 @@ void writeTables(Write& write, Cost& cost, const char* cost_unit, std::size_t sa
 // joints, as paper::evaluate picks it), printed with 17 significant digits so target and host
 // can be compared joint by joint, not only through their error statistics.
 template <class S, class Write>
-void writeSolutions(Write& write, Variant variant, std::size_t samples, std::uint64_t seed) noexcept {
+void writeSolutions(Write& write, Variant variant, std::size_t samples, std::uint64_t seed,
+                    const Path& path = plainPath<S>()) noexcept {
   const BasicArm<S> arm = paperArm<S>();
-  const Options<S> options = paper::protocolOptions<S>(variant);
+  const Options<S> options = pathOptions<S>(variant, path);
   paper::Rng rng(seed);
   char line[320];
   for (std::size_t j = 0; j < samples; ++j) {
@@ -83,7 +105,7 @@ void writeSolutions(Write& write, Variant variant, std::size_t samples, std::uin
     const Nearest<S> best = nearestOf(inverse(arm, forward(arm, q), q, options), q);
     const Joints<S>& r = best.solution.q;
     std::snprintf(line, sizeof line, "SOLUTION scalar=%s variant=%s sample=%zu index=%d q=%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                  scalarName<S>(), to_string(variant), j, best.index, static_cast<double>(r[0]),
+                  path.label, to_string(variant), j, best.index, static_cast<double>(r[0]),
                   static_cast<double>(r[1]), static_cast<double>(r[2]), static_cast<double>(r[3]),
                   static_cast<double>(r[4]), static_cast<double>(r[5]));
     write(line);

@@ -30,6 +30,9 @@ include(${IK6R_SOURCE_DIR}/solver/sources.cmake)
 add_library(ik6r_solver_m7 STATIC ${IK6R_SOLVER_PORTABLE_SOURCES})
 target_include_directories(ik6r_solver_m7 PUBLIC ${IK6R_SOURCE_DIR}/solver/include)
 target_compile_options(ik6r_solver_m7 PRIVATE -fno-math-errno -fstack-usage)
+# The float atan2 of the batches: a polynomial on the FPU (solver/src/atan2f_poly.hpp) instead of
+# the C library's atan2f (about 35 instructions a call instead of 100).
+target_compile_definitions(ik6r_solver_m7 PRIVATE IK6R_SOLVER_ATAN2F_POLY=1)
 ik6r_firmware_warnings(ik6r_solver_m7)
 
 # Start-up, semihosting and the board's cost clock, shared by both images.
@@ -50,7 +53,8 @@ endfunction()
 
 # The firmware: the paper's protocol, its cost and stack on target.
 ik6r_firmware_image(ik6r-firmware main.cpp)
-target_include_directories(ik6r-firmware PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../protocol)
+# solver/src for soft_double.hpp: the firmware prints what its kernels cost alone.
+target_include_directories(ik6r-firmware PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../protocol ${IK6R_SOURCE_DIR}/solver/src)
 target_compile_definitions(ik6r-firmware PRIVATE
   IK6R_FIRMWARE_SAMPLES=${IK6R_FIRMWARE_SAMPLES} IK6R_FIRMWARE_SEED=${IK6R_FIRMWARE_SEED})
 add_custom_command(TARGET ik6r-firmware POST_BUILD COMMAND ${CMAKE_SIZE} -t $<TARGET_FILE:ik6r_solver_m7> VERBATIM)
@@ -60,3 +64,5 @@ foreach(scalar float double)
   ik6r_firmware_image(ik6r-solver-${scalar} solver_probe.cpp)
   target_compile_definitions(ik6r-solver-${scalar} PRIVATE IK6R_PROBE_SCALAR=${scalar})
 endforeach()
+ik6r_firmware_image(ik6r-solver-dblsp solver_probe.cpp)
+target_compile_definitions(ik6r-solver-dblsp PRIVATE IK6R_PROBE_SCALAR=double IK6R_PROBE_SP_FPU=1)

@@ -1,6 +1,6 @@
 // The smallest application of the solver in one scalar (IK6R_PROBE_SCALAR: float or double):
 // FK, all 8 IK solutions and nearest, once, on the first pose of the paper protocol (seed 1,
-// explicit-2). Its link map shows how much code the solver and the libm functions it needs
+// explicit-2; ik6r-solver-dblsp.elf: double with Options::sp_fpu). Its link map shows how much code the solver and the libm functions it needs
 // add to a firmware (main.cpp links both scalars and is no measure of that), and
 // bench/firmware/profile.py traces it to see where the instructions of one call go.
 #include "ik6r/forward.hpp"
@@ -23,7 +23,10 @@ extern "C" int firmware_main() {
   const ik6r::Joints<double> generated = ik6r::paper::randomJoints(rng);
   ik6r::Joints<Scalar> q{};
   for (std::size_t i = 0; i < 6; ++i) q[i] = static_cast<Scalar>(generated[i]);
-  const ik6r::Options<Scalar> options = ik6r::paper::protocolOptions<Scalar>(ik6r::Variant::explicit_2);
+  ik6r::Options<Scalar> options = ik6r::paper::protocolOptions<Scalar>(ik6r::Variant::explicit_2);
+#ifdef IK6R_PROBE_SP_FPU
+  options.sp_fpu = true;  // double through the single-precision-FPU path (ik6r/sp_fpu.hpp)
+#endif
   const ik6r::Pose<Scalar> pose = ik6r::forward(arm, q);
   g_sink = ik6r::inverse(arm, pose, q, options).validCount();
   g_sink = ik6r::nearest(arm, pose, q, options).index;

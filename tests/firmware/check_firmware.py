@@ -2,9 +2,11 @@
 """Runs the Cortex-M7 firmware under qemu-system-arm (mps2-an500) and checks what it prints.
 
   --check accuracy      the paper protocol on target: float within the issue's bounds, no NaN,
-                        and double equal to the host twin (same seed) within 1e-15 mean error
+                        and double (both paths: the plain solve and dbl-sp, the single-precision-FPU
+                        path) equal to the host twin (same seed) within 1e-15 mean error
   --check cost          instructions per IK call (QEMU -icount: deterministic), stack
-                        high-water mark and solver code size against ceilings
+                        high-water mark and solver code size against ceilings, the kernel costs and
+                        Table 4 beside the paper's board
   --check bad-arguments a bad command line ends the firmware with status 2 and a message
 
 Instruction counts are not cycle counts (see firmware/README.md).
@@ -18,6 +20,9 @@ RESULT = re.compile(r"^RESULT (.*)$", re.M)
 COST = re.compile(r"^COST (.*)$", re.M)
 STACK = re.compile(r"^STACK (.*)$", re.M)
 SOLUTION = re.compile(r"^SOLUTION (.*)$", re.M)
+TABLE4 = re.compile(r"^TABLE4 (.*)$", re.M)
+KERNEL = re.compile(r"^KERNEL (\S+ \S+)", re.M)
+DOUBLE_PATHS = ("double", "dbl-sp")  # the scalars the host twin must match to 1e-15
 
 
 def fields(text):
@@ -82,22 +87,23 @@ def solutions(text):
 
 
 def compare_solutions(target, host, args, check):
-    """Joint by joint: the chosen double solutions of target and host for every sample."""
+    """Joint by joint: the chosen double solutions of target and host for every sample (both paths)."""
     variants = sorted({k[1] for k in host})
-    print("\ndouble, chosen solution target vs host: mean |dq| over all joints and samples, max |dq|, other slot")
-    for variant in variants:
-        diffs, other_slot, missing = [], 0, 0
-        for j in range(args.samples):
-            t, h = target.get(("double", variant, j)), host.get(("double", variant, j))
-            if t is None or h is None:
-                missing += 1
-                continue
-            other_slot += t[0] != h[0]
-            diffs.extend(abs(a - b) for a, b in zip(t[1], h[1]))
-        mean = sum(diffs) / len(diffs) if diffs else float("inf")
-        print(f"  {variant:10} mean {mean:.3e}  max {max(diffs, default=float('inf')):.3e}  other slot {other_slot}")
-        check.expect(missing == 0, f"double {variant}: a solution line for each of {args.samples} samples ({missing} missing)")
-        check.expect(mean <= 1e-15, f"double {variant}: target solutions equal the host's within 1e-15 mean ({mean:.2e})")
+    for scalar in DOUBLE_PATHS:
+        print(f"\n{scalar}, chosen solution target vs host: mean |dq| over all joints and samples, max |dq|, other slot")
+        for variant in variants:
+            diffs, other_slot, missing = [], 0, 0
+            for j in range(args.samples):
+                t, h = target.get((scalar, variant, j)), host.get((scalar, variant, j))
+                if t is None or h is None:
+                    missing += 1
+                    continue
+                other_slot += t[0] != h[0]
+                diffs.extend(abs(a - b) for a, b in zip(t[1], h[1]))
+            mean = sum(diffs) / len(diffs) if diffs else float("inf")
+            print(f"  {variant:10} mean {mean:.3e}  max {max(diffs, default=float('inf')):.3e}  other slot {other_slot}")
+            check.expect(missing == 0, f"{scalar} {variant}: a solution line for each of {args.samples} samples ({missing} missing)")
+            check.expect(mean <= 1e-15, f"{scalar} {variant}: target solutions equal the host's within 1e-15 mean ({mean:.2e})")
 
 
 def check_accuracy(args, check):
@@ -108,7 +114,7 @@ def check_accuracy(args, check):
     check.expect(host_run.returncode == 0, f"host twin exit status {host_run.returncode}")
     host = results(host_run.stdout)
     compare_solutions(solutions(target_text), solutions(host_run.stdout), args, check)
-    check.expect(len(target) == 12, f"target printed 12 result rows (got {len(target)})")
+    check.expect(len(target) == 18, f"target printed 18 result rows (3 paths x 6 variants; got {len(target)})")
     check.expect(set(target) == set(host), "target and host printed the same (scalar, variant) rows")
     print("\nscalar variant      target mean     host mean       |diff|     target max      host max")
     for key in sorted(target):
@@ -124,7 +130,7 @@ def check_accuracy(args, check):
         check.expect(int(t["samples"]) == args.samples, f"{name}: {t['samples']} samples")
         check.expect(int(t["nan"]) == 0, f"{name}: no NaN on target ({t['nan']})")
         check.expect(int(t["unsolved"]) == 0, f"{name}: every sample solved on target ({t['unsolved']} unsolved)")
-        if scalar == "double":
+        if scalar in DOUBLE_PATHS:
             h = host.get((scalar, variant))
             if h is not None:
                 diff = abs(float(t["mean"]) - float(h["mean"]))
@@ -175,21 +181,35 @@ def check_cost(args, check):
     for line in STACK.findall(out):
         f = fields(line)
         stack[(f["scalar"], f["call"])] = int(f["bytes"])
-    print("\nInstructions per call (QEMU -icount; NOT cycles). Issue targets, explicit-2 float:"
-          " nearest <= 3000, all 8 <= 8000")
-    for key in (("float", "explicit-2", "nearest"), ("float", "explicit-2", "inverse")):
-        target = 3000 if key[2] == "nearest" else 8000
+    # Issue 21's targets (explicit-2): double on the single-precision FPU below the paper's 65,520
+    # cycles even at one instruction per cycle, and float below its earlier figures.
+    targets = ((("dbl-sp", "explicit-2", "inverse"), 50000), (("dbl-sp", "explicit-2", "nearest"), 25000),
+               (("float", "explicit-2", "inverse"), 5000), (("float", "explicit-2", "nearest"), 2000))
+    print("\nInstructions per call (QEMU -icount; NOT cycles) against issue 21's targets, explicit-2:")
+    for key, target in targets:
         value = cost.get(key, float("nan"))
-        print(f"  {' '.join(key)}: {value:.1f} -> issue target {target}: {'MET' if value <= target else 'MISSED'}")
+        print(f"  {' '.join(key):28} {value:9.1f} -> target {target}: {'MET' if value <= target else 'MISSED'}")
     for key, ceiling in ((("float", "explicit-2", "nearest"), args.max_float_nearest),
-                         (("float", "explicit-2", "inverse"), args.max_float_inverse)):
+                         (("float", "explicit-2", "inverse"), args.max_float_inverse),
+                         (("dbl-sp", "explicit-2", "nearest"), args.max_dblsp_nearest),
+                         (("dbl-sp", "explicit-2", "inverse"), args.max_dblsp_inverse)):
         value = cost.get(key)
         check.expect(value is not None and value <= ceiling,
                      f"{' '.join(key)}: {value} instructions/call <= ceiling {ceiling}")
-    check.expect(len(cost) == 24, f"24 cost rows (2 scalars x 6 variants x 2 calls; got {len(cost)})")
+    check.expect(len(cost) == 36, f"36 cost rows (3 paths x 6 variants x 2 calls; got {len(cost)})")
     for key, used in sorted(stack.items()):
         check.expect(used <= args.max_stack, f"stack {' '.join(key)}: {used} bytes <= {args.max_stack}")
-    check.expect(len(stack) == 4, f"4 stack rows (got {len(stack)})")
+    check.expect(len(stack) == 6, f"6 stack rows (got {len(stack)})")
+    kernels = {line.split()[0].partition("=")[2] for line in KERNEL.findall(out)}
+    check.expect({"ddiv", "sqrt", "atan2", "soft-sqrt", "soft-atan2", "soft-reciprocal"} <= kernels,
+                 f"kernel cost lines printed ({len(kernels)})")
+    table4 = [fields(line) for line in TABLE4.findall(out)]
+    check.expect(len(table4) == 18, f"Table 4: a row per variant and path (18; got {len(table4)})")
+    for row in table4:
+        insn = float(row["insn"])
+        check.expect(abs(float(row["us_ipc1"]) - insn / 260) < 0.01 and abs(float(row["us_ipc2"]) - insn / 520) < 0.01,
+                     f"Table 4 {row['variant']} {row['path']}: {insn:.0f} instructions = {row['us_ipc1']} us at 1/cycle,"
+                     f" {row['us_ipc2']} us at 2/cycle (260 MHz)")
 
     objects = subprocess.run([args.size_tool, "-t", args.solver_library], stdout=subprocess.PIPE, text=True)
     print("\narm-none-eabi-size of the solver objects (float and double, all variants):")
@@ -235,6 +255,8 @@ def main():
     p.add_argument("--size-map", action="append", help="link map of a probe image (repeatable)")
     p.add_argument("--max-float-nearest", type=float, default=3000)
     p.add_argument("--max-float-inverse", type=float, default=8000)
+    p.add_argument("--max-dblsp-nearest", type=float, default=25000)
+    p.add_argument("--max-dblsp-inverse", type=float, default=50000)
     p.add_argument("--max-stack", type=int, default=2048)
     p.add_argument("--max-solver-text", type=int, default=12 * 1024)
     args = p.parse_args()
