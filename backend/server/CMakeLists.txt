@@ -10,11 +10,12 @@ add_library(ik6r_backend
   src/shared.cpp
   src/ws_session.cpp
   src/http_session.cpp
+  src/reachability_cache.cpp
   src/server.cpp)
 add_library(ik6r::backend ALIAS ik6r_backend)
 add_library(ik6r::server ALIAS ik6r_backend)
 target_include_directories(ik6r_backend PUBLIC include)
-target_link_libraries(ik6r_backend PUBLIC ik6r::wire ik6r::motion ik6r::solver ik6r::arm_description ik6r::urdf
+target_link_libraries(ik6r_backend PUBLIC ik6r::wire ik6r::motion ik6r::solver ik6r::arm_description ik6r::urdf ik6r::solver_threads
   nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 target_compile_definitions(ik6r_backend PRIVATE PROJECT_VERSION_STRING="${PROJECT_VERSION}"
   BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED)

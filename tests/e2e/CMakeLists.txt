@@ -21,7 +21,7 @@ else()
   set(IK6R_E2E_SERVER ${CMAKE_BINARY_DIR}/backend/ik6r-server)
 endif()
 
-set(IK6R_E2E_TESTS page_loads slider_ik workspace_warning wrist_warning live_arm estop reconnect branch_lock fk_agreement jog keyboard mode_status invalid_slot ghost_labels responsive fine_control accessibility measured_warning handover handover_answers gamepad render_pacing urdf_mesh)
+set(IK6R_E2E_TESTS page_loads slider_ik workspace_warning wrist_warning live_arm estop reconnect branch_lock fk_agreement jog keyboard mode_status invalid_slot ghost_labels responsive fine_control accessibility measured_warning handover handover_answers gamepad render_pacing urdf_mesh reachability_map)
 foreach(t IN LISTS IK6R_E2E_TESTS)
   add_test(NAME e2e_${t} COMMAND ${IK6R_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.test.mjs)
   set_tests_properties(e2e_${t} PROPERTIES

@@ -1294,6 +1294,42 @@ function collapsibleCards() {
     $('panel-toggle').setAttribute('aria-expanded', String(!hidden));
     $('panel-toggle').classList.toggle('on', hidden);
   });
+  $('reach-toggle').addEventListener('click', toggleReachability);
+}
+
+// The reachability map: fetched once (the server computes it on the first request, off its
+// control path, and answers 202 with its progress until then), then shown or hidden.
+const reach = { shown: false, loaded: false, loading: false };
+async function toggleReachability() {
+  reach.shown = !reach.shown;
+  $('reach-toggle').classList.toggle('on', reach.shown);
+  $('reach-toggle').setAttribute('aria-pressed', String(reach.shown));
+  $('reach-legend').hidden = !reach.shown;
+  view.showReachability(reach.shown);
+  if (reach.loaded || reach.loading || !reach.shown) return;
+  reach.loading = true;
+  try {
+    for (;;) {
+      const res = await fetch('/api/v1/reachability');
+      const body = await res.json();
+      if (res.status === 200) {
+        const n = view.setReachability(body.points, body.voxel);
+        reach.loaded = true;
+        view.showReachability(reach.shown);
+        setText($('reach-text'), `reachability at the target's height (${n} voxels of ${formatLength(body.voxel, page.units.length)} in all)`);
+        setText($('reach-range'), `0 – 100 % of ${body.orientations} orientations`);
+        logEvent(`reachability map: ${n} reachable voxels`);
+        break;
+      }
+      if (res.status !== 202) throw new Error(body.error ? body.error.message : `HTTP ${res.status}`);
+      setText($('reach-text'), `reachability: computing${body.total ? ` ${Math.round((100 * body.done) / body.total)} %` : ''}…`);
+      await new Promise((r) => setTimeout(r, 500));
+    }
+  } catch (e) {
+    setText($('reach-text'), `reachability: not available (${e.message})`);
+  } finally {
+    reach.loading = false;
+  }
 }
 
 // What the camera frames: the arm's joints, the target and (out of reach) the nearest pose.

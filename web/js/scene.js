@@ -606,6 +606,58 @@ export class ArmView {
     return parts.length;
   }
 
+  // The reachability map (GET /api/v1/reachability points: x, y, z, fraction, manipulability),
+  // drawn as the slice through the target: the layer of voxels at the target's height, each a
+  // square coloured by the fraction of orientations solved there, blue (hue 240) for few, red
+  // (hue 0) for all. The layer follows the target (render()).
+  setReachability(points, voxel) {
+    if (this.reach) { this.scene.remove(this.reach); this.reach.geometry.dispose(); }
+    this.reachPoints = points;
+    this.reachVoxel = voxel;
+    this.reachLayer = null;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(points.length * 3), 3));
+    g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(points.length * 3), 3));
+    g.setDrawRange(0, 0);
+    this.reach = new THREE.Points(g, new THREE.PointsMaterial({ size: voxel * 0.8, vertexColors: true, transparent: true, opacity: 0.75, depthWrite: false }));
+    this.reach.frustumCulled = false;
+    this.reach.visible = false;
+    this.scene.add(this.reach);
+    this.dirty = true;
+    return points.length;
+  }
+
+  // Fills the slice for the target's height when it moved to another layer; returns its size.
+  updateReachSlice() {
+    if (!this.reach || !this.reach.visible) return 0;
+    const layer = Math.round(this.target.position.z / this.reachVoxel);
+    if (layer === this.reachLayer) return this.reach.geometry.drawRange.count;
+    this.reachLayer = layer;
+    const pos = this.reach.geometry.attributes.position, col = this.reach.geometry.attributes.color;
+    const c = new THREE.Color();
+    let n = 0;
+    for (const p of this.reachPoints) {
+      if (Math.abs(p[2] - this.target.position.z) > this.reachVoxel / 2) continue;
+      pos.setXYZ(n, p[0], p[1], p[2]);
+      c.setHSL((240 * (1 - Math.min(1, Math.max(0, p[3])))) / 360, 0.9, 0.5);
+      col.setXYZ(n, c.r, c.g, c.b);
+      n += 1;
+    }
+    this.reach.geometry.setDrawRange(0, n);
+    pos.needsUpdate = true;
+    col.needsUpdate = true;
+    this.reachSliceZ = n > 0 ? this.target.position.z : null;
+    return n;
+  }
+
+  showReachability(on) {
+    if (!this.reach) return;
+    this.reach.visible = on;
+    this.reachLayer = null;
+    this.updateReachSlice();
+    this.dirty = true;
+  }
+
   setApproximate(pose, from) {
     const show = Boolean(pose);
     this.approx.visible = show;
@@ -650,6 +702,7 @@ export class ArmView {
 
   render() {
     this.noteDragFrame(performance.now());
+    this.updateReachSlice();
     this.renderer.render(this.scene, this.camera);
     this.layoutLabels();
     this.dirty = false;

@@ -54,12 +54,14 @@ Json parseBody(std::string_view body) {
 }  // namespace
 
 RestApi::RestApi(const ArmDescription& arm, Supervisor& supervisor, Json info,
-                 std::function<StateContext()> state_context, const std::vector<urdf::MeshVisual>& meshes)
+                 std::function<StateContext()> state_context, const std::vector<urdf::MeshVisual>& meshes,
+                 std::function<TextAnswer()> reachability)
     : arm_(arm),
       supervisor_(supervisor),
       info_(std::move(info)),
       robot_(withMeshes(robotJson(arm), meshes)),
       robot_urdf_(urdf::exportUrdf(arm)),
+      reachability_(std::move(reachability)),
       openapi_(openApiDocument(arm, info_.value("version", ""))),
       state_context_(std::move(state_context)) {}
 
@@ -175,6 +177,12 @@ RestReply RestApi::handle(const RestRequest& r) const {
     if (route == "/info") return get ? RestReply{200, info_, "", ""} : methodNotAllowed("GET");
     if (route == "/robot") return get ? RestReply{200, robot_, "", ""} : methodNotAllowed("GET");
     if (route == "/robot.urdf") return get ? RestReply{200, {}, "", robot_urdf_, "application/xml"} : methodNotAllowed("GET");
+    if (route == "/reachability") {
+      if (!get) return methodNotAllowed("GET");
+      if (!reachability_) return {404, errorJson("path", "no reachability map in this server"), "", ""};
+      TextAnswer a = reachability_();
+      return {a.status, {}, "", std::move(a.body)};
+    }
     if (route == "/openapi.json") return get ? RestReply{200, openapi_, "", ""} : methodNotAllowed("GET");
     if (route == "/state") {
       if (!get) return methodNotAllowed("GET");

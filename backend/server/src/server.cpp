@@ -108,7 +108,13 @@ Server::Server(ServerConfig config, const ArmDescription& arm, Supervisor& super
                {"stale_timeout_s", supervisor.config().stale_timeout_s},
                {"tcp_speed_max", supervisor.config().tcp_speed_max},
                {"token_required", !s.config.token.empty()}};
-  s.rest = std::make_unique<RestApi>(arm, supervisor, std::move(info), [&s] { return s.stateContext(0); }, s.config.meshes);
+  // The reachability map: computed on the first GET, off the control path (reachability_cache.hpp).
+  s.reachability = std::make_unique<ReachabilityCache>(arm.arm);
+  s.rest = std::make_unique<RestApi>(arm, supervisor, std::move(info), [&s] { return s.stateContext(0); }, s.config.meshes,
+                                     [&s] {
+                                       ReachabilityCache::Answer a = s.reachability->get();
+                                       return RestApi::TextAnswer{a.status, std::move(a.body)};
+                                     });
   s.ws = std::make_unique<WsApi>(arm, supervisor, [&s](const std::string& client) { return s.controlMessage(client); },
                                  [&s] { return s.stamp(); });
 }

@@ -17,6 +17,7 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/http.hpp>
 
+#include "ik6r/server/reachability_cache.hpp"
 #include "ik6r/server/access.hpp"
 #include "ik6r/server/rest_api.hpp"
 #include "ik6r/server/server.hpp"
@@ -77,6 +78,7 @@ struct Shared {
   ServerConfig config;
   const ArmDescription& arm;
   Supervisor& supervisor;
+  std::unique_ptr<ReachabilityCache> reachability;  // before rest: its answers go through rest
   std::unique_ptr<RestApi> rest;
   std::unique_ptr<WsApi> ws;
   Json hello_robot;

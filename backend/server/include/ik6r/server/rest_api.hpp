@@ -36,8 +36,14 @@ class RestApi {
  public:
   // `state_context` supplies the WebSocket-side counters for GET /state.
   // `meshes`: the URDF's link meshes, listed in GET /robot for the page to draw.
+  // `reachability`: GET /reachability's status and JSON body (ReachabilityCache::get); without
+  // it the route answers 404.
+  struct TextAnswer {
+    unsigned status;
+    std::string body;
+  };
   RestApi(const ArmDescription& arm, Supervisor& supervisor, Json info, std::function<StateContext()> state_context,
-          const std::vector<urdf::MeshVisual>& meshes = {});
+          const std::vector<urdf::MeshVisual>& meshes = {}, std::function<TextAnswer()> reachability = {});
 
   // True for the routes this class answers (under /api/v1, plus /ik and /fk).
   static bool isApiPath(std::string_view path) noexcept;
@@ -65,7 +71,8 @@ class RestApi {
   Supervisor& supervisor_;
   const Json info_;
   const Json robot_;
-  const std::string robot_urdf_;  // the arm as a URDF (urdf::exportUrdf), served at /robot.urdf
+  const std::string robot_urdf_;
+  const std::function<TextAnswer()> reachability_;  // the arm as a URDF (urdf::exportUrdf), served at /robot.urdf
   const Json openapi_;
   std::function<StateContext()> state_context_;
   mutable std::mutex lease_mutex_;
