@@ -172,7 +172,8 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
       "The arm's reachability map, computed on the first request off the control path: 202 {state: computing, done, total} "
       "until ready, then {state: ready, voxel, orientations, grid, columns, points: [[x, y, z, fraction, manipulability]]} "
       "for the reachable voxels",
-      with({{"200", {{"description", "the map"}}}, {"202", {{"description", "still computing"}}}}));
+      with({{"200", {{"description", "the map"}}}, {"202", {{"description", "still computing"}}},
+            {"404", {{"description", "this server computes no reachability map"}}}}));
   paths["/api/v1/robot.urdf"]["get"] = operation(
       "The arm as a URDF (links base_link, link_1..link_6, tool0; ik6r arm --from-urdf reads it back to the same arm)",
       with({{"200", {{"description", "URDF"}, {"content", {{"application/xml", {{"schema", {{"type", "string"}}}}}}}}}}));
