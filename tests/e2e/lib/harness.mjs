@@ -161,10 +161,22 @@ export async function until(what, fn, timeoutMs = 10000, everyMs = 25) {
   }
 }
 
+// A GET that a reused keep-alive socket closing under it does not fail: node's fetch reports
+// that race as a TypeError ("fetch failed"), and a GET changes nothing, so it is tried again on
+// a new connection (three tries in all); an HTTP error status is never retried.
 export async function getJson(url) {
-  const res = await fetch(url);
-  if (!res.ok) throw new Error(`GET ${url}: HTTP ${res.status}`);
-  return res.json();
+  for (let attempt = 1; ; ++attempt) {
+    let res;
+    try {
+      res = await fetch(url);
+    } catch (e) {
+      if (attempt >= 3 || !(e instanceof TypeError)) throw e;
+      await new Promise((r) => setTimeout(r, 50));
+      continue;
+    }
+    if (!res.ok) throw new Error(`GET ${url}: HTTP ${res.status}`);
+    return res.json();
+  }
 }
 
 export async function postJson(url, body) {
