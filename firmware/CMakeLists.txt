@@ -70,8 +70,8 @@ if(IK6R_BUILD_TESTS)
   # Deterministic cost (instructions under -icount), stack high-water mark and code size. The
   # ceilings hold what is measured (explicit-2, 300 poses: float nearest about 2,340
   # instructions per call, all 8 about 4,900; dbl-sp, double on the single-precision FPU,
-  # about 16,600 and 30,800) against regressions; dbl-sp's are issue 21's targets. The test
-  # output prints MET/MISSED against issue 21's targets for each.
+  # about 16,600 and 30,800) against regressions; dbl-sp's are below the paper's 65,520 cycles. The
+  # test output prints MET/MISSED against the targets of firmware/README.md for each.
   add_test(NAME firmware.cost
            COMMAND ${ik6r_firmware_check} --check cost
                    --max-float-nearest 2600 --max-float-inverse 5500 --max-dblsp-nearest 25000

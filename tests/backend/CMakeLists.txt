@@ -10,7 +10,7 @@ foreach(t ${IK6R_BACKEND_UNIT_TESTS})
   gtest_discover_tests(${t} PROPERTIES LABELS backend TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 endforeach()
 
-# Issue 20, item 3: a supervisor step and a bus cycle allocate nothing (a counting operator new;
+# The motion path: a supervisor step and a bus cycle allocate nothing (a counting operator new;
 # the driver against the mock board's SimBus in process, one cycle at a time).
 add_executable(test_motion_no_allocation test_motion_no_allocation.cpp)
 target_link_libraries(test_motion_no_allocation PRIVATE ik6r::motion ik6r::dxl_sim GTest::gtest GTest::gtest_main)

@@ -1,4 +1,4 @@
-// Issue 20, item 3: the motion path allocates nothing. One bus cycle of the Dynamixel driver
+// The motion path allocates nothing. One bus cycle of the Dynamixel driver
 // runs the supervisor's step (the driver's motion clock), sends the goal frame, reads the
 // feedback and, when due, the status; a counting global operator new proves that none of it
 // touches the heap once the buffers have their size. The motors are the mock board's SimBus

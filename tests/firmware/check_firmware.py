@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Runs the Cortex-M7 firmware under qemu-system-arm (mps2-an500) and checks what it prints.
 
-  --check accuracy      the paper protocol on target: float within the issue's bounds, no NaN,
+  --check accuracy      the paper protocol on target: float within its bounds, no NaN,
                         and double (both paths: the plain solve and dbl-sp, the single-precision-FPU
                         path) equal to the host twin (same seed) within 1e-15 mean error
   --check cost          instructions per IK call (QEMU -icount: deterministic), stack
@@ -181,11 +181,11 @@ def check_cost(args, check):
     for line in STACK.findall(out):
         f = fields(line)
         stack[(f["scalar"], f["call"])] = int(f["bytes"])
-    # Issue 21's targets (explicit-2): double on the single-precision FPU below the paper's 65,520
+    # The targets (explicit-2, firmware/README.md): double on the single-precision FPU below the paper's 65,520
     # cycles even at one instruction per cycle, and float below its earlier figures.
     targets = ((("dbl-sp", "explicit-2", "inverse"), 50000), (("dbl-sp", "explicit-2", "nearest"), 25000),
                (("float", "explicit-2", "inverse"), 5000), (("float", "explicit-2", "nearest"), 2000))
-    print("\nInstructions per call (QEMU -icount; NOT cycles) against issue 21's targets, explicit-2:")
+    print("\nInstructions per call (QEMU -icount; NOT cycles) against the targets, explicit-2:")
     for key, target in targets:
         value = cost.get(key, float("nan"))
         print(f"  {' '.join(key):28} {value:9.1f} -> target {target}: {'MET' if value <= target else 'MISSED'}")

@@ -287,7 +287,7 @@ TEST(SpFpuAgrees, ThroughTheBatchApi) {
 
 // The paper protocol (section 6.6, m = 10,000 joint vectors) through both double paths. The
 // paper's own embedded figures (explicit-2) are mean 3.20e-15 rad and 99th percentile 5.33e-14;
-// the issue holds the single-precision-FPU path to mean <= 3e-15 and p99 <= 6e-14 there, and
+// the single-precision-FPU path is held to mean <= 3e-15 and p99 <= 6e-14 there, and
 // to the plain path's accuracy in every variant (the mean is its tail's: one pose near a
 // singularity can move it, so within 5%).
 TEST(SpFpuAccuracy, PaperProtocol) {
