@@ -158,10 +158,20 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     });
   }
 
-  template <class Body>
-  http::message_generator finish(http::response<Body>&& res, const http::request<http::string_body>& req) {
+  // Keep-alive, and for how long an idle connection stays open (doRead's first-byte timeout):
+  // a client that knows it (node's fetch does) never reuses a socket the server is closing.
+  template <class Message>
+  void keepAlive(Message& res, const http::request<http::string_body>& req) const {
     res.set(http::field::server, "ik6r-server");
     res.keep_alive(req.keep_alive() && !closing_);
+    if (res.keep_alive())
+      res.set(http::field::keep_alive,
+              "timeout=" + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(shared_.config.first_byte_timeout).count()));
+  }
+
+  template <class Body>
+  http::message_generator finish(http::response<Body>&& res, const http::request<http::string_body>& req) {
+    keepAlive(res, req);
     res.prepare_payload();
     return http::message_generator(std::move(res));
   }
@@ -298,13 +308,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       http::response<http::empty_body> head{http::status::ok, req.version()};
       head.set(http::field::content_type, std::string(mimeType(*file)));
       head.content_length(size);
-      head.set(http::field::server, "ik6r-server");
-      head.keep_alive(req.keep_alive());
+      keepAlive(head, req);
       return http::message_generator(std::move(head));
     }
     res.content_length(size);
-    res.set(http::field::server, "ik6r-server");
-    res.keep_alive(req.keep_alive());
+    keepAlive(res, req);
     return http::message_generator(std::move(res));
   }
 
