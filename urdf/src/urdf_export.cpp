@@ -85,12 +85,12 @@ std::string exportUrdf(const ArmDescription& d) {
     x << " effort=\"0\" velocity=\"" << num(d.max_velocity[i]) << "\"/>\n"
       << "  </joint>\n";
   }
-  const Vec3<double> tool_rpy = rollPitchYaw(a.tool.R);
+  const Rpy<double> tool_rpy = rpyOf(a.tool.R);  // URDF's rpy is REP 103's
   x << "  <joint name=\"flange-tool0\" type=\"fixed\">\n"
     << "    <parent link=\"link_6\"/>\n"
     << "    <child link=\"tool0\"/>\n"
     << "    <origin xyz=\"" << triple(a.tool.p.x, a.tool.p.y, a.tool.p.z) << "\" rpy=\""
-    << triple(tool_rpy.x, tool_rpy.y, tool_rpy.z) << "\"/>\n"
+    << triple(tool_rpy.roll, tool_rpy.pitch, tool_rpy.yaw) << "\"/>\n"
     << "  </joint>\n"
     << "</robot>\n";
   return x.str();

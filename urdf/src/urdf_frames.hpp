@@ -25,8 +25,6 @@ inline Mat3<double> fromColumns(const Vec3<double>& x, const Vec3<double>& y, co
   return Mat3<double>{{{x.x, y.x, z.x}, {x.y, y.y, z.y}, {x.z, y.z, z.z}}};
 }
 
-// urdfdom keeps rotations as unit quaternions (x, y, z, w).
-inline Mat3<double> fromQuaternion(double x, double y, double z, double w) { return rotationOf(Quaternion<double>{x, y, z, w}); }
 
 // Rotation by angle about the unit axis u (Rodrigues).
 inline Mat3<double> aboutAxis(const Vec3<double>& u, double angle) {
@@ -45,12 +43,6 @@ inline Pose<double> chainForward(const std::vector<ChainJoint>& chain, const Joi
     if (c.movable) t.R = t.R * aboutAxis(c.axis, q[k++]);
   }
   return t;
-}
-
-// URDF's rpy is REP 103's: R = Rz(yaw) Ry(pitch) Rx(roll).
-inline Vec3<double> rollPitchYaw(const Mat3<double>& R) {
-  const Rpy<double> r = rpyOf(R);
-  return {r.roll, r.pitch, r.yaw};
 }
 
 }  // namespace ik6r::urdf

@@ -81,6 +81,12 @@ std::string defaultTip(const ::urdf::ModelInterface& model, const std::string& b
   return link->name;
 }
 
+// urdfdom keeps a rotation as a unit quaternion (x, y, z, w).
+Pose<double> poseOf(const ::urdf::Pose& o) {
+  return {rotationOf(Quaternion<double>{o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w}),
+          {o.position.x, o.position.y, o.position.z}};
+}
+
 // Each link's visual meshes with the number of movable joints above it (the solver frame it
 // moves with) and its pose at q = 0 in the base frame.
 struct LinkMeshes {
@@ -96,10 +102,7 @@ void addMeshes(const ::urdf::Link& link, int frame, const Pose<double>& link0, s
   for (const auto& v : visuals) {
     if (!v || !v->geometry || v->geometry->type != ::urdf::Geometry::MESH) continue;
     const auto* mesh = static_cast<const ::urdf::Mesh*>(v->geometry.get());
-    const ::urdf::Pose& o = v->origin;
-    m.meshes.push_back({{fromQuaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
-                         {o.position.x, o.position.y, o.position.z}},
-                        mesh});
+    m.meshes.push_back({poseOf(v->origin), mesh});
   }
   if (!m.meshes.empty()) out.push_back(std::move(m));
 }
@@ -114,8 +117,7 @@ std::vector<ChainJoint> walk(const ::urdf::ModelInterface& model, const std::str
     ChainJoint c;
     c.name = j->name;
     c.child = link->name;
-    const ::urdf::Pose& o = j->parent_to_joint_origin_transform;
-    c.origin = {fromQuaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w), {o.position.x, o.position.y, o.position.z}};
+    c.origin = poseOf(j->parent_to_joint_origin_transform);
     switch (j->type) {
       case ::urdf::Joint::FIXED: c.movable = false; break;
       case ::urdf::Joint::REVOLUTE:
