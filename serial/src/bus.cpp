@@ -143,13 +143,17 @@ Reply Bus::write(std::uint8_t id, std::uint16_t address, const std::vector<std::
 
 Reply Bus::reboot(std::uint8_t id) { return transact(rebootPacket(id), 0); }
 
-TxStatus Bus::syncWrite(std::uint16_t address, std::uint16_t length, const Entries& entries) {
+void Bus::beginSync(Instruction instruction, std::uint16_t address, std::uint16_t length) {
   tx_.id = kBroadcastId;
-  tx_.instruction = Instruction::sync_write;
+  tx_.instruction = instruction;
   tx_.error = 0;
   tx_.params.clear();
   appendLe16(tx_.params, address);
   appendLe16(tx_.params, length);
+}
+
+TxStatus Bus::syncWrite(std::uint16_t address, std::uint16_t length, const Entries& entries) {
+  beginSync(Instruction::sync_write, address, length);
   for (const SyncEntry& e : entries) {
     if (e.data.size() != length) return TxStatus::invalid;
     tx_.params.push_back(e.id);
@@ -171,12 +175,7 @@ TxStatus Bus::syncRead(std::uint16_t address, std::uint16_t length, const IdList
     for (Reply& r : replies) r.status = TxStatus::invalid;
     return TxStatus::invalid;
   }
-  tx_.id = kBroadcastId;
-  tx_.instruction = Instruction::sync_read;
-  tx_.error = 0;
-  tx_.params.clear();
-  appendLe16(tx_.params, address);
-  appendLe16(tx_.params, length);
+  beginSync(Instruction::sync_read, address, length);
   tx_.params.insert(tx_.params.end(), ids.begin(), ids.end());
   const TxStatus s = send(tx_);
   if (s != TxStatus::ok) {

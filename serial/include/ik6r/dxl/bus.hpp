@@ -203,6 +203,8 @@ class Bus {
 
  private:
   TxStatus send(const Packet& packet);
+  // tx_ as a broadcast sync instruction's header: its address and data length, no entries yet.
+  void beginSync(Instruction instruction, std::uint16_t address, std::uint16_t length);
   // When `statuses` replies of `reply_bytes` in all should have arrived, counted from the end
   // of the last request on the wire.
   Transport::Clock::time_point replyDeadline(std::size_t reply_bytes, std::size_t statuses) const;
