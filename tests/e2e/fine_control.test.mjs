@@ -31,7 +31,7 @@ async function drag(page, key, dx, shift) {
 const framing = (page) => page.evaluate(() => {
   const v = window.ik6r.view;
   v.render();
-  const pts = v.solid.joints.filter((j) => j.parent && j.visible).map((j) => j.position.clone());
+  const pts = v.solid.jointPositions();
   pts.push(v.target.position.clone());
   let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
   for (const p of pts) {

@@ -13,7 +13,7 @@ const look = (page) => page.evaluate(() => {
   const el = document.querySelector('.chosen-label');
   const r = el.getBoundingClientRect();
   const row = document.querySelector('#solutions tr[data-chosen="true"]');
-  const meshes = [...v.solid.joints, ...v.solid.links].filter((m) => m.parent && m.visible);
+  const meshes = v.solid.sticks().filter((m) => m.visible && m.count > 0);
   return {
     chosen: p.chosen, slotValid: p.chosen >= 0 ? p.ik.solutions[p.chosen].valid : null,
     solidVisible: v.solid.visible, solidValid: v.solidValid,

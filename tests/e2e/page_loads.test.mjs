@@ -18,7 +18,7 @@ run('page loads', async () => {
     return {
       robotName: document.getElementById('robot-name').textContent,
       solid: v.solid.visible,
-      solidPoints: v.solid.joints.filter((j) => j.visible).length,
+      solidPoints: v.solid.jointPositions().length,
       shell: v.shell.children.length,
       rows: [...document.querySelectorAll('#solutions tbody tr')].map((tr) => ({ index: Number(tr.dataset.index), chosen: tr.dataset.chosen === 'true', valid: tr.dataset.valid === 'true', text: tr.textContent })),
       labels: v.ghosts.map((g) => g.labelEl.textContent),

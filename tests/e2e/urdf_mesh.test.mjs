@@ -59,7 +59,7 @@ run('URDF meshes on the page', async () => {
       const q = p.ik.solutions[p.chosen].joint_state.position;
       return {
         q,
-        sticks: v.solid.links.some((l) => l.visible) || v.solid.joints.some((j) => j.visible),
+        sticks: v.solid.sticksShown(),
         frames: v.solid.meshFrames.map((g) => Array.from(g.matrix.elements)),
         figures: [v.solid, v.measured, ...v.ghosts].map((f) => f.meshFrames ? f.meshFrames.reduce((n, g) => n + g.children.length, 0) : 0),
         measuredShown: v.measured.visible,

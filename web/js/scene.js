@@ -14,8 +14,11 @@ const GHOST_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 6, 1, true);
 const UNIT_SPHERE = new THREE.SphereGeometry(1, 12, 8);
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
 
-// Links as cylinders between consecutive points, joints as spheres; all share unit geometry
-// and are scaled per update, so a redraw allocates nothing.
+// Links as cylinders between consecutive points, joints as spheres; all share unit geometry,
+// placed by one instance matrix each, so a figure is one draw call for its links and one for
+// its joints, and a redraw allocates nothing. Under software rendering (SwiftShader) a draw
+// call costs about 0.2 ms however little it draws: drawn as one mesh a stick, the figures were
+// 72 of a frame's 90 calls (bench/README.md, the page under live control).
 // Ghosts (withJoints false) draw links only: eight translucent arms are the costliest part
 // of a frame under software rendering, and the joint balls add little to a ghost.
 class ArmFigure {
@@ -23,53 +26,76 @@ class ArmFigure {
     this.group = new THREE.Group();
     this.radius = radius;
     this.material = material;
-    this.links = [];
-    this.joints = [];
-    for (let i = 0; i < maxPoints; ++i) {
-      const j = new THREE.Mesh(UNIT_SPHERE, material);
-      j.scale.setScalar(radius * 1.35);
-      j.visible = withJoints;
-      this.joints.push(j);
-      if (withJoints) this.group.add(j);
-      if (i > 0) {
-        const l = new THREE.Mesh(withJoints ? UNIT_CYLINDER : GHOST_CYLINDER, material);
-        this.links.push(l);
-        this.group.add(l);
-      }
+    this.linkMesh = new THREE.InstancedMesh(withJoints ? UNIT_CYLINDER : GHOST_CYLINDER, material, maxPoints - 1);
+    this.jointMesh = withJoints ? new THREE.InstancedMesh(UNIT_SPHERE, material, maxPoints) : null;
+    for (const m of this.sticks()) {
+      m.count = 0;
+      // The instances move every frame; their bounding sphere would be stale.
+      m.frustumCulled = false;
+      m.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+      this.group.add(m);
     }
     this.a = new THREE.Vector3();
     this.b = new THREE.Vector3();
     this.dir = new THREE.Vector3();
+    this.mid = new THREE.Vector3();
+    this.scale = new THREE.Vector3();
+    this.rot = new THREE.Quaternion();
+    this.noRot = new THREE.Quaternion();
+    this.m = new THREE.Matrix4();
+  }
+
+  // The instanced meshes of the sticks (links, then joints when drawn).
+  sticks() { return this.jointMesh ? [this.linkMesh, this.jointMesh] : [this.linkMesh]; }
+
+  // Whether any stick is drawn (not when the URDF's meshes stand in for them).
+  sticksShown() { return this.sticks().some((m) => m.visible && m.count > 0); }
+
+  // The centres of the joint balls as drawn (read back from their instance matrices).
+  jointPositions() {
+    if (!this.jointMesh || !this.jointMesh.visible) return [];
+    const out = [];
+    for (let i = 0; i < this.jointMesh.count; ++i) {
+      this.jointMesh.getMatrixAt(i, this.m);
+      out.push(new THREE.Vector3().setFromMatrixPosition(this.m));
+    }
+    return out;
   }
 
   setPoints(points) {
     this.points = points;
     if (this.meshFrames) return;  // meshes drawn: the sticks stay hidden
-    for (let i = 0; i < this.joints.length; ++i) {
-      if (!this.joints[i].parent) continue;
-      const visible = i < points.length;
-      this.joints[i].visible = visible;
-      if (visible) this.joints[i].position.fromArray(points[i]);
+    if (this.jointMesh) {
+      const n = Math.min(points.length, this.jointMesh.instanceMatrix.count);
+      this.scale.setScalar(this.radius * 1.35);
+      for (let i = 0; i < n; ++i) {
+        this.a.fromArray(points[i]);
+        this.jointMesh.setMatrixAt(i, this.m.compose(this.a, this.noRot, this.scale));
+      }
+      this.jointMesh.count = n;
+      this.jointMesh.instanceMatrix.needsUpdate = true;
     }
-    for (let i = 0; i < this.links.length; ++i) {
-      const l = this.links[i];
-      if (i + 1 >= points.length) { l.visible = false; continue; }
+    let n = 0;
+    const max = this.linkMesh.instanceMatrix.count;
+    for (let i = 0; i + 1 < points.length && n < max; ++i) {
       this.a.fromArray(points[i]);
       this.b.fromArray(points[i + 1]);
       this.dir.subVectors(this.b, this.a);
       const len = this.dir.length();
-      l.visible = len > 1e-9;
-      if (!l.visible) continue;
-      l.position.addVectors(this.a, this.b).multiplyScalar(0.5);
-      l.quaternion.setFromUnitVectors(Y_AXIS, this.dir.multiplyScalar(1 / len));
-      l.scale.set(this.radius, len, this.radius);
+      if (!(len > 1e-9)) continue;
+      this.mid.addVectors(this.a, this.b).multiplyScalar(0.5);
+      this.rot.setFromUnitVectors(Y_AXIS, this.dir.multiplyScalar(1 / len));
+      this.scale.set(this.radius, len, this.radius);
+      this.linkMesh.setMatrixAt(n++, this.m.compose(this.mid, this.rot, this.scale));
     }
+    this.linkMesh.count = n;
+    this.linkMesh.instanceMatrix.needsUpdate = true;
   }
 
   setMaterial(material) {
     if (material === this.material) return;
     this.material = material;
-    for (const m of [...this.joints, ...this.links]) m.material = material;
+    for (const m of this.sticks()) m.material = material;
     if (this.meshFrames) this.meshGroup.traverse((o) => { if (o.isMesh) o.material = material; });
   }
 
@@ -91,7 +117,7 @@ class ArmFigure {
       o.traverse((m) => { if (m.isMesh) { m.material = this.material; m.frustumCulled = false; } });
       this.meshFrames[p.frame].add(o);
     }
-    for (const m of [...this.joints, ...this.links]) m.visible = false;
+    for (const m of this.sticks()) m.visible = false;
     this.group.add(this.meshGroup);
     if (this.frames) this.setFrames(this.frames);
   }
@@ -359,6 +385,19 @@ export class ArmView {
     this.gizmo.setMode(this.gizmoMode);
     this.gizmo.attach(this.target);
     this.scene.add(this.gizmo.getHelper());
+    // While a handle is dragged, the others are not drawn (as in Blender): the translate
+    // gizmo is 18 draw calls, a fifth of a frame under software rendering, and the handles
+    // not in use are no help mid-drag. TransformControlsGizmo sets every handle's visibility
+    // in its updateMatrixWorld, so the others are hidden right after it.
+    const handles = this.gizmo._gizmo;
+    if (handles && handles.gizmo) {
+      const update = handles.updateMatrixWorld.bind(handles);
+      handles.updateMatrixWorld = (force) => {
+        update(force);
+        if (!this.dragging || !this.gizmo.axis) return;
+        for (const h of handles.gizmo[this.gizmo.mode].children) if (h.name !== this.gizmo.axis) h.visible = false;
+      };
+    }
     this.gizmo.addEventListener('dragging-changed', (e) => {
       this.dragging = e.value;
       this.dragFrameCount = 0;
