@@ -3,7 +3,7 @@
 // used to draw every animation frame while a drag was engaged); going live with the pointer
 // still held on the gizmo, the page's own stream (a steady paced send with a keepalive) keeps
 // the server streaming: REST state stays live, with no stale hold, its target the page's.
-// The figures (fps, input -> ghost, send intervals) come from tests/e2e/bench_live.mjs.
+// The figures (fps, input -> ghost, send intervals) come from bench/web/bench_live.mjs.
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { run, startServer, launchBrowser, screenshotDir, getJson, until, armAndGoLive, leaveLiveAndDisarm, grabGizmo, STEP_MS } from './lib/harness.mjs';

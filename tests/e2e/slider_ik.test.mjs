@@ -6,7 +6,7 @@ import { run, startServer, launchBrowser, openPage, pageReady, setSlider, screen
 
 // Best-of-N against this limit: it shows the path has no built-in delay, and a loaded CI
 // machine cannot make the best of ten slow. The p95 figure is printed (and reported by
-// bench_page.mjs), not asserted.
+// bench/web/bench_page.mjs), not asserted.
 const LIMIT_MS = Number(process.env.IK6R_E2E_SLIDER_LIMIT_MS || 200);
 
 run('slider updates the IK view', async () => {

@@ -1,10 +1,10 @@
 // Bench (not a test; nothing is asserted about speed): the first render of the arm after
 // navigation, frames per second while dragging the gizmo in headless chromium, and slider ->
 // new ghosts on screen latency (p50/p95) on loopback. It checks only that each measurement
-// really happened (the drag engaged, replies came).   node tests/e2e/bench_page.mjs
+// really happened (the drag engaged, replies came).   node bench/web/bench_page.mjs
 import assert from 'node:assert/strict';
 import os from 'node:os';
-import { run, startServer, launchBrowser, openPage, pageReady, setSlider, STEP_MS } from './lib/harness.mjs';
+import { run, startServer, launchBrowser, openPage, pageReady, setSlider, STEP_MS } from '../../tests/e2e/lib/harness.mjs';
 import { percentile } from '../../web/js/history.js';
 
 const SLIDER_MOVES = Number(process.env.IK6R_E2E_SLIDER_MOVES || 60);

@@ -4,12 +4,12 @@
 // stream's send intervals (p50/p95/max, and the longest gap against the server's 150 ms stale
 // hold), renders while the gizmo is held still, and the floor of this machine: an empty
 // three.js scene and one that changes every frame, drawn in the same browser at the view's size.
-//   node tests/e2e/bench_live.mjs   (IK6R_BENCH_DRAG_MS=4000, IK6R_BENCH_VP=1280x800, IK6R_BENCH_MOVE_HZ=0,
+//   node bench/web/bench_live.mjs   (IK6R_BENCH_DRAG_MS=4000, IK6R_BENCH_VP=1280x800, IK6R_BENCH_MOVE_HZ=0,
 //   IK6R_BENCH_PROFILE=1 prints the main thread's self time by function; IK6R_E2E_URL=... runs
 //   against a server already up, e.g. one serving an older web/ to compare)
 import os from 'node:os';
-import { run, startServer, launchBrowser, armAndGoLive, grabGizmo, STEP_MS } from './lib/harness.mjs';
-import { openAt } from './lib/viewports.mjs';
+import { run, startServer, launchBrowser, armAndGoLive, grabGizmo, STEP_MS } from '../../tests/e2e/lib/harness.mjs';
+import { openAt } from '../../tests/e2e/lib/viewports.mjs';
 import { percentile } from '../../web/js/history.js';
 
 const DRAG_MS = Number(process.env.IK6R_BENCH_DRAG_MS || 4000);
