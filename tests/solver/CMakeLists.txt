@@ -47,3 +47,19 @@ target_link_libraries(test_reachability PRIVATE ik6r::solver_threads GTest::gtes
 target_include_directories(test_reachability PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 ik6r_strict_warnings(test_reachability)
 gtest_discover_tests(test_reachability PROPERTIES LABELS solver TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+# The README's C++ block (section "The solver from C++"), extracted at build time and compiled
+# against ik6r::solver by the test itself: a block that is missing or does not compile fails
+# solver.readme_cpp, not the whole build.
+set(IK6R_README_CPP ${CMAKE_CURRENT_BINARY_DIR}/readme_cpp.cpp)
+add_custom_command(OUTPUT ${IK6R_README_CPP}
+  COMMAND ${CMAKE_COMMAND} -DMODE=extract -DREADME=${PROJECT_SOURCE_DIR}/README.md -DOUT=${IK6R_README_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_cpp.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/README.md ${CMAKE_CURRENT_SOURCE_DIR}/readme_cpp.cmake
+  COMMENT "the README's C++ block")
+add_executable(readme_cpp EXCLUDE_FROM_ALL ${IK6R_README_CPP})
+target_link_libraries(readme_cpp PRIVATE ik6r::solver)
+ik6r_strict_warnings(readme_cpp)
+add_test(NAME solver.readme_cpp
+         COMMAND ${CMAKE_COMMAND} -DMODE=run -DBUILD_DIR=${PROJECT_BINARY_DIR} -DTARGET=readme_cpp
+                 -DEXE=$<TARGET_FILE:readme_cpp> -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_cpp.cmake)
+set_tests_properties(solver.readme_cpp PROPERTIES LABELS solver TIMEOUT 300)
