@@ -1,5 +1,5 @@
 # backend/: the server (ik6r-server), the REST/WS API, the supervisor, and the CLI (ik6r).
-# The folders follow the data path (../shared/DESIGN.md section 2):
+# The folders follow the data path (docs/architecture.md):
 #   server/  the sessions (bytes only), RestApi and WsApi, access rules, static files  ik6r::backend
 #   wire/    the JSON codec: parsers, writers, the state message, OpenAPI             ik6r::wire
 #            and the pose forms at the boundary (no JSON)                              ik6r::pose_convert
@@ -9,7 +9,7 @@
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
-# Boost.Beast 1.81: 1.74's body limit can be bypassed (../shared/reference/safety-and-robustness.md 2.1).
+# Boost.Beast 1.81: 1.74's body limit can be bypassed (docs/safety.md section 2, "Which Boost").
 find_package(Boost 1.81 REQUIRED COMPONENTS program_options)
 
 add_subdirectory(wire)

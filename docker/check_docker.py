@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Checks that the image and the compose file do what README.md and DESIGN.md say (ctest label docker).
+"""Checks that the image and the compose file do what README.md says (ctest label docker).
 
     check_docker.py dockerfile   the build stage runs README's first command (+ --no-run), the
                                  runtime stage is Debian bookworm, non-root, health-checked on

@@ -1,5 +1,5 @@
 // ik6r-server: the page, the REST API and the WebSocket on one port, and the only path by
-// which anything reaches the motors (DESIGN.md section 1).
+// which anything reaches the motors (docs/architecture.md, the data path).
 #include <chrono>
 #include <climits>
 #include <condition_variable>

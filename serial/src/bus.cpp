@@ -6,7 +6,7 @@ namespace ik6r::dxl {
 namespace {
 
 constexpr std::size_t kStatusOverhead = 11;  // header 7 + instruction + error + CRC 2
-// Return Delay Time at its maximum, 254 x 2 us (dynamixel.md 2.2): the driver writes 0, but a
+// Return Delay Time at its maximum, 254 x 2 us (address 9): the driver writes 0, but a
 // bus found with torque on keeps whatever it has (factory 250 = 500 us).
 constexpr std::chrono::microseconds kMaxReturnDelay(508);
 

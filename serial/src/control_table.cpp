@@ -8,7 +8,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Current units: PRO 54 raw x 33000/2048 mA, PRO 42 raw x 8250/2048 mA (section 2.6).
+// Current units: PRO 54 raw x 33000/2048 mA, PRO 42 raw x 8250/2048 mA (the PRO table's units).
 constexpr std::array<ModelSpec, 3> kModels{{
     {"H54-100-S500-R", 53768, 250961, 33000.0 / 2048.0},
     {"H54-200-S500-R", 54024, 250961, 33000.0 / 2048.0},

@@ -12,8 +12,8 @@ struct Item {
   bool writable;
 };
 
-// The items of dynamixel.md 2.2 (Indirect Address/Data and External Port are not simulated:
-// writing them is an Access Error, reading gives zeros).
+// The control-table items the bridge uses (control_table.hpp; Indirect Address/Data and
+// External Port are not simulated: writing them is an Access Error, reading gives zeros).
 constexpr Item kItems[] = {
     {pro::kModelNumber, 2, false},      {pro::kModelInformation, 4, false},
     {pro::kFirmwareVersion, 1, false},  {pro::kId, 1, true},
@@ -51,7 +51,7 @@ constexpr auto kAccess = static_cast<std::uint8_t>(ErrorNumber::access);
 constexpr auto kInstructionError = static_cast<std::uint8_t>(ErrorNumber::instruction);
 
 // Velocity units are motor rpm: 1000/60 pulses/s; acceleration units 58000 rev/min^2 at the
-// motor: 58000/3600 * 1000 pulses/s^2 (dynamixel.md 2.6).
+// motor: 58000/3600 * 1000 pulses/s^2 (the PRO table's units).
 constexpr double kPulsesPerSecondPerVelocityUnit = 1000.0 / 60.0;
 constexpr double kPulsesPerSecond2PerAccelUnit = 58000.0 / 3600.0 * 1000.0;
 constexpr std::int32_t kFactoryVelocityLimit = 17000;  // H54-200 page; used for all three here

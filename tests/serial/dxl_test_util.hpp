@@ -1,5 +1,5 @@
 #pragma once
-// Hex helpers for the byte-exact vectors of dynamixel.md section 6.
+// Hex helpers for byte-exact packet vectors (the e-Manual's Protocol 2.0 examples and legacy PRO ones).
 #include <cstdint>
 #include <sstream>
 #include <string>

@@ -633,7 +633,7 @@ TEST(ArmDriver, WorksThroughAnEchoingHalfDuplexAdapter) {
   EXPECT_GT(driver->state().link_quality, 0.99);
 }
 
-// --- Fault matrix S10 (safety-and-robustness.md 4.3): link saturation ----------------------
+// --- Fault matrix S10 (docs/safety.md 3.3): link saturation ------------------------------
 
 struct RateWindow {
   double rate_hz = 0;        // good cycles / seconds over the window

@@ -40,7 +40,7 @@ TEST(Bus, ReadWriteRoundTrip) {
 TEST(Bus, MotorSideErrorsComeBackInTheErrorByte) {
   Connected c;
   ASSERT_TRUE(c.bus->write(1, pro::kTorqueEnable, {1}).ok());
-  // Beyond the Max Position Limit: Data Limit Error (V18), nothing moves.
+  // Beyond the Max Position Limit: Data Limit Error (vector V18 of test_packet.cpp), nothing moves.
   Reply r = c.bus->write(1, pro::kGoalPosition, le32(250962));
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.error, static_cast<std::uint8_t>(ErrorNumber::data_limit));

@@ -43,7 +43,7 @@ TEST(ControlTable, ConversionClampsAndRejectsNonFinite) {
 TEST(ControlTable, VelocityAndCurrentUnits) {
   const ModelSpec& h54 = *findModel("H54-200-S500-R");
   const ModelSpec& h42 = *findModel("H42-20-S300-R");
-  // 17000 raw = 33.87 rpm at the output = 3.547 rad/s (safety-and-robustness.md 1.7).
+  // 17000 raw = 33.87 rpm at the output = 3.547 rad/s (the PRO's velocity unit, 0.00199234 rpm).
   EXPECT_NEAR(velocityUnitsToRadPerSecond(h54, 17000), 17000 * 0.00199234 * 2 * kPi / 60, 1e-3);
   EXPECT_NEAR(velocityUnitsToRadPerSecond(h42, 1000), 1000 * 0.00329218 * 2 * kPi / 60, 1e-4);
   EXPECT_NEAR(currentUnitsToAmpere(h54, 2048), 33.0, 1e-9);

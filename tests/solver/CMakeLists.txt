@@ -1,4 +1,4 @@
-# One test file per solver header (DESIGN.md section 8); each includes its header first.
+# One test file per solver header; each includes its header first.
 set(IK6R_SOLVER_TESTS test_math test_pose test_arm test_status test_forward test_inverse test_inverse_lanes test_arm_description
     test_paper_protocol test_no_allocation test_batch test_sp_fpu)
 foreach(t ${IK6R_SOLVER_TESTS})

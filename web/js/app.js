@@ -23,7 +23,7 @@ const AXES = [
   { key: 'roll', kind: 'angle' }, { key: 'pitch', kind: 'angle' }, { key: 'yaw', kind: 'angle' },
 ];
 const PLOT_WINDOW_S = 10;
-// A state older than this is stale (the top bar turns red; live jogging stops, DESIGN.md B4).
+// A state older than this is stale (the top bar turns red; live jogging stops).
 const STALE_STATE_MS = 500;
 // A held joint - / + button repeats after this delay at this period (under the server's
 // stale timeout, so a held button is one stream).

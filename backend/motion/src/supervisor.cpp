@@ -102,7 +102,7 @@ Verdict Supervisor::arm(const std::string& client) {
   disarm_reason_.clear();
   kind_ = TargetKind::none;
   velocity_ = {};
-  commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
+  commanded_ = presentPositions(driver_->state());  // goal := present (docs/safety.md section 1)
   target_ = commanded_;
   return {};
 }
@@ -122,7 +122,7 @@ Verdict Supervisor::rebootMotors(const std::string& client) {
   armed_ = false;
   kind_ = TargetKind::none;
   velocity_ = {};
-  commanded_ = presentPositions(driver_->state());  // goal := present (DESIGN.md section 5)
+  commanded_ = presentPositions(driver_->state());  // goal := present (docs/safety.md section 1)
   target_ = commanded_;
   if (fault_hold_) fault_reason_ = "MOTOR_REBOOTED";  // the fault is gone; the hold lasts until armed
   else disarm_reason_ = "MOTOR_REBOOTED";

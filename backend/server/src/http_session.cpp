@@ -57,7 +57,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (ec == http::error::header_limit) return fatal(http::status::request_header_fields_too_large, "header", "header over " + std::to_string(shared_.config.header_limit) + " bytes");
     if (ec) return fatal(http::status::bad_request, "request", "malformed HTTP: " + ec.message());
     const auto& req = parser_->get();
-    // Request smuggling rules (safety-and-robustness.md 2.1): Boost 1.81 accepts some of these.
+    // Request smuggling rules (docs/safety.md section 2, "Which Boost"): Boost 1.81 accepts some
+    // of these.
     const auto te = req.find(http::field::transfer_encoding);
     if (te != req.end()) {
       const std::string coding = lower(trim(te->value()));

@@ -2,7 +2,7 @@
 // Everything the rest of the system knows about one arm: the kinematic model the solver uses,
 // joint names and speed limits for the supervisor, and which motor drives each joint for the
 // serial bridge. Loaded from JSON at start-up; the only part of the solver that allocates or
-// throws (configuration edge, DESIGN.md section 3).
+// throws (the configuration edge: docs/architecture.md).
 #include <array>
 #include <string>
 

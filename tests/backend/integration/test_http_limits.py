@@ -1,4 +1,4 @@
-"""HTTP abuse against the real server (safety-and-robustness.md 4.2 V7-V9, 4.4): body and
+"""HTTP abuse against the real server (docs/safety.md, fault matrix 3.2 V7-V9, 3.4): body and
 header limits, Transfer-Encoding rules, slow and vanishing clients. After each, it still serves."""
 import selectors
 import socket
@@ -180,7 +180,7 @@ class Deadlines(ServerTestCase):
         self.assertEqual(requests.get(self.server.url("/api/v1/info"), timeout=30).status_code, 200)
 
     def test_slowloris_200_connections_while_rest_keeps_working(self):
-        """200 connections dribble a header one byte at a time (safety-and-robustness.md 4.4 L3):
+        """200 connections dribble a header one byte at a time (docs/safety.md, fault matrix L3):
         each is cut at the 1 s request deadline, without a reply, while another client's
         /api/v1/ik calls keep being answered."""
         head = ("GET /api/v1/info HTTP/1.1\r\nHost: %s\r\nUser-Agent: slowloris\r\nX-Slow: %s\r\n\r\n"

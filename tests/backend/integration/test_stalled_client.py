@@ -1,4 +1,4 @@
-"""A controlling client that vanishes without a FIN (safety-and-robustness.md 4.1 W2): a child
+"""A controlling client that vanishes without a FIN (docs/safety.md, fault matrix W2): a child
 process streams a live target, then gets SIGSTOP. Its socket stays open and the kernel keeps
 ACKing, but nothing is sent or read. The arm must hold within the stale timeout (asserted on
 the mock board's record of the serial line), the session must be reaped by the WebSocket idle

@@ -234,7 +234,7 @@ export async function setSlider(page, key, value) {
   }, [key, value]);
 }
 
-// Reasons for which the supervisor holds and disarms on its own (DESIGN.md section 5: hold,
+// Reasons for which the supervisor holds and disarms on its own (docs/safety.md section 1: hold,
 // report, never resume by itself). On a loaded machine the mock board's link can miss its
 // cycle deadline; an operator re-arms, and so do the tests, a bounded number of times.
 const SELF_DISARM = ['LINK_LOST', 'MOTOR_FAULT'];

@@ -2,7 +2,7 @@
 // The Dynamixel PRO arm driver: implements the arm port (backend/motion/include/ik6r/motion/
 // arm_port.hpp) over a Protocol 2.0 bus. It is the only code that talks to the motors; the
 // backend sees joint radians, the link's state and motor faults as a code and a text, never
-// Dynamixel bytes (DESIGN.md section 6). Its settings (baud, reply margins, status polls) are
+// Dynamixel bytes (docs/architecture.md, the data path). Its settings (baud, reply margins, status polls) are
 // this side's own configuration.
 #include <array>
 #include <chrono>

@@ -1,8 +1,8 @@
 #pragma once
 // Transactions on a Dynamixel bus over a Transport: one instruction out, the matching status
 // packets in. Before each transaction stale input is flushed (late replies of an earlier one
-// are never credited to this one); the reply deadline follows the baud (the DynamixelSDK rule,
-// dynamixel.md 3.2): the wire time of the request and of every expected status, each status's
+// are never credited to this one); the reply deadline follows the baud (the rule of
+// DynamixelSDK's port handler): the wire time of the request and of every expected status, each status's
 // worst-case Return Delay Time, plus a margin for the adapter's latency. A request written
 // while an earlier one (a sync write, which has no reply) is still going out on the wire
 // counts from when that one is done: at 57,600 baud a 6-goal sync write keeps the line busy for

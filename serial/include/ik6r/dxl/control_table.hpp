@@ -1,6 +1,6 @@
 #pragma once
 // The legacy Dynamixel PRO control table (H54-100-S500-R, H54-200-S500-R, H42-20-S300-R share
-// one layout; dynamixel.md section 2) and the per-model facts the bridge needs.
+// one layout: the ROBOTIS e-Manual's legacy PRO table) and the per-model facts the bridge needs.
 // PRO(A) and PRO+ use other addresses, so their model numbers are deliberately absent.
 #include <cstdint>
 #include <string>
@@ -49,7 +49,7 @@ constexpr std::uint16_t kTableSize = 893;
 constexpr std::uint16_t kFeedbackBlock = kPresentPosition;
 constexpr std::uint16_t kFeedbackBlockLength = 12;
 
-// Hardware Error Status / Shutdown bits (section 2.4).
+// Hardware Error Status (address 892) / Shutdown (address 48) bits.
 constexpr std::uint8_t kErrorInputVoltage = 0x01;
 constexpr std::uint8_t kErrorHallSensor = 0x02;
 constexpr std::uint8_t kErrorOverheating = 0x04;
@@ -61,7 +61,7 @@ constexpr std::uint8_t kErrorOverload = 0x20;
 struct ModelSpec {
   const char* name;            // "H54-100-S500-R"
   std::uint16_t number;        // Model Number (address 0)
-  std::int32_t max_pulse;      // +-max_pulse is +-pi (the workbench convention, section 2.5)
+  std::int32_t max_pulse;      // +-max_pulse is +-pi (the workbench convention)
   double milliamp_per_unit;    // Present Current unit
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// Protocol 2.0 packets as values, and their encoding into bytes (dynamixel.md section 1).
+// Protocol 2.0 packets as values, and their encoding into bytes (the ROBOTIS e-Manual's Protocol 2.0).
 // Pure functions: no I/O, no state. Decoding a byte stream lives in packet_parser.hpp.
 #include <cstddef>
 #include <cstdint>
@@ -26,7 +26,7 @@ enum class Instruction : std::uint8_t {
   fast_bulk_read = 0x9A,
 };
 
-// True for the codes of the table in dynamixel.md 1.4 (the parser rejects anything else).
+// True for the instruction codes of Protocol 2.0 (the parser rejects anything else).
 bool isKnownInstruction(std::uint8_t code) noexcept;
 const char* to_string(Instruction instruction) noexcept;
 

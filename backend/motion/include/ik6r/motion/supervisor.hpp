@@ -1,5 +1,5 @@
 #pragma once
-// The safety supervisor (DESIGN.md section 5): the only path from a target to the arm driver.
+// The safety supervisor (docs/safety.md section 1): the only path from a target to the arm driver.
 // It owns control (one client at a time), arming, the e-stop latch, the stale-command hold,
 // the jump guard, and the per-cycle step bound (joint speed and acceleration, TCP speed).
 // Thread-safe: the server's I/O threads call the command side, the control loop calls tick().

@@ -1,6 +1,6 @@
 #pragma once
 // The API layer: JSON on the wire (docs/protocol.md) <-> solver types. Parsing validates every
-// field (DESIGN.md section 4) and throws ApiError naming the field; building replies checks
+// field (docs/protocol.md, shared shapes) and throws ApiError naming the field; building replies checks
 // that every number is finite, because nlohmann would silently write NaN as null.
 #include <cstdint>
 #include <initializer_list>

@@ -1,7 +1,7 @@
 #pragma once
 // Conversions at the system's boundary between the forms a user writes a rotation in
 // (quaternion xyzw, roll-pitch-yaw about fixed X, Y, Z, a 3x3 matrix) and the solver's Pose,
-// with the checks DESIGN.md section 4 fixes. Pure functions; errors are values, not throws.
+// with the checks docs/protocol.md fixes. Pure functions; errors are values, not throws.
 #include <array>
 #include <string>
 
