@@ -124,7 +124,7 @@ TEST(Bus, LateReplyIsNeverCreditedToTheNextRequest) {
   EXPECT_EQ(r.data.size(), 1u);
 }
 
-// Reply deadlines follow the baud (dynamixel.md 3.2): the wire time of the request and the
+// Reply deadlines follow the baud (DynamixelSDK's rule): the wire time of the request and the
 // statuses, each status's Return Delay Time, the margin, and counted from when requests written
 // before (sync writes, which have no reply) have left the wire. Against the mock's wire-time
 // model at 57,600 baud: 30 sync writes of six goals (1,320 bytes, 229 ms) and then a sync read
