@@ -1,16 +1,38 @@
 // Bench (not a test; nothing is asserted): what each part of the 3D view costs to draw. With
 // the gizmo held (as in a drag), the view is redrawn every animation frame for 2 s with all of
 // it shown, then with one part hidden at a time, at full and at half resolution; each row
-// prints the frames drawn per second, WebGL draw calls and triangles of one frame.
+// prints the frames drawn per second, the CPU time a frame took in chromium's GPU process (the
+// software rasterizer) and in the page's renderer, and the WebGL draw calls and triangles of
+// one frame.
 //   node bench/web/bench_draw.mjs          (IK6R_BENCH_VP=1280x800, IK6R_BENCH_MS=2000;
 //   IK6R_BENCH_URLS=http://a,http://b measures servers already up, in turn, e.g. one serving an
 //   older web/, to compare two versions of the page in one run on the same machine)
+import fs from 'node:fs';
 import os from 'node:os';
 import { run, startServer, launchBrowser, armAndGoLive, grabGizmo } from '../../tests/e2e/lib/harness.mjs';
 import { openAt } from '../../tests/e2e/lib/viewports.mjs';
 
 const [W, H] = (process.env.IK6R_BENCH_VP || '1280x800').split('x').map(Number);
 const MS = Number(process.env.IK6R_BENCH_MS || 2000);
+
+// CPU time (ms) so far of this machine's chromium processes, by --type (gpu-process, renderer,
+// browser): per frame it says where a frame's work goes, and unlike frames per second it
+// hardly depends on what else the machine runs. Empty where /proc cannot be read.
+function chromiumCpuMs() {
+  const byType = {};
+  let dirs = [];
+  try { dirs = fs.readdirSync('/proc').filter((d) => /^\d+$/.test(d)); } catch { return byType; }
+  for (const d of dirs) {
+    try {
+      const stat = fs.readFileSync(`/proc/${d}/stat`, 'utf8');
+      if (!/chrom/.test(stat.slice(stat.indexOf('(') + 1, stat.lastIndexOf(')')))) continue;
+      const type = (fs.readFileSync(`/proc/${d}/cmdline`, 'utf8').match(/--type=([a-z-]+)/) || [null, 'browser'])[1];
+      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      byType[type] = (byType[type] || 0) + (Number(f[11]) + Number(f[12])) * 10;  // USER_HZ 100
+    } catch { /* the process ended */ }
+  }
+  return byType;
+}
 
 run('bench draw cost', async () => {
   const urls = process.env.IK6R_BENCH_URLS ? process.env.IK6R_BENCH_URLS.split(',') : [(await startServer()).url];
@@ -22,54 +44,59 @@ run('bench draw cost', async () => {
     await new Promise((r) => setTimeout(r, 500));
     const at = await grabGizmo(page);
     await page.mouse.move(at.x + 5, at.y + 5);
-    const res = await page.evaluate(async (ms) => {
-      const v = window.ik6r.view;
-      const measure = () => new Promise((resolve) => {
-        let n = 0;
-        const t0 = performance.now();
-        const loop = () => {
-          if (performance.now() - t0 > ms) {
-            resolve({ fps: n / ((performance.now() - t0) / 1000), calls: v.renderer.info.render.calls, tris: v.renderer.info.render.triangles });
-            return;
-          }
-          v.target.position.x += 0.0001 * Math.sin(n);
-          v.render();
-          n += 1;
-          requestAnimationFrame(loop);
-        };
-        requestAnimationFrame(loop);
-      });
-      const figures = [v.solid.group, v.measured.group, ...v.ghosts.map((g) => g.group)];
-      const parts = {
-        'everything': [],
-        'without the gizmo': [v.gizmo.getHelper()],
-        'without the 8 ghosts': v.ghosts.map((g) => g.group),
-        'without the measured outline': [v.measured.group],
-        'without the chosen arm': [v.solid.group],
-        'without the workspace shell': [v.shell],
-        'the arm figures only': v.scene.children.filter((c) => !figures.includes(c)),
-      };
-      const out = [];
-      // The drag's own step-down of the resolution is held off: each row sets it.
-      const dragging = v.dragging;
-      for (const scale of [1, 0.5]) {
-        v.dragging = false;
-        v.setDragScale(scale);
-        for (const [name, objs] of Object.entries(parts)) {
-          const saved = objs.map((o) => [o, o.visible]);
+    // The drag's own step-down of the resolution is held off: each row sets it.
+    const parts = ['everything', 'without the gizmo', 'without the 8 ghosts', 'without the measured outline',
+      'without the chosen arm', 'without the workspace shell', 'the arm figures only'];
+    const res = [];
+    for (const scale of [1, 0.5]) {
+      for (const name of parts) {
+        const c0 = chromiumCpuMs();
+        const r = await page.evaluate(async ({ ms, name, scale }) => {
+          const v = window.ik6r.view;
+          const figures = [v.solid.group, v.measured.group, ...v.ghosts.map((g) => g.group)];
+          const hide = {
+            'everything': [],
+            'without the gizmo': [v.gizmo.getHelper()],
+            'without the 8 ghosts': v.ghosts.map((g) => g.group),
+            'without the measured outline': [v.measured.group],
+            'without the chosen arm': [v.solid.group],
+            'without the workspace shell': [v.shell],
+            'the arm figures only': v.scene.children.filter((c) => !figures.includes(c)),
+          }[name];
+          const dragging = v.dragging;
+          v.dragging = false;
+          v.setDragScale(scale);
+          const saved = hide.map((o) => [o, o.visible]);
           for (const [o] of saved) o.visible = false;
-          out.push({ name, scale, ...(await measure()) });
+          const out = await new Promise((resolve) => {
+            let n = 0;
+            const t0 = performance.now();
+            const loop = () => {
+              if (performance.now() - t0 > ms) {
+                resolve({ n, fps: n / ((performance.now() - t0) / 1000), calls: v.renderer.info.render.calls, tris: v.renderer.info.render.triangles });
+                return;
+              }
+              v.target.position.x += 0.0001 * Math.sin(n);
+              v.render();
+              n += 1;
+              requestAnimationFrame(loop);
+            };
+            requestAnimationFrame(loop);
+          });
           for (const [o, shown] of saved) o.visible = shown;
-        }
+          v.dragging = dragging;
+          return out;
+        }, { ms: MS, name, scale });
+        const c1 = chromiumCpuMs();
+        const per = (t) => (c1[t] !== undefined ? ((c1[t] - (c0[t] || 0)) / r.n).toFixed(1) : '—');
+        res.push({ name, scale, ...r, gpu: per('gpu-process'), renderer: per('renderer') });
       }
-      v.dragging = dragging;
-      return out;
-    }, MS);
+    }
     await page.mouse.up();
     await page.close();
-    for (const r of res) rows.push([url, `${r.name}, resolution ${r.scale}`, r.fps.toFixed(1), String(r.calls), String(r.tris)]);
+    for (const r of res) rows.push([url, `${r.name}, resolution ${r.scale}`, r.fps.toFixed(1), r.gpu, r.renderer, String(r.calls), String(r.tris)]);
   }
-  const head = ['page', 'drawn', 'frames/s', 'draw calls', 'triangles'];
+  const head = ['page', 'drawn', 'frames/s', 'gpu-process cpu ms/frame', 'renderer cpu ms/frame', 'draw calls', 'triangles'];
   const all = [head, ...rows.map((r) => (urls.length > 1 ? r : ['', ...r.slice(1)]))];
   const widths = head.map((_, i) => Math.max(...all.map((r) => r[i].length)));
   console.log(`${os.cpus().length} cpus, load ${os.loadavg()[0].toFixed(2)}, viewport ${W}x${H}`);
