@@ -32,6 +32,7 @@
 #include "ik6r/batch_pool.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
+#include "ik6r/tolerance.hpp"
 
 namespace py = pybind11;
 
@@ -105,7 +106,7 @@ inline S load(const char* p) noexcept {
 
 // How far a (4, 4) pose's last row may be from [0, 0, 0, 1]: the solver's rotation tolerance.
 template <class S>
-constexpr S kLastRowTolerance = S(sizeof(S) == 4 ? 1e-3 : 1e-6);
+constexpr S kLastRowTolerance = ik6r::Tolerance<S>::rotation;
 
 // A (3,4) or (4,4) pose at `p` with row and column strides in bytes.
 template <class S>
@@ -155,8 +156,8 @@ std::string poseProblem(const PoseLayout<S>& layout, const char* p) {
   for (double v : e) worst = std::max(worst, std::fabs(v));
   std::ostringstream s;
   s << "the rotation is not orthonormal and right-handed (max |R^T R - I| = " << worst
-    << ", det = " << double(dot(c0, cross(c1, c2))) << "; the tolerance is " << (sizeof(S) == 4 ? "1e-3" : "1e-6")
-    << ")";
+    << ", det = " << double(dot(c0, cross(c1, c2))) << "; the tolerance is 1e"
+    << std::lround(std::log10(double(kLastRowTolerance<S>))) << ")";
   return s.str();
 }
 

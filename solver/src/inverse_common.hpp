@@ -9,25 +9,9 @@
 
 namespace ik6r::detail {
 
+// The pose and limit checks' tolerances are ik6r/tolerance.hpp's.
 template <class S>
-struct Tolerances;
-template <>
-struct Tolerances<double> {
-  static constexpr double rotation = 1e-6;  // the server checks 1e-9; this only rejects garbage
-  static constexpr double limit = 1e-9;     // a joint this far past a limit still counts as inside
-};
-template <>
-struct Tolerances<float> {
-  static constexpr float rotation = 1e-3f;
-  static constexpr float limit = 1e-5f;
-};
-#ifdef IK6R_SOLVER_EXTENDED
-template <>
-struct Tolerances<long double> {
-  static constexpr long double rotation = 1e-6L;  // it checks double poses
-  static constexpr long double limit = 1e-12L;
-};
-#endif
+using Tolerances = Tolerance<S>;
 
 // The goal after the tool is removed: columns m, n, o of 0R6 (eq. 9) and the wrist point (eq. 13).
 template <class S>

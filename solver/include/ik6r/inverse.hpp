@@ -3,6 +3,7 @@
 // solution nearest to the current joints with the subgroup pruning of section 6.2.
 #include "ik6r/arm.hpp"
 #include "ik6r/status.hpp"
+#include "ik6r/tolerance.hpp"
 
 namespace ik6r {
 
@@ -51,12 +52,11 @@ struct SingularityDistance {
 template <class S>
 struct Options {
   Variant variant = Variant::explicit_2;
-  // Hard thresholds (paper section 6.4). The defaults keep every returned slot within 1e-9 of
-  // the pose; the paper's protocol sets both to zero.
-  // float defaults are wider: its rounding is ~1e-7 where double's is ~1e-16.
-  S shoulder_threshold = S(sizeof(S) == 4 ? 1e-6 : 1e-10);  // m; below it phi1 := current phi1
-  S wrist_threshold = S(sizeof(S) == 4 ? 1e-6 : 1e-10);     // |sin phi5|; below it phi4 := current (eq. 59)
-  S reach_tolerance = S(sizeof(S) == 4 ? 1e-6 : 1e-12);     // m; stretched/folded within this is exact
+  // Hard thresholds (paper section 6.4), defaults per scalar in ik6r/tolerance.hpp; the paper's
+  // protocol sets both to zero.
+  S shoulder_threshold = Tolerance<S>::shoulder_threshold;  // m; below it phi1 := current phi1
+  S wrist_threshold = Tolerance<S>::wrist_threshold;        // |sin phi5|; below it phi4 := current (eq. 59)
+  S reach_tolerance = Tolerance<S>::reach;                  // m; stretched/folded within this is exact
   // Warning distances for flags (the page's colour ramp starts there).
   S near_shoulder = S(0.05);
   S near_elbow = S(0.02);
