@@ -1,7 +1,8 @@
 # `cmake --install BUILD --prefix P`: the programs (server, CLI, mock board), the page with
 # three.js only, the arm files, the solver's headers and library, and a CMake package config,
 # so that another project's find_package(ik6r) gives ik6r::solver (tests/install builds one of
-# the examples that way: ctest packaging.install_consume).
+# the examples that way: ctest packaging.install_consume). The paper's protocol (ik6r::paper,
+# solver/paper/) is how this repository measures the solver, not part of it, and stays out.
 include(CMakePackageConfigHelpers)
 set(IK6R_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/ik6r)
 

@@ -56,7 +56,7 @@ ExternalProject_Add(ik6r_firmware
 # The host twin: the firmware's protocol steps on the build machine, for the comparison.
 add_executable(ik6r-firmware-host-twin host/paper_table_host.cpp)
 target_include_directories(ik6r-firmware-host-twin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/protocol)
-target_link_libraries(ik6r-firmware-host-twin PRIVATE ik6r::solver)
+target_link_libraries(ik6r-firmware-host-twin PRIVATE ik6r::solver ik6r::paper)
 ik6r_strict_warnings(ik6r-firmware-host-twin)
 
 if(IK6R_BUILD_TESTS)

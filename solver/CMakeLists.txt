@@ -35,9 +35,10 @@ function(ik6r_add_solver_library target)
     target_sources(${target} PRIVATE ${dir}/src/batch_avx2.cpp ${dir}/src/batch_avx512.cpp)
     target_compile_definitions(${target} PRIVATE IK6R_SOLVER_BATCH_AVX2=1 IK6R_SOLVER_BATCH_AVX512=1)
   endif()
-  # An extended-precision instantiation for reference figures (host only; the firmware build
-  # lists the sources itself and never defines this).
-  target_compile_definitions(${target} PUBLIC IK6R_SOLVER_EXTENDED=1)
+  # A long double (x87 extended) instantiation, the reference the paper's accuracy floor solves
+  # in (ik6r/paper/floor.hpp). Host only: the firmware build lists the sources itself and never
+  # defines this. Only solver/src reads it, so no user of the library sees it.
+  target_compile_definitions(${target} PRIVATE IK6R_SOLVER_EXTENDED=1)
   # Installed, the headers sit in <prefix>/include (cmake/Ik6rInstall.cmake exports ik6r::solver).
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${dir}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -68,6 +69,9 @@ add_library(ik6r::solver_threads ALIAS ik6r_solver_threads)
 target_link_libraries(ik6r_solver_threads PUBLIC ik6r::solver Threads::Threads)
 target_compile_options(ik6r_solver_threads PRIVATE -O3)
 ik6r_strict_warnings(ik6r_solver_threads)
+
+# The paper's protocol and accuracy floor (ik6r::paper), beside the algorithm rather than in it.
+add_subdirectory(paper)
 
 # Arm description files (JSON): the configuration edge, allowed to allocate and throw.
 find_package(nlohmann_json REQUIRED)

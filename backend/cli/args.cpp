@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/inverse.hpp"
 #include "ik6r/urdf/urdf_arm.hpp"
 
 namespace ik6r::cli {
@@ -26,7 +26,7 @@ std::vector<double> parseNumbers(const std::vector<std::string>& v, const std::s
 }
 
 Variant parseVariant(const std::string& s) {
-  for (Variant v : paper::kVariants)
+  for (Variant v : kVariants)
     if (s == to_string(v)) return v;
   throw UsageError("--variant: unknown variant '" + s + "' (implicit-1..3, explicit-1..3)");
 }

@@ -22,7 +22,6 @@
 #include "ik6r/batch.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
-#include "ik6r/paper_protocol.hpp"
 #include "ik6r/slot_names.hpp"
 #include "ik6r/urdf/urdf_arm.hpp"
 #include "ik6r/wire/pose_convert.hpp"

@@ -9,7 +9,8 @@
 #include "args.hpp"
 #include "ik6r/batch.hpp"
 #include "ik6r/forward.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/floor.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 namespace ik6r::cli {
 
@@ -55,43 +56,15 @@ void paperRun(const ArmDescription& d, std::size_t n, std::uint64_t seed, const 
   }
 }
 
-// The floor under a tail: the same S poses solved in the wider type W (x87 long double for
-// double, double for float), nearest to the same joints. What this still misses, no solver in S
-// can recover: it is the conditioning of the pose after its rounding, not the solver's.
+// The floor under the double or float tail (ik6r/paper/floor.hpp).
 template <class S, class W>
 void paperFloor(const ArmDescription& d, std::size_t n, std::uint64_t seed, const char* scalar, const char* wide,
                 bool strict) {
-  const BasicArm<S> arm = d.arm.template cast<S>();
-  const BasicArm<W> wide_arm = d.arm.template cast<W>();
-  Options<W> opt = paper::protocolOptions<W>(Variant::explicit_2, !strict);
-  // The poses are only as exact as S: a stretched or folded arm may land outside by S's rounding.
-  opt.reach_tolerance = static_cast<W>(paper::protocolOptions<S>(Variant::explicit_2, !strict).reach_tolerance);
   std::vector<double> max_errors(n);
-  double sum = 0;
-  paper::Rng rng(seed);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Joints<double> q = paper::randomJoints(rng);
-    Joints<S> qs{};
-    Joints<W> qw{};
-    for (std::size_t k = 0; k < 6; ++k) {
-      qs[k] = static_cast<S>(q[k]);
-      qw[k] = static_cast<W>(qs[k]);
-    }
-    const Pose<W> pose = forward(arm, qs).template cast<W>();
-    const Nearest<W> best = nearestOf(inverse(wide_arm, pose, qw, opt), qw);
-    double worst = 0;
-    for (std::size_t k = 0; k < 6; ++k) {
-      const double e = static_cast<double>(std::fabs(wrapToPi(best.solution.q[k] - qw[k])));
-      sum += e;
-      worst = std::max(worst, e);
-    }
-    max_errors[i] = worst;
-  }
-  double pct[8];
-  paper::percentiles(max_errors.data(), n, pct);
-  std::printf("FLOOR scalar=%s solved_in=%s variant=explicit-2 samples=%zu mean=%.3e p50=%.3e p99=%.3e p100=%.3e"
-              "  (the %s poses solved in %s: the part of the error that is the pose's rounding)\n",
-              scalar, wide, n, sum / (6.0 * static_cast<double>(n)), pct[3], pct[6], pct[7], scalar, wide);
+  const paper::Floor f = paper::roundingFloor<S, W>(d.arm, n, seed, !strict, max_errors.data());
+  char buf[512];
+  paper::formatFloor(buf, sizeof buf, scalar, wide, f);
+  std::fputs(buf, stdout);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "ik6r/forward.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 namespace ik6r::bench {
 

@@ -14,7 +14,7 @@
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
 #include "bench_data.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 #ifdef IK6R_HAVE_KDL
 #include <kdl/chain.hpp>

@@ -2,11 +2,11 @@
 // The paper's protocol as one table run, shared by the Cortex-M7 firmware and its host twin
 // (firmware/host/) so the two run exactly the same steps: the same joint vectors (generated
 // in double, rounded to the scalar), the same evaluation, percentiles and formatting from
-// ik6r/paper_protocol.hpp. Neither allocates; the caller owns the scratch buffer.
+// ik6r/paper/protocol.hpp (ik6r::paper). Neither allocates; the caller owns the scratch buffer.
 #include <cstddef>
 #include <cstdint>
 
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 namespace ik6r::firmware {
 

@@ -34,6 +34,10 @@ target_compile_options(ik6r_solver_m7 PRIVATE -fno-math-errno -fstack-usage)
 # the C library's atan2f (about 35 instructions a call instead of 100).
 target_compile_definitions(ik6r_solver_m7 PRIVATE IK6R_SOLVER_ATAN2F_POLY=1)
 ik6r_firmware_warnings(ik6r_solver_m7)
+# The paper's protocol (ik6r::paper on the host, solver/paper/): header only, over the solver.
+add_library(ik6r_paper_m7 INTERFACE)
+target_include_directories(ik6r_paper_m7 INTERFACE ${IK6R_SOURCE_DIR}/solver/paper/include)
+target_link_libraries(ik6r_paper_m7 INTERFACE ik6r_solver_m7)
 
 # Start-up, semihosting and the board's cost clock, shared by both images.
 add_library(ik6r_board_m7 STATIC startup.cpp semihosting.cpp instruction_clock.cpp stack_probe.cpp)
@@ -44,7 +48,7 @@ function(ik6r_firmware_image name)
   add_executable(${name} ${ARGN})
   set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
   # The board library last but whole: startup.cpp's vector table is referenced by no one.
-  target_link_libraries(${name} PRIVATE ik6r_solver_m7 -Wl,--whole-archive ik6r_board_m7 -Wl,--no-whole-archive)
+  target_link_libraries(${name} PRIVATE ik6r_paper_m7 ik6r_solver_m7 -Wl,--whole-archive ik6r_board_m7 -Wl,--no-whole-archive)
   target_link_options(${name} PRIVATE
     -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
   ik6r_firmware_warnings(${name})

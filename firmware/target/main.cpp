@@ -14,7 +14,7 @@
 
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 #include "instruction_clock.hpp"
 #include "soft_double.hpp"
 #include "paper_run.hpp"

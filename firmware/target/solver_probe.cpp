@@ -5,7 +5,7 @@
 // bench/firmware/profile.py traces it to see where the instructions of one call go.
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 #ifndef IK6R_PROBE_SCALAR
 #error "IK6R_PROBE_SCALAR must be float or double"

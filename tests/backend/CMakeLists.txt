@@ -9,6 +9,8 @@ foreach(t ${IK6R_BACKEND_UNIT_TESTS})
   ik6r_strict_warnings(${t})
   gtest_discover_tests(${t} PROPERTIES LABELS backend TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 endforeach()
+# The paper's seeded joints (ik6r::paper) for the supervisor's random moves.
+target_link_libraries(test_supervisor PRIVATE ik6r::paper)
 
 # The motion path: a supervisor step and a bus cycle allocate nothing (a counting operator new;
 # the driver against the mock board's SimBus in process, one cycle at a time).

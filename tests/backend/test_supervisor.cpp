@@ -8,7 +8,7 @@
 
 #include "fake_arm_driver.hpp"
 #include "ik6r/forward.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 #include "ik6r/wire/pose_convert.hpp"
 #include "ik6r/wire/state_message.hpp"
 

@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "ik6r/forward.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 namespace ik6r::server {
 namespace {

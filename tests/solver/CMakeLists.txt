@@ -1,9 +1,9 @@
 # One test file per solver header; each includes its header first.
 set(IK6R_SOLVER_TESTS test_math test_pose test_arm test_status test_forward test_inverse test_inverse_lanes test_arm_description
-    test_paper_protocol test_no_allocation test_batch test_sp_fpu)
+    test_paper_protocol test_paper_floor test_no_allocation test_batch test_sp_fpu)
 foreach(t ${IK6R_SOLVER_TESTS})
   add_executable(${t} ${t}.cpp)
-  target_link_libraries(${t} PRIVATE ik6r::solver ik6r::arm_description GTest::gtest GTest::gtest_main)
+  target_link_libraries(${t} PRIVATE ik6r::solver ik6r::paper ik6r::arm_description GTest::gtest GTest::gtest_main)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   ik6r_strict_warnings(${t})
   gtest_discover_tests(${t} PROPERTIES LABELS solver TIMEOUT 300 DISCOVERY_TIMEOUT 60)
@@ -11,7 +11,7 @@ endforeach()
 target_compile_definitions(test_arm_description PRIVATE IK6R_ARMS_DIR="${PROJECT_SOURCE_DIR}/solver/arms")
 # The batch API's thread pool (ik6r::solver_threads).
 add_executable(test_batch_pool test_batch_pool.cpp)
-target_link_libraries(test_batch_pool PRIVATE ik6r::solver_threads GTest::gtest GTest::gtest_main)
+target_link_libraries(test_batch_pool PRIVATE ik6r::solver_threads ik6r::paper GTest::gtest GTest::gtest_main)
 target_include_directories(test_batch_pool PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 ik6r_strict_warnings(test_batch_pool)
 gtest_discover_tests(test_batch_pool PROPERTIES LABELS solver TIMEOUT 300 DISCOVERY_TIMEOUT 60)
@@ -19,13 +19,16 @@ gtest_discover_tests(test_batch_pool PROPERTIES LABELS solver TIMEOUT 300 DISCOV
 # (ik6r_solver_native, solver/CMakeLists.txt), and the lanes and batch tests against the native
 # copy (the SIMD and portable paths compiled with every instruction this machine has).
 add_executable(solver_digest solver_digest.cpp)
-target_link_libraries(solver_digest PRIVATE ik6r::solver)
+target_link_libraries(solver_digest PRIVATE ik6r::solver ik6r::paper)
 target_include_directories(solver_digest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 ik6r_strict_warnings(solver_digest)
 if(TARGET ik6r_solver_native)
   add_executable(solver_digest_native solver_digest.cpp)
+  # The native copies take the paper's headers (the tests' random joints) without ik6r::paper,
+  # which would link the shipped solver beside the native one.
+  set(paper_headers $<TARGET_PROPERTY:ik6r_paper,INTERFACE_INCLUDE_DIRECTORIES>)
   target_link_libraries(solver_digest_native PRIVATE ik6r_solver_native)
-  target_include_directories(solver_digest_native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(solver_digest_native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${paper_headers})
   target_compile_options(solver_digest_native PRIVATE -march=native -ffp-contract=off)
   ik6r_strict_warnings(solver_digest_native)
   add_test(NAME solver.native_same_bits
@@ -35,7 +38,7 @@ if(TARGET ik6r_solver_native)
   foreach(t test_inverse_lanes test_batch)
     add_executable(${t}_native ${t}.cpp)
     target_link_libraries(${t}_native PRIVATE ik6r_solver_native GTest::gtest GTest::gtest_main)
-    target_include_directories(${t}_native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_include_directories(${t}_native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${paper_headers})
     target_compile_options(${t}_native PRIVATE -march=native -ffp-contract=off)
     ik6r_strict_warnings(${t}_native)
     gtest_discover_tests(${t}_native TEST_PREFIX native. PROPERTIES LABELS solver TIMEOUT 300 DISCOVERY_TIMEOUT 60)
@@ -43,7 +46,7 @@ if(TARGET ik6r_solver_native)
 endif()
 # The reachability map (ik6r::solver_threads).
 add_executable(test_reachability test_reachability.cpp)
-target_link_libraries(test_reachability PRIVATE ik6r::solver_threads GTest::gtest GTest::gtest_main)
+target_link_libraries(test_reachability PRIVATE ik6r::solver_threads ik6r::paper GTest::gtest GTest::gtest_main)
 target_include_directories(test_reachability PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 ik6r_strict_warnings(test_reachability)
 gtest_discover_tests(test_reachability PROPERTIES LABELS solver TIMEOUT 300 DISCOVERY_TIMEOUT 60)

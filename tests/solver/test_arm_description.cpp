@@ -6,7 +6,7 @@
 #include <string>
 
 #include "ik6r/forward.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 namespace ik6r {
 namespace {

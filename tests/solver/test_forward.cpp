@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 namespace ik6r {
 namespace {

@@ -8,7 +8,7 @@
 #include "ik6r/batch.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};

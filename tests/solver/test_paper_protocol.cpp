@@ -1,4 +1,4 @@
-#include "ik6r/paper_protocol.hpp"
+#include "ik6r/paper/protocol.hpp"
 
 #include <gtest/gtest.h>
 

@@ -21,6 +21,9 @@ constexpr const char* to_string(Variant v) noexcept {
   }
   return "unknown";
 }
+// Every variant, in the enum's order.
+inline constexpr Variant kVariants[6] = {Variant::implicit_1, Variant::implicit_2, Variant::implicit_3,
+                                         Variant::explicit_1, Variant::explicit_2, Variant::explicit_3};
 
 // Slot order: index = 4*shoulder + 2*elbow + wrist with
 //   shoulder 0 = front (towards the wrist point, eq. 14 first case), 1 = back

@@ -1,6 +1,7 @@
 #pragma once
 // The paper's evaluation protocol (sections 6.1 and 6.6) without heap or I/O, shared by the
-// host CLI (`ik6r paper-table`) and the Cortex-M7 firmware so their tables cannot drift:
+// host CLI (`ik6r paper-table`) and the Cortex-M7 firmware so their tables cannot drift
+// (library ik6r::paper, solver/paper/; not part of the solver's algorithm or its install):
 // N joint vectors uniform in [-pi, pi] from a seeded generator, limits ignored; FK; all 8
 // IK solutions; the one nearest to the generating joints (eq. 49); its joint errors (eq. 65,
 // 67) and its pose residual.
@@ -39,8 +40,8 @@ inline Joints<double> randomJoints(Rng& rng) noexcept {
   return q;
 }
 
-constexpr Variant kVariants[6] = {Variant::implicit_1, Variant::implicit_2, Variant::implicit_3,
-                                  Variant::explicit_1, Variant::explicit_2, Variant::explicit_3};
+// The tables run every variant, in the enum's order (ik6r/inverse.hpp owns the list).
+using ::ik6r::kVariants;
 
 // Section 6.6: singularity detection off (thresholds zero), limits and workspace checks off,
 // the paper's equations as written. robust_wrist (on unless --strict-paper) takes phi6 from
