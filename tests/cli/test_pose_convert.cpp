@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "ik6r/forward.hpp"
+#include "ik6r/jacobian.hpp"
 #include "ik6r/paper/protocol.hpp"
 
 namespace ik6r::server {
@@ -85,33 +86,20 @@ TEST(PoseConvert, NearRotationsAreReOrthonormalised) {
     for (int j = 0; j < 3; ++j) EXPECT_EQ(same.m[i][j], exact.m[i][j]);
 }
 
-// |det J| from a finite-difference Jacobian (linear: flange position; angular: the rotation
-// vector of R(q)^T R(q + h e_i) mapped to the base frame).
-double finiteDifferenceDet(const Arm& arm, const Joints<double>& q) {
-  const double h = 1e-6;
-  const Pose<double> p0 = forward(arm, q);
-  Eigen::Matrix<double, 6, 6> J;
-  for (int i = 0; i < 6; ++i) {
-    Joints<double> qp = q, qm = q;
-    qp[static_cast<std::size_t>(i)] += h;
-    qm[static_cast<std::size_t>(i)] -= h;
-    const Pose<double> a = forward(arm, qp), b = forward(arm, qm);
-    const Vec3<double> v = (1.0 / (2 * h)) * (a.p - b.p);
-    const Mat3<double> d = transpose(b.R) * a.R;  // rotation from qm to qp, in frame b
-    const Vec3<double> w_local{(d.m[2][1] - d.m[1][2]) / (4 * h), (d.m[0][2] - d.m[2][0]) / (4 * h), (d.m[1][0] - d.m[0][1]) / (4 * h)};
-    const Vec3<double> w = p0.R * w_local;
-    J.col(i) << v.x, v.y, v.z, w.x, w.y, w.z;
-  }
-  return std::fabs(J.determinant());
-}
-
-TEST(PoseConvert, ManipulabilityEqualsTheFiniteDifferenceJacobian) {
+// The product of the singular values is |det J| of the solver's Jacobian (ik6r/jacobian.hpp,
+// checked against finite differences of forward() in tests/solver/test_jacobian.cpp).
+TEST(PoseConvert, ManipulabilityIsTheJacobiansDeterminant) {
   paper::Rng rng(21);
   for (const Arm& arm : {paperArm<double>(), kukaKr6R700<double>()}) {
     for (int n = 0; n < 50; ++n) {
       const Joints<double> q = paper::randomJoints(rng);
+      const Jacobian<double> jac = jacobian(arm, q);
+      Eigen::Matrix<double, 6, 6> J;
+      for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) J(r, c) = jac.m[r][c];
+      const double det = std::fabs(J.determinant());
       const Manipulability m = manipulability(arm, q);
-      EXPECT_NEAR(m.yoshikawa, finiteDifferenceDet(arm, q), 1e-6 + 1e-5 * m.yoshikawa);
+      EXPECT_NEAR(m.yoshikawa, det, 1e-12 + 1e-9 * det);
     }
   }
 }

@@ -1,6 +1,6 @@
 # One test file per solver header; each includes its header first.
 set(IK6R_SOLVER_TESTS test_math test_pose test_arm test_status test_forward test_inverse test_inverse_lanes test_arm_description
-    test_paper_protocol test_paper_floor test_no_allocation test_batch test_sp_fpu)
+    test_jacobian test_paper_protocol test_paper_floor test_no_allocation test_batch test_sp_fpu)
 foreach(t ${IK6R_SOLVER_TESTS})
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE ik6r::solver ik6r::paper ik6r::arm_description GTest::gtest GTest::gtest_main)

@@ -9,26 +9,18 @@
 #include <cstring>
 
 #include "ik6r/batch_pool.hpp"
+#include "ik6r/jacobian.hpp"
 #include "solver_test_util.hpp"
 
 namespace ik6r {
 namespace {
 
-// |det J| of the geometric Jacobian from the joint frames (as the server's manipulability()).
+// |det J| of the geometric Jacobian (ik6r/jacobian.hpp), by Gaussian elimination with partial
+// pivoting.
 double detJacobian(const Arm& arm, const Joints<double>& q) {
-  const JointFrames<double> f = forwardFrames(arm, q);
-  const Vec3<double> tip = f.frame[6].p;
-  const Vec3<double> axes[6] = {f.frame[1].R.col(2), f.frame[2].R.col(1), -1.0 * f.frame[3].R.col(1),
-                                f.frame[4].R.col(0), -1.0 * f.frame[5].R.col(1), f.frame[5].R.col(0)};
-  const Vec3<double> origins[6] = {f.frame[1].p, f.frame[2].p, f.frame[3].p, f.frame[5].p, f.frame[5].p, f.frame[5].p};
-  double J[6][6];
-  for (int i = 0; i < 6; ++i) {
-    const Vec3<double> z = arm.direction[static_cast<std::size_t>(i)] * axes[i];
-    const Vec3<double> v = cross(z, tip - origins[i]);
-    const double col[6] = {v.x, v.y, v.z, z.x, z.y, z.z};
-    for (int r = 0; r < 6; ++r) J[r][i] = col[r];
-  }
-  double det = 1;  // Gaussian elimination with partial pivoting
+  Jacobian<double> jac = jacobian(arm, q);
+  auto& J = jac.m;
+  double det = 1;
   for (int c = 0; c < 6; ++c) {
     int p = c;
     for (int r = c + 1; r < 6; ++r)

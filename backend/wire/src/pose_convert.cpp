@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "ik6r/forward.hpp"
+#include "ik6r/jacobian.hpp"
 
 namespace ik6r::server {
 namespace {
@@ -78,24 +79,10 @@ Quaternion toQuaternion(const Mat3<double>& R) noexcept { return quaternionOf(R)
 Rpy toRpy(const Mat3<double>& R) noexcept { return rpyOf(R); }
 
 Manipulability manipulability(const BasicArm<double>& arm, const Joints<double>& q) noexcept {
-  // Geometric Jacobian from the joint frames: joint 1 turns about z0, 2 and 3 about the y
-  // axes of frames 1 and 2, 4 and 6 about x of frames 3 and 5, 5 about -y of frame 4 (the
-  // joint directions of the arm description scale each column).
-  const JointFrames<double> f = forwardFrames(arm, q);
-  const Vec3<double> tip = f.frame[6].p;
-  const Vec3<double> axes[6] = {f.frame[1].R.col(2),                                   //
-                                f.frame[2].R.col(1),                                   //
-                                -1.0 * f.frame[3].R.col(1),                            //
-                                f.frame[4].R.col(0),                                   //
-                                -1.0 * f.frame[5].R.col(1),                            //
-                                f.frame[5].R.col(0)};
-  const Vec3<double> origins[6] = {f.frame[1].p, f.frame[2].p, f.frame[3].p, f.frame[5].p, f.frame[5].p, f.frame[5].p};
+  const Jacobian<double> jac = jacobian(arm, q);
   Eigen::Matrix<double, 6, 6> J;
-  for (int i = 0; i < 6; ++i) {
-    const Vec3<double> z = arm.direction[static_cast<std::size_t>(i)] * axes[i];
-    const Vec3<double> v = cross(z, tip - origins[i]);
-    J.col(i) << v.x, v.y, v.z, z.x, z.y, z.z;
-  }
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) J(r, c) = jac.m[r][c];
   Manipulability m;
   const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(J);
   const auto& s = svd.singularValues();

@@ -37,8 +37,8 @@ Mat3<double> toRotation(const Rpy& rpy) noexcept;
 Quaternion toQuaternion(const Mat3<double>& R) noexcept;  // w >= 0
 Rpy toRpy(const Mat3<double>& R) noexcept;
 
-// Manipulability sqrt(det(J J^T)) of the geometric Jacobian at q (base frame, flange point),
-// and the Jacobian's condition number (inf at a singularity).
+// Manipulability sqrt(det(J J^T)) of the geometric Jacobian at q (ik6r/jacobian.hpp), and the
+// Jacobian's condition number (inf at a singularity).
 struct Manipulability {
   double yoshikawa = 0;
   double condition = 0;
