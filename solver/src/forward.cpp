@@ -2,26 +2,28 @@
 
 namespace ik6r {
 
+namespace {
+
+// The elementary rotation about a frame's own axis (kJointAxes): against the axis is the
+// rotation by -phi about it.
+template <class S>
+Mat3<S> rotAbout(FrameAxis axis, S phi) noexcept {
+  const S a = axis.sign < 0 ? -phi : phi;
+  return axis.column == 0 ? rotX(a) : axis.column == 1 ? rotY(a) : rotZ(a);
+}
+
+}  // namespace
+
 template <class S>
 JointFrames<S> forwardFrames(const BasicArm<S>& arm, const Joints<S>& q) noexcept {
-  Joints<S> phi;
-  for (int i = 0; i < 6; ++i) phi[i] = arm.toModel(i, q[i]);
+  const std::array<Vec3<S>, 6> origins = jointOrigins(arm);
   JointFrames<S> f;
   f.frame[0] = Pose<S>{};
-  // Figure 5 frames: each joint is one elementary rotation after one translation.
-  f.frame[1] = {rotZ(phi[0]), {S(0), S(0), arm.d1}};
-  f.frame[2] = {f.frame[1].R * rotY(phi[1]), f.frame[1].p + f.frame[1].R * Vec3<S>{arm.a1, S(0), S(0)}};
-  const Mat3<S> r03 = f.frame[2].R * rotY(-phi[2]);
-  f.frame[3] = {r03, f.frame[2].p + f.frame[2].R * Vec3<S>{-arm.a2, S(0), S(0)}};
-  // Joint 4's axis runs along the forearm; its frame sits where the forearm leaves the
-  // elbow offset a3, so frame origins 3 -> 4 -> 5 trace the real links.
-  const Mat3<S> r04 = r03 * rotX(phi[3]);
-  f.frame[4] = {r04, f.frame[3].p + r03 * Vec3<S>{S(0), S(0), arm.a3}};
-  const Mat3<S> r05 = r04 * rotY(-phi[4]);
-  f.frame[5] = {r05, f.frame[3].p + r03 * Vec3<S>{arm.d4, S(0), arm.a3}};
-  const Mat3<S> r06 = r05 * rotX(phi[5]);
-  const Vec3<S> p06 = f.frame[5].p + r05 * Vec3<S>{arm.d6, S(0), S(0)};
-  f.frame[6] = Pose<S>{r06, p06} * arm.tool;
+  for (int i = 0; i < 6; ++i) {
+    const Pose<S>& before = f.frame[i];
+    f.frame[i + 1] = {before.R * rotAbout(kJointAxes[i], arm.toModel(i, q[i])), before.p + before.R * origins[i]};
+  }
+  f.frame[6] = f.frame[6] * arm.tool;
   return f;
 }
 

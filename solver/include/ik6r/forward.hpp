@@ -4,6 +4,24 @@
 
 namespace ik6r {
 
+// The paper's frame chain (Figure 5), its one owner: joint i moves its frame by
+// jointOrigins(arm)[i] (in the frame before it), then turns it about kJointAxes[i], one of the
+// frame's own axes: frame_i = frame_{i-1} * Trans(origin_i) * Rot(axis_i, phi_i), with
+// phi_i = direction_i * q_i + offset_i (arm.hpp). Frame 4 sits where the forearm leaves the
+// elbow offset a3, so origins 3 -> 4 -> 5 trace the real links; the flange is frame_6 * tool.
+// forwardFrames composes it, jacobian.hpp differentiates it, and GET /robot sends it to the
+// page as "chain", which draws from it.
+struct FrameAxis {
+  int column;  // 0, 1, 2: the frame's x, y or z axis
+  int sign;    // +1 or -1: the joint turns about it or against it
+};
+inline constexpr std::array<FrameAxis, 6> kJointAxes{{{2, 1}, {1, 1}, {1, -1}, {0, 1}, {1, -1}, {0, 1}}};
+
+template <class S>
+constexpr std::array<Vec3<S>, 6> jointOrigins(const BasicArm<S>& a) noexcept {
+  return {{{S(0), S(0), a.d1}, {a.a1, S(0), S(0)}, {-a.a2, S(0), S(0)}, {S(0), S(0), a.a3}, {a.d4, S(0), S(0)}, {a.d6, S(0), S(0)}}};
+}
+
 // The frames the page draws and the Jacobian uses: origin and rotation of each joint frame
 // 1..5 (the wrist point is frame 5), then the flange.
 template <class S>

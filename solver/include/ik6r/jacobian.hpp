@@ -20,14 +20,15 @@ struct Jacobian {
 
 template <class S>
 Jacobian<S> jacobian(const BasicArm<S>& arm, const Joints<S>& q) noexcept {
-  // Each joint is one elementary rotation of its Figure 5 frame (forward.cpp): joint 1 about z
-  // of frame 1, 2 about y of frame 2, 3 about -y of frame 3, 4 about x of frame 4 (the forearm,
-  // through the wrist point), 5 about -y and 6 about x of frame 5. A joint's direction in the
-  // arm description scales its column.
+  // Each joint is one elementary rotation about an axis of its own frame (kJointAxes,
+  // forward.hpp), which the rotation leaves in place: in the base frame it is that column of the
+  // frame before the joint. Joints 4, 5 and 6 pass through the wrist point. A joint's direction
+  // in the arm description scales its column.
   const JointFrames<S> f = forwardFrames(arm, q);
   const Vec3<S> tip = f.frame[6].p;
-  const Vec3<S> axes[6] = {f.frame[1].R.col(2), f.frame[2].R.col(1), S(-1) * f.frame[3].R.col(1),
-                           f.frame[4].R.col(0), S(-1) * f.frame[5].R.col(1), f.frame[5].R.col(0)};
+  Vec3<S> axes[6];
+  for (int i = 0; i < 6; ++i)
+    axes[i] = S(kJointAxes[static_cast<std::size_t>(i)].sign) * f.frame[i].R.col(kJointAxes[static_cast<std::size_t>(i)].column);
   const Vec3<S> origins[6] = {f.frame[1].p, f.frame[2].p, f.frame[3].p, f.frame[5].p, f.frame[5].p, f.frame[5].p};
   Jacobian<S> j;
   for (int i = 0; i < 6; ++i) {
