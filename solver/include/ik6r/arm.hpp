@@ -1,10 +1,8 @@
 #pragma once
 // The kinematic description of an arm of the paper's class: ortho-parallel base, spherical
-// wrist, no lateral offset. Geometry follows the paper's Figure 5 frames (section 4):
-//   0T1 = Trans(0,0,d1) Rot(z,phi1)        1T2 = Trans(a1,0,0) Rot(y,phi2)
-//   2T3 = Trans(-a2,0,0) Rot(y,-phi3)      3T5 = Trans(d4,0,a3) Rot(x,phi4) Rot(y,-phi5)
-//   5T6 = Trans(d6,0,0) Rot(x,phi6)        flange = 0T6 * tool
-// phi are the paper's ("model") angles; q are the robot's joint values, with
+// wrist, no lateral offset. Geometry follows the paper's Figure 5 frames (section 4), whose
+// chain forward.hpp holds (kJointAxes, jointOrigins); flange = 0T6 * tool. phi are the
+// paper's ("model") angles; q are the robot's joint values, with
 //   phi_i = direction_i * q_i + offset_i.
 // An immutable value: algorithms take it by const reference and keep no state in it.
 #include "ik6r/math.hpp"
