@@ -24,7 +24,10 @@
 #include "ik6r/inverse.hpp"
 #include "ik6r/slot_names.hpp"
 #include "ik6r/urdf/urdf_arm.hpp"
+#include "ik6r/wire/api.hpp"
 #include "ik6r/wire/pose_convert.hpp"
+#include "ik6r/wire/pose_forms.hpp"
+#include "ik6r/wire/shape_writers.hpp"
 
 namespace ik6r::cli {
 namespace {
@@ -38,16 +41,11 @@ std::vector<std::string> flagNames(std::uint16_t f) {
   return r;
 }
 
-json poseJson(const Pose<double>& p) {
-  const server::Quaternion q = server::toQuaternion(p.R);
-  const server::Rpy r = server::toRpy(p.R);
-  return {{"position", {{"x", p.p.x}, {"y", p.p.y}, {"z", p.p.z}}},
-          {"orientation", {{"x", q.x}, {"y", q.y}, {"z", q.z}, {"w", q.w}}},
-          {"rpy", {{"roll", r.roll}, {"pitch", r.pitch}, {"yaw", r.yaw}}}};
-}
-
-json jointsJson(const ArmDescription& d, const Joints<double>& q) {
-  return {{"name", d.joint_names}, {"position", q}};
+// The wire's Pose with the rotation also as roll-pitch-yaw, for a reader of the CLI's output.
+json poseWithRpyJson(const Pose<double>& p) {
+  json j = server::poseJson(p);
+  j["rpy"] = server::rpyJson(p);
+  return j;
 }
 
 Joints<double> sixJoints(const std::vector<double>& v, const std::string& what, bool degrees) {
@@ -58,33 +56,36 @@ Joints<double> sixJoints(const std::vector<double>& v, const std::string& what, 
 }
 
 Pose<double> parsePose(Args& args) {
-  Pose<double> pose;
+  server::PoseForms forms;
   auto pos = args.values("--position", 3);
   if (!pos) throw UsageError("--position X Y Z is required");
   const auto p = parseNumbers(*pos, "--position");
-  pose.p = {p[0], p[1], p[2]};
-  auto quat = args.values("--quaternion", 4);
-  auto rpy = args.values("--rpy", 3);
-  auto mat = args.values("--matrix", 9);
-  const int forms = (quat ? 1 : 0) + (rpy ? 1 : 0) + (mat ? 1 : 0);
-  if (forms != 1) throw UsageError("give exactly one of --quaternion X Y Z W, --rpy R P Y, --matrix R11 .. R33");
-  if (quat) {
+  forms.position = {p[0], p[1], p[2]};
+  if (auto quat = args.values("--quaternion", 4)) {
     const auto v = parseNumbers(*quat, "--quaternion");
-    const server::Quaternion q{v[0], v[1], v[2], v[3]};
-    const std::string err = server::checkQuaternion(q);
-    if (!err.empty()) throw UsageError("--quaternion: " + err);
-    pose.R = server::toRotation(q);
-  } else if (rpy) {
-    const auto v = parseNumbers(*rpy, "--rpy");
-    pose.R = server::toRotation(server::Rpy{v[0], v[1], v[2]});
-  } else {
-    const auto v = parseNumbers(*mat, "--matrix");
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) pose.R.m[i][j] = v[static_cast<std::size_t>(3 * i + j)];
-    const std::string err = server::checkRotation(pose.R);
-    if (!err.empty()) throw UsageError("--matrix: " + err);
+    forms.quaternion = server::Quaternion{v[0], v[1], v[2], v[3]};
   }
-  return pose;
+  if (auto rpy = args.values("--rpy", 3)) {
+    const auto v = parseNumbers(*rpy, "--rpy");
+    forms.rpy = server::Rpy{v[0], v[1], v[2]};
+  }
+  if (auto mat = args.values("--matrix", 9)) {
+    const auto v = parseNumbers(*mat, "--matrix");
+    Mat3<double> R{};
+    for (std::size_t i = 0; i < 3; ++i)
+      for (std::size_t j = 0; j < 3; ++j) R.m[i][j] = v[3 * i + j];
+    forms.matrix = R;
+  }
+  server::PoseResult r = server::poseFromForms(forms, server::kCliPoseFormNames);
+  if (r.ok()) return r.pose;
+  switch (r.input) {
+    case server::PoseInput::pose: throw UsageError(r.message);
+    case server::PoseInput::position: throw UsageError("--position: " + r.message);
+    case server::PoseInput::quaternion: throw UsageError("--quaternion: " + r.message);
+    case server::PoseInput::rpy: throw UsageError("--rpy: " + r.message);
+    case server::PoseInput::matrix: throw UsageError("--matrix: " + r.message);
+  }
+  throw UsageError(r.message);
 }
 
 void printPoseTable(const Pose<double>& p) {
@@ -116,7 +117,7 @@ int runFk(int argc, char** argv) {
            q[static_cast<std::size_t>(i)] > d.arm.upper[static_cast<std::size_t>(i)]))
         outside = true;
     if (as_json) {
-      json j = {{"arm", d.name}, {"joint_state", jointsJson(d, q)}, {"pose", poseJson(p)},
+      json j = {{"arm", d.name}, {"joint_state", server::jointStateJson(d, q)}, {"pose", poseWithRpyJson(p)},
                 {"wrist_point", {{"x", w.x}, {"y", w.y}, {"z", w.z}}},
                 {"manipulability", m.yoshikawa}, {"condition", std::isfinite(m.condition) ? json(m.condition) : json(nullptr)},
                 {"within_limits", !outside}};
@@ -148,23 +149,11 @@ int runIk(int argc, char** argv) {
       throw UsageError(std::string("solver refused the input: ") + to_string(all.status));
     const Nearest<double> best = nearestOf(all, seed);
     if (as_json) {
-      json slots = json::array();
-      for (int i = 0; i < 8; ++i) {
-        const Slot<double>& s = all.slot[static_cast<std::size_t>(i)];
-        json reasons = json::array();
-        for (int k = 0; k < 6; ++k)
-          if (s.limit_mask & (1u << k)) reasons.push_back("JOINT_LIMIT:j" + std::to_string(k + 1));
-        if (s.status == Status::approximate || s.status == Status::unreachable) reasons.push_back("UNREACHABLE");
-        slots.push_back({{"index", i},
-                         {"branch", {{"shoulder", branchName(i, BranchPart::shoulder)}, {"elbow", branchName(i, BranchPart::elbow)}, {"wrist", branchName(i, BranchPart::wrist)}}},
-                         {"valid", s.valid()},
-                         {"status", to_string(s.status)},
-                         {"reasons", reasons},
-                         {"flags", flagNames(s.flags)},
-                         {"joint_state", jointsJson(d, s.q)},
-                         {"distance_from_seed", jointDistance(s.q, seed)},
-                         {"singularity", {{"shoulder", s.distance.shoulder}, {"elbow", s.distance.elbow}, {"wrist", s.distance.wrist}}}});
-      }
+      const json slots = server::treeOf([&](auto& w) {
+        w.beginArray();
+        for (int i = 0; i < 8; ++i) server::writeSolution(w, d, all.slot[static_cast<std::size_t>(i)], i, seed);
+        w.endArray();
+      });
       json j = {{"arm", d.name}, {"status", to_string(all.status)}, {"best_index", best.status == Status::ok ? best.index : -1},
                 {"solutions", slots}, {"workspace", {{"reachable", all.workspace_margin >= 0}, {"margin", all.workspace_margin}}}};
       std::cout << j.dump(2) << "\n";

@@ -15,9 +15,9 @@ add_executable(ik6r-fuzz-api fuzz_api.cpp ${IK6R_SOLVER_PORTABLE_SOURCES}
   ${root}/urdf/src/urdf_import.cpp ${root}/urdf/src/urdf_export.cpp ${root}/urdf/src/arm_source.cpp
   ${root}/urdf/src/mesh_urls.cpp
   ${root}/backend/server/src/access.cpp ${root}/backend/server/src/rest_api.cpp ${root}/backend/server/src/ws_api.cpp
-  ${root}/backend/wire/src/json_text.cpp ${root}/backend/wire/src/parse.cpp ${root}/backend/wire/src/jog.cpp
+  ${root}/backend/wire/src/json_text.cpp ${root}/backend/wire/src/shape_writers.cpp ${root}/backend/wire/src/parse.cpp ${root}/backend/wire/src/jog.cpp
   ${root}/backend/wire/src/replies.cpp ${root}/backend/wire/src/openapi.cpp ${root}/backend/wire/src/state_message.cpp
-  ${root}/backend/wire/src/pose_convert.cpp
+  ${root}/backend/wire/src/pose_convert.cpp ${root}/backend/wire/src/pose_forms.cpp
   ${root}/backend/motion/src/supervisor.cpp ${root}/backend/motion/src/control.cpp ${root}/backend/motion/src/step.cpp
   ${root}/backend/motion/src/snapshot.cpp)
 target_include_directories(ik6r-fuzz-api PRIVATE ${root}/solver/include ${root}/urdf/include ${root}/urdf/src

@@ -3,7 +3,7 @@
 # one parser per input shape, one writer per output shape, the state message, OpenAPI.
 
 # Boundary conversions between the wire's pose forms and the solver's Pose (Eigen).
-add_library(ik6r_pose_convert src/pose_convert.cpp)
+add_library(ik6r_pose_convert src/pose_convert.cpp src/pose_forms.cpp)
 add_library(ik6r::pose_convert ALIAS ik6r_pose_convert)
 target_include_directories(ik6r_pose_convert PUBLIC include)
 target_link_libraries(ik6r_pose_convert PUBLIC ik6r::solver Eigen3::Eigen)
@@ -11,6 +11,7 @@ ik6r_strict_warnings(ik6r_pose_convert)
 
 add_library(ik6r_wire
   src/json_text.cpp
+  src/shape_writers.cpp
   src/parse.cpp
   src/jog.cpp
   src/replies.cpp

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "ik6r/wire/shape_writers.hpp"
+
 namespace ik6r::server {
 namespace {
 
@@ -47,15 +49,12 @@ Json errorJson(const std::string& field, const std::string& message) {
 }
 
 Json errorCodeJson(ErrorCode code, const std::string& message) {
-  return {{"val", code.val}, {"name", code.name}, {"message", message}};
+  return treeOf([&](auto& w) { writeErrorCode(w, code.val, code.name, message); });
 }
 
 Json warningJson(const std::string& code, const std::string& message, std::optional<double> value,
                  std::optional<int> joint) {
-  Json w = {{"code", code}, {"message", message}, {"value", nullptr}, {"joint", nullptr}};
-  if (value && std::isfinite(*value)) w["value"] = *value;
-  if (joint) w["joint"] = *joint;
-  return w;
+  return treeOf([&](auto& w) { writeWarning(w, code, message, value, joint); });
 }
 
 std::size_t firstInvalidUtf8(std::string_view text) noexcept {

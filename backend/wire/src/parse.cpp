@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "ik6r/wire/pose_convert.hpp"
+#include "ik6r/wire/pose_forms.hpp"
 #include "readers.hpp"
 
 namespace ik6r::server {
@@ -30,44 +30,36 @@ Mat3<double> parseMatrix(const Json& j, const std::string& field) {
 Pose<double> parsePose(const Json& j, const std::string& field) {
   requireObject(j, field);
   allowOnly(j, field, {"position", "orientation", "rpy", "matrix"});
-  Pose<double> pose;
+  PoseForms forms;
   const Json& p = member(j, "position", field);
   const std::string pf = field + ".position";
   requireXyz(p, pf);
-  pose.p = {numberMember(p, "x", pf), numberMember(p, "y", pf), numberMember(p, "z", pf)};
-  for (const double v : {pose.p.x, pose.p.y, pose.p.z})
-    if (std::fabs(v) > kMaxPositionMagnitude)
-      throw ApiError(pf, "coordinate " + fmt(v) + " m is outside any workspace (limit " +
-                             fmt(kMaxPositionMagnitude) + " m)");
-
-  const bool has_q = j.contains("orientation"), has_rpy = j.contains("rpy"), has_m = j.contains("matrix");
-  const int forms = int(has_q) + int(has_rpy) + int(has_m);
-  if (forms == 0) throw ApiError(field + ".orientation", "missing (or give rpy or matrix)");
-  if (forms > 1) throw ApiError(field, "give exactly one of orientation, rpy, matrix");
-  if (has_q) {
+  forms.position = {numberMember(p, "x", pf), numberMember(p, "y", pf), numberMember(p, "z", pf)};
+  if (const auto o = j.find("orientation"); o != j.end()) {
     const std::string of = field + ".orientation";
-    const Json& o = j["orientation"];
-    requireObject(o, of);
-    allowOnly(o, of, {"x", "y", "z", "w"});
-    const Quaternion q{numberMember(o, "x", of), numberMember(o, "y", of), numberMember(o, "z", of),
-                       numberMember(o, "w", of)};
-    const std::string problem = checkQuaternion(q);
-    if (!problem.empty()) throw ApiError(of, problem);
-    pose.R = toRotation(q);
-  } else if (has_rpy) {
-    const std::string rf = field + ".rpy";
-    const Json& r = j["rpy"];
-    requireObject(r, rf);
-    allowOnly(r, rf, {"roll", "pitch", "yaw"});
-    pose.R = toRotation(Rpy{numberMember(r, "roll", rf), numberMember(r, "pitch", rf), numberMember(r, "yaw", rf)});
-  } else {
-    const std::string mf = field + ".matrix";
-    const Mat3<double> R = parseMatrix(j["matrix"], mf);
-    const std::string problem = checkRotation(R);
-    if (!problem.empty()) throw ApiError(mf, problem);
-    pose.R = nearestRotation(R);
+    requireObject(*o, of);
+    allowOnly(*o, of, {"x", "y", "z", "w"});
+    forms.quaternion = Quaternion{numberMember(*o, "x", of), numberMember(*o, "y", of), numberMember(*o, "z", of),
+                                  numberMember(*o, "w", of)};
   }
-  return pose;
+  if (const auto r = j.find("rpy"); r != j.end()) {
+    const std::string rf = field + ".rpy";
+    requireObject(*r, rf);
+    allowOnly(*r, rf, {"roll", "pitch", "yaw"});
+    forms.rpy = Rpy{numberMember(*r, "roll", rf), numberMember(*r, "pitch", rf), numberMember(*r, "yaw", rf)};
+  }
+  if (const auto m = j.find("matrix"); m != j.end()) forms.matrix = parseMatrix(*m, field + ".matrix");
+  PoseResult r = poseFromForms(forms, kWirePoseFormNames);
+  if (!r.ok()) {
+    switch (r.input) {
+      case PoseInput::pose: throw ApiError(field, r.message);
+      case PoseInput::position: throw ApiError(pf, r.message);
+      case PoseInput::quaternion: throw ApiError(field + ".orientation", r.message);
+      case PoseInput::rpy: throw ApiError(field + ".rpy", r.message);
+      case PoseInput::matrix: throw ApiError(field + ".matrix", r.message);
+    }
+  }
+  return r.pose;
 }
 
 Joints<double> parseJointState(const Json& j, const std::string& field, const ArmDescription& arm) {

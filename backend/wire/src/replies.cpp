@@ -1,5 +1,5 @@
-// The reply writers: Pose, JointState, the /ik reply (streamed, the hot path), /fk, warnings of
-// the measured arm, limits, the robot description.
+// The replies: the /ik reply (streamed, the hot path), /fk, warnings of the measured arm, limits,
+// the robot description; built from the shapes' writers (shape_writers.hpp).
 #include "ik6r/wire/api.hpp"
 
 #include <algorithm>
@@ -8,145 +8,42 @@
 #include <vector>
 
 #include "ik6r/slot_names.hpp"
-#include "ik6r/wire/json_writer.hpp"
+#include "ik6r/wire/shape_writers.hpp"
 #include "ik6r/wire/pose_convert.hpp"
 #include "readers.hpp"
 
 namespace ik6r::server {
 using namespace wire_detail;
-namespace {
-
-
-Json singularityJson(const SingularityDistance<double>& d) {
-  return {{"shoulder", d.shoulder}, {"elbow", d.elbow}, {"wrist", d.wrist}};
-}
-
-Json singularityWarnings(const Slot<double>& s) {
-  Json w = Json::array();
-  if (s.flags & kNearShoulderSingularity)
-    w.push_back(warningJson("NEAR_SHOULDER_SINGULARITY", "wrist point " + fmt(s.distance.shoulder) +
-                                                             " m from axis 1", s.distance.shoulder));
-  if (s.flags & kNearElbowSingularity)
-    w.push_back(warningJson("NEAR_ELBOW_SINGULARITY", "arm " + fmt(s.distance.elbow) +
-                                                          " m from stretched or folded", s.distance.elbow));
-  if (s.flags & kNearWristSingularity)
-    w.push_back(warningJson("NEAR_WRIST_SINGULARITY", "|sin phi5| = " + fmt(s.distance.wrist), s.distance.wrist));
-  return w;
-}
-
-}  // namespace
 
 Json poseJson(const Pose<double>& pose) {
-  const Quaternion q = toQuaternion(pose.R);
-  return {{"position", {{"x", pose.p.x}, {"y", pose.p.y}, {"z", pose.p.z}}},
-          {"orientation", {{"x", q.x}, {"y", q.y}, {"z", q.z}, {"w", q.w}}}};
+  return treeOf([&](auto& w) { writePose(w, pose); });
 }
 
 Json rpyJson(const Pose<double>& pose) {
-  const Rpy r = toRpy(pose.R);
-  return {{"roll", r.roll}, {"pitch", r.pitch}, {"yaw", r.yaw}};
+  return treeOf([&](auto& w) { writeRpy(w, pose); });
 }
 
 Json jointStateJson(const ArmDescription& arm, const Joints<double>& q) {
-  return {{"name", arm.joint_names}, {"position", q}};
+  return treeOf([&](auto& w) { writeJointState(w, arm, q); });
 }
-
-namespace {
-
-void writeJoints(JsonWriter& w, const ArmDescription& arm, const Joints<double>& q) {
-  w.beginObject().key("name").beginArray();
-  for (const auto& n : arm.joint_names) w.value(n);
-  w.endArray().key("position").beginArray();
-  for (const double v : q) w.value(v);
-  w.endArray().endObject();
-}
-
-void writeWarning(JsonWriter& w, const char* code, const std::string& message, std::optional<double> value,
-                  std::optional<int> joint) {
-  w.beginObject().key("code").value(code).key("message").value(message).key("value");
-  if (value && std::isfinite(*value)) w.value(*value);
-  else w.null();
-  w.key("joint");
-  if (joint) w.value(*joint);
-  else w.null();
-  w.endObject();
-}
-
-void writePose(JsonWriter& w, const Pose<double>& pose) {
-  const Quaternion q = toQuaternion(pose.R);
-  w.beginObject().key("position").beginObject().key("x").value(pose.p.x).key("y").value(pose.p.y).key("z").value(pose.p.z);
-  w.endObject().key("orientation").beginObject().key("x").value(q.x).key("y").value(q.y).key("z").value(q.z).key("w").value(q.w);
-  w.endObject().endObject();
-}
-
-}  // namespace
 
 std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json& extra) {
   JsonWriter w;
   const bool ok = usable(a);
   const bool has_best = a.best.index >= 0 && finiteJoints(a.best.solution.q);
-  w.beginObject().key("error_code").beginObject();
-  if (ok) {
-    w.key("val").value(kSuccess.val).key("name").value(kSuccess.name).key("message").value("");
-  } else {
-    w.key("val").value(kNoIkSolution.val).key("name").value(kNoIkSolution.name);
-    w.key("message").value(std::string("best slot: ") + (has_best ? to_string(a.best.status) : "none"));
-  }
-  w.endObject().key("best_index").value(has_best ? a.best.index : -1).key("solutions").beginArray();
-  for (int i = 0; i < 8; ++i) {
-    const Slot<double>& s = a.solutions.slot[static_cast<std::size_t>(i)];
-    const bool finite = finiteJoints(s.q);
-    w.beginObject().key("index").value(i).key("branch").beginObject();
-    w.key("shoulder").value(branchName(i, BranchPart::shoulder)).key("elbow").value(branchName(i, BranchPart::elbow));
-    w.key("wrist").value(branchName(i, BranchPart::wrist)).endObject();
-    w.key("valid").value(finite && s.valid()).key("status").value(finite ? to_string(s.status) : "unreachable");
-    w.key("reasons").beginArray();
-    if (!finite) {
-      w.value("NON_FINITE_RESULT");
-    } else {
-      switch (s.status) {
-        case Status::ok: break;
-        case Status::approximate: w.value("APPROXIMATE"); break;
-        case Status::joint_limit:
-          for (int j = 0; j < 6; ++j)
-            if (s.limit_mask & (1u << j)) w.value("JOINT_LIMIT:j" + std::to_string(j + 1));
-          break;
-        case Status::unreachable: w.value("UNREACHABLE"); break;
-        case Status::singular: w.value("SINGULAR"); break;
-        case Status::invalid_pose: w.value("INVALID_POSE"); break;
-        case Status::invalid_seed: w.value("INVALID_SEED"); break;
-      }
-      if (s.flags & kOutsideFoldLimit) w.value("FOLD_LIMIT");
-    }
-    w.endArray().key("flags").beginArray();
-    for (const SlotFlagName& f : kSlotFlagNames)
-      if (s.flags & f.flag) w.value(f.name);
-    w.endArray().key("joint_state");
-    // A non-finite slot reports the seed so that no null reaches the client (protocol.md: the
-    // joint_state is always present).
-    writeJoints(w, arm, finite ? s.q : a.seed);
-    w.key("distance_from_seed").value(finite ? jointDistance(s.q, a.seed) : 0.0);
-    SingularityDistance<double> d = s.distance;
-    if (!std::isfinite(d.shoulder) || !std::isfinite(d.elbow) || !std::isfinite(d.wrist)) d = {};
-    w.key("singularity").beginObject().key("shoulder").value(d.shoulder).key("elbow").value(d.elbow);
-    w.key("wrist").value(d.wrist).endObject().endObject();
-  }
+  w.beginObject().key("error_code");
+  if (ok) writeErrorCode(w, kSuccess.val, kSuccess.name, "");
+  else
+    writeErrorCode(w, kNoIkSolution.val, kNoIkSolution.name,
+                   std::string("best slot: ") + (has_best ? to_string(a.best.status) : "none"));
+  w.key("best_index").value(has_best ? a.best.index : -1).key("solutions").beginArray();
+  for (int i = 0; i < 8; ++i) writeSolution(w, arm, a.solutions.slot[static_cast<std::size_t>(i)], i, a.seed);
   w.endArray().key("warnings").beginArray();
   const double margin = std::isfinite(a.solutions.workspace_margin) ? a.solutions.workspace_margin : 0.0;
   const bool reachable = margin >= 0;
-  if (has_best) {
-    const Slot<double>& s = a.best.solution;
-    if (s.flags & kNearShoulderSingularity)
-      writeWarning(w, "NEAR_SHOULDER_SINGULARITY", "wrist point " + fmt(s.distance.shoulder) + " m from axis 1",
-                   s.distance.shoulder, std::nullopt);
-    if (s.flags & kNearElbowSingularity)
-      writeWarning(w, "NEAR_ELBOW_SINGULARITY", "arm " + fmt(s.distance.elbow) + " m from stretched or folded",
-                   s.distance.elbow, std::nullopt);
-    if (s.flags & kNearWristSingularity)
-      writeWarning(w, "NEAR_WRIST_SINGULARITY", "|sin phi5| = " + fmt(s.distance.wrist), s.distance.wrist, std::nullopt);
-  }
+  if (has_best) writeSingularityWarnings(w, a.best.solution);
   if (!reachable)
-    writeWarning(w, "OUTSIDE_WORKSPACE", "pose is " + fmt(-margin) + " m outside the workspace", margin, std::nullopt);
+    writeWarning(w, "OUTSIDE_WORKSPACE", "pose is " + fmt(-margin) + " m outside the workspace", margin);
   if (has_best)
     for (int i = 0; i < 6; ++i)
       if (a.best.solution.limit_mask & (1u << i))
@@ -169,9 +66,11 @@ std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json
 Json ikReplyJson(const ArmDescription& arm, const IkAnswer& a) { return Json::parse(ikReplyText(arm, a)); }
 
 Json measuredArmWarnings(const ArmDescription& arm, const Joints<double>& measured) {
-  Json w = singularityWarnings(slotOf(arm.arm, measured));
-  for (auto& item : w) item["message"] = "measured arm: " + item["message"].get<std::string>();
-  return w;
+  return treeOf([&](auto& w) {
+    w.beginArray();
+    writeSingularityWarnings(w, slotOf(arm.arm, measured), "measured arm: ");
+    w.endArray();
+  });
 }
 
 Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q) {
@@ -182,7 +81,11 @@ Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q) {
   // The singularity distances belong to the IK slot that reproduces q.
   const Slot<double> slot = slotOf(arm.arm, q);
   const Manipulability m = manipulability(arm.arm, q);
-  Json warnings = singularityWarnings(slot);
+  Json warnings = treeOf([&](auto& w) {
+    w.beginArray();
+    writeSingularityWarnings(w, slot);
+    w.endArray();
+  });
   for (int i = 0; i < 6; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (!arm.arm.continuous[k] && (q[k] < arm.arm.lower[k] || q[k] > arm.arm.upper[k]))
@@ -192,7 +95,7 @@ Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q) {
           {"pose", poseJson(pose)},
           {"rpy", rpyJson(pose)},
           {"frames", std::move(frames_json)},
-          {"singularity", singularityJson(slot.distance)},
+          {"singularity", treeOf([&](auto& w) { writeSingularity(w, slot.distance); })},
           {"manipulability", std::isfinite(m.yoshikawa) ? m.yoshikawa : 0.0},
           {"warnings", std::move(warnings)}};
 }
@@ -222,11 +125,7 @@ Json robotJson(const ArmDescription& arm) {
   // The 8 slots' branches in the words of every reply (slot_names.hpp): the page labels its
   // table from these before the first IK reply.
   Json slots = Json::array();
-  for (int i = 0; i < 8; ++i)
-    slots.push_back({{"index", i},
-                     {"branch", {{"shoulder", branchName(i, BranchPart::shoulder)},
-                                 {"elbow", branchName(i, BranchPart::elbow)},
-                                 {"wrist", branchName(i, BranchPart::wrist)}}}});
+  for (int i = 0; i < 8; ++i) slots.push_back({{"index", i}, {"branch", treeOf([&](auto& w) { writeBranch(w, i); })}});
   Json motors = Json::array();
   for (const auto& m : arm.motors)
     motors.push_back({{"id", m.id}, {"model", m.model}, {"direction", m.direction}, {"zero_offset", m.zero_offset}});

@@ -14,6 +14,7 @@
 #include "ik6r/arm_description.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
+#include "ik6r/wire/pose_forms.hpp"
 
 namespace ik6r::server {
 
@@ -48,8 +49,7 @@ Json errorCodeJson(ErrorCode code, const std::string& message = "");
 
 // Nesting deeper than this is refused while parsing (nlohmann itself has no depth limit).
 inline constexpr int kMaxJsonDepth = 32;
-// Any coordinate beyond this is refused before IK is called (a typo, not a target).
-inline constexpr double kMaxPositionMagnitude = 1000.0;  // m
+// Any coordinate beyond kMaxPositionMagnitude (pose_forms.hpp) is refused before IK is called.
 inline constexpr double kMaxJointMagnitude = 1000.0;     // rad
 
 // Parses a request body or WebSocket text; throws ApiError("body", ...) on text that is not
@@ -82,6 +82,7 @@ std::int64_t parseInteger(const Json& j, const std::string& field, std::int64_t 
 // Sequence numbers (`seq`): 0 .. 2^53 - 1, the integers a JavaScript number holds exactly.
 inline constexpr std::int64_t kMaxSeq = (std::int64_t{1} << 53) - 1;
 
+// A Pose in any of its forms (pose_forms.hpp: the checks and their words are poseFromForms's).
 Pose<double> parsePose(const Json& j, const std::string& field);
 // sensor_msgs/JointState: position (6), name (optional, the arm's names in any order); header,
 // velocity and effort are accepted for ROS compatibility and ignored.
@@ -157,6 +158,8 @@ struct JogResult {
 JogResult applyJog(const ArmDescription& arm, const JogRequest& jog, const Joints<double>& commanded,
                    const JogAnchor* anchor = nullptr);
 
+// The shapes as nlohmann trees; each is its writer in shape_writers.hpp, which the streamed
+// replies call too.
 Json poseJson(const Pose<double>& pose);
 Json rpyJson(const Pose<double>& pose);
 Json jointStateJson(const ArmDescription& arm, const Joints<double>& q);
