@@ -65,6 +65,17 @@ TEST_F(WsApiTest, HelloNamesTheSessionAndTheOps) {
   EXPECT_EQ(Json::parse(WsApi::binaryFrameError())["error"]["field"], "frame");
 }
 
+TEST_F(WsApiTest, HelloGivesTheJogBoundsParseJogHolds) {
+  const Json bounds = Json::parse(api.hello(a, Json{{"name", "paper"}}, 50))["jog_bounds"];
+  EXPECT_EQ(bounds, (Json{{"linear_m", kJogMaxLinear}, {"angular_rad", kJogMaxAngular}, {"joint_rad", kJogMaxJointStep}}));
+  // A step of exactly the bound is taken; one just over it is refused.
+  const double linear = bounds["linear_m"], joint = bounds["joint_rad"];
+  EXPECT_NO_THROW(parseJog(Json{{"cartesian", {{"linear", {{"x", linear}, {"y", 0}, {"z", 0}}}}}}, arm));
+  EXPECT_THROW(parseJog(Json{{"cartesian", {{"linear", {{"x", linear * 1.01}, {"y", 0}, {"z", 0}}}}}}, arm), ApiError);
+  EXPECT_NO_THROW(parseJog(Json{{"joint_delta", {{"position", {joint, 0, 0, 0, 0, 0}}}}}, arm));
+  EXPECT_THROW(parseJog(Json{{"joint_delta", {{"position", {joint * 1.01, 0, 0, 0, 0, 0}}}}}, arm), ApiError);
+}
+
 TEST_F(WsApiTest, BadMessagesAreErrorsNamingTheField) {
   EXPECT_EQ(errorField(a, "\xc3\xa9"), "body");
   EXPECT_EQ(errorField(a, "[1]"), "body");

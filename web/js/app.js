@@ -6,7 +6,7 @@
 import { ArmView } from './scene.js';
 import { armFromRobot, linkPoints, armFigure, flangePose } from './kinematics.js';
 import { poseFromXyzRpy, quatToRpy, parsePose } from './pose.js';
-import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, identifyMessage, handoverMessage, cleanName, whoText, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
+import { targetMessage, jointsMessage, simpleMessage, pingMessage, enableMessage, jogMessage, jointJogMessage, jogBoundsOf, identifyMessage, handoverMessage, cleanName, whoText, branchLabel, chosenIndex, slotReason, slotLabel } from './protocol.js';
 import { jogFromKey, isTypingTarget, isFormControl, applyJog, jointDelta, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from './jog.js';
 import { Connection } from './connection.js';
 import { padJog, firstPad, PAD_POLL_MS } from './gamepad.js';
@@ -60,6 +60,7 @@ const page = {
   warningLabels: [],
   announcedEstop: null,  // the e-stop state last announced (null: none yet)
   staleTimeoutS: 0.15,
+  jogBounds: null,  // the server's per-message jog bounds (hello jog_bounds), null before hello
   near: { ...DEFAULT_NEAR },
   pendingLatencyInput: null,
   pad: null,  // the gamepad or 3D mouse in use: {id, deadman, moving, jogs} (null: none)
@@ -173,7 +174,7 @@ function pollGamepad(now) {
     if (was) { page.pad = null; stopLiveJog(); logEvent('gamepad disconnected'); renderPad(); }
     return;
   }
-  const { deadman, inc } = padJog(pad, page.jog.steps);
+  const { deadman, inc } = padJog(pad, page.jog.steps, page.jogBounds);
   if (!was) logEvent(`gamepad: ${pad.id}`);
   page.pad = { id: String(pad.id || 'gamepad'), deadman, moving: Boolean(deadman && inc), jogs: was ? was.jogs : 0 };
   if (was && was.deadman && !deadman) { stopLiveJog(); refreshDeadman(now); }
@@ -462,7 +463,7 @@ function stopLiveJog() {
 function cartesianJog(inc) {
   if (jogBlocker() !== null) { page.jog.blocked += 1; refreshJogState(); return false; }
   if (page.live) {
-    return sendLiveJog(jogMessage({ id: newId('g'), seq: ++page.jog.seq, live: true, ...inc, frame: page.jog.frame }));
+    return sendLiveJog(jogMessage({ id: newId('g'), seq: ++page.jog.seq, live: true, ...inc, frame: page.jog.frame, bounds: page.jogBounds }));
   }
   page.targetTouched = true;
   setTargetPose(applyJog(page.targetPose, inc, page.jog.frame));
@@ -475,7 +476,7 @@ function jointJog(i, sign) {
   if (jogBlocker() !== null) { page.jog.blocked += 1; refreshJogState(); return false; }
   const step = sign * page.jog.steps.angular;
   if (page.live) {
-    return sendLiveJog(jointJogMessage({ id: newId('g'), seq: ++page.jog.seq, live: true, names: page.names, delta: jointDelta(i, step) }));
+    return sendLiveJog(jointJogMessage({ id: newId('g'), seq: ++page.jog.seq, live: true, names: page.names, delta: jointDelta(i, step), bounds: page.jogBounds }));
   }
   // Preview: the joint slider moves by the step (a range input clamps it to the limits).
   const el = $(`joint-${i}`);
@@ -1029,6 +1030,7 @@ function onMessage(msg) {
       mark('ws-hello');
       page.session = msg.session;
       if (Number.isFinite(msg.stale_timeout_s) && msg.stale_timeout_s > 0) page.staleTimeoutS = msg.stale_timeout_s;
+      page.jogBounds = jogBoundsOf(msg);
       sendIdentify();
       logEvent(page.name ? `connected as ${page.name} (server ${msg.version || '?'})` : `connected without a name (session ${String(msg.session).slice(0, 8)}, server ${msg.version || '?'})`);
       coalescer.reset();

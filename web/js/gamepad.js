@@ -12,8 +12,6 @@
 export const PAD_DEADZONE = 0.15;
 export const PAD_POLL_MS = 50;  // a jog each poll: well under the server's 150 ms stale hold
 export const DEADMAN_BUTTON = 0;
-// The per-message bounds of the server's jog op (docs/protocol.md; protocol.js JOG_BOUNDS).
-const MAX_LINEAR = 0.01, MAX_ANGULAR = 0.05;
 
 export function shaped(v, deadzone = PAD_DEADZONE) {
   if (!Number.isFinite(v)) return 0;
@@ -37,8 +35,10 @@ export function firstPad(list) {
 }
 
 // pad -> {deadman (the button is held), inc ({linear?, angular?} at full deflection one step
-// of `steps` per poll, or null when every axis rests)}.
-export function padJog(pad, steps, deadzone = PAD_DEADZONE) {
+// of `steps` per poll, or null when every axis rests)}. `bounds`: the server's per-message jog
+// bounds (protocol.js jogBoundsOf), which a diagonal deflection is scaled back into; null
+// before the server's hello, when no jog can be sent and the increment only moves the preview.
+export function padJog(pad, steps, bounds, deadzone = PAD_DEADZONE) {
   if (!pad) return { deadman: false, inc: null };
   const ax = (i) => shaped(pad.axes ? pad.axes[i] : 0, deadzone);
   const deadman = pressed(pad.buttons && pad.buttons[DEADMAN_BUTTON]);
@@ -55,7 +55,8 @@ export function padJog(pad, steps, deadzone = PAD_DEADZONE) {
   }
   const scale = (v, s) => ({ x: v.x * s, y: v.y * s, z: v.z * s });
   const inc = {};
-  if (lin.x || lin.y || lin.z) inc.linear = bounded(scale(lin, steps.linear), MAX_LINEAR);
-  if (ang.x || ang.y || ang.z) inc.angular = bounded(scale(ang, steps.angular), MAX_ANGULAR);
+  const within = (v, max) => (bounds ? bounded(v, max) : v);
+  if (lin.x || lin.y || lin.z) inc.linear = within(scale(lin, steps.linear), bounds && bounds.linear);
+  if (ang.x || ang.y || ang.z) inc.angular = within(scale(ang, steps.angular), bounds && bounds.angular);
   return { deadman, inc: inc.linear || inc.angular ? inc : null };
 }

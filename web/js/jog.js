@@ -4,8 +4,8 @@
 // flange point). The page uses applyJog in preview; live it sends the increment itself.
 import { makePose, quatMultiply, quatNormalize, quatToMatrix } from './pose.js';
 
-// Every step offered fits in one jog message (JOG_BOUNDS in protocol.js: 10 mm, 0.05 rad),
-// so one key press is exactly one increment, live or not.
+// Every step offered fits in one jog message (the server's hello `jog_bounds`, today 10 mm and
+// 0.05 rad), so one key press is exactly one increment, live or not.
 const DEG = Math.PI / 180;
 export const LINEAR_STEPS_M = [0.001, 0.005, 0.01];
 export const ANGULAR_STEPS_RAD = [0.5 * DEG, 1 * DEG, 2.5 * DEG];

@@ -27,9 +27,19 @@ export function jointsMessage({ id, names, position, live }) {
 }
 
 // A bounded increment (docs/protocol.md `jog`): exactly one of the joint form (rad per joint)
-// and the Cartesian form (m, rotation vector in rad, base or tool axes). The page never sends
-// more than the server accepts: a bigger step is a RangeError here, not an error frame there.
-export const JOG_BOUNDS = { linear: 0.01, angular: 0.05, joint: 0.05 };
+// and the Cartesian form (m, rotation vector in rad, base or tool axes). The bounds are the
+// server's, from its hello (jogBoundsOf): the page never sends more than the server accepts,
+// a bigger step is a RangeError here, not an error frame there.
+export function jogBoundsOf(hello) {
+  const b = hello ? hello.jog_bounds : null;
+  if (!b || !['linear_m', 'angular_rad', 'joint_rad'].every((k) => Number.isFinite(b[k]) && b[k] > 0)) return null;
+  return { linear: b.linear_m, angular: b.angular_rad, joint: b.joint_rad };
+}
+
+function requireBounds(bounds) {
+  if (!bounds) throw new RangeError('jog bounds: not known before the server\'s hello');
+  return bounds;
+}
 
 function vec3(v, field) {
   if (v === null || typeof v !== 'object' || !['x', 'y', 'z'].every((k) => Number.isFinite(v[k]))) {
@@ -38,19 +48,20 @@ function vec3(v, field) {
   return { x: v.x, y: v.y, z: v.z };
 }
 
-export function jogMessage({ id, seq, live, linear, angular, frame = 'base' }) {
+export function jogMessage({ id, seq, live, linear, angular, frame = 'base', bounds }) {
+  const max = requireBounds(bounds);
   if (!linear && !angular) throw new RangeError('cartesian: give linear, angular or both');
   if (frame !== 'base' && frame !== 'tool') throw new RangeError(`frame: '${frame}' is not base or tool`);
   const cartesian = {};
   if (linear) {
     cartesian.linear = vec3(linear, 'cartesian.linear');
     const n = Math.hypot(linear.x, linear.y, linear.z);
-    if (n > JOG_BOUNDS.linear) throw new RangeError(`cartesian.linear: ${n} m is over the jog bound of ${JOG_BOUNDS.linear} m`);
+    if (n > max.linear) throw new RangeError(`cartesian.linear: ${n} m is over the jog bound of ${max.linear} m`);
   }
   if (angular) {
     cartesian.angular = vec3(angular, 'cartesian.angular');
     const n = Math.hypot(angular.x, angular.y, angular.z);
-    if (n > JOG_BOUNDS.angular) throw new RangeError(`cartesian.angular: ${n} rad is over the jog bound of ${JOG_BOUNDS.angular} rad`);
+    if (n > max.angular) throw new RangeError(`cartesian.angular: ${n} rad is over the jog bound of ${max.angular} rad`);
   }
   const msg = { op: 'jog', id, live: Boolean(live), cartesian, frame };
   if (seq !== undefined) {
@@ -60,10 +71,11 @@ export function jogMessage({ id, seq, live, linear, angular, frame = 'base' }) {
   return msg;
 }
 
-export function jointJogMessage({ id, seq, live, names, delta }) {
+export function jointJogMessage({ id, seq, live, names, delta, bounds }) {
+  const max = requireBounds(bounds);
   const joint_delta = jointState(names, delta);
   joint_delta.position.forEach((d, i) => {
-    if (Math.abs(d) > JOG_BOUNDS.joint) throw new RangeError(`joint_delta.position[${i}]: ${d} rad is over the jog bound of ${JOG_BOUNDS.joint} rad`);
+    if (Math.abs(d) > max.joint) throw new RangeError(`joint_delta.position[${i}]: ${d} rad is over the jog bound of ${max.joint} rad`);
   });
   const msg = { op: 'jog', id, live: Boolean(live), joint_delta };
   if (seq !== undefined) {

@@ -1,7 +1,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { jogFromKey, isTypingTarget, isFormControl, applyJog, quatFromRotationVector, jointDelta, JOG_KEYS, LINEAR_STEPS_M, ANGULAR_STEPS_RAD, DEFAULT_STEPS } from '../js/jog.js';
-import { JOG_BOUNDS } from '../js/protocol.js';
+import { jogBoundsOf } from '../js/protocol.js';
 import { quatToMatrix, quatAngle, rpyToQuat } from '../js/pose.js';
 
 const steps = { linear: 0.005, angular: 0.01 };
@@ -37,6 +37,8 @@ test('the default steps are the middle ones', () => {
 });
 
 test('every offered step fits in one server jog message', () => {
+  // The hello's jog_bounds as docs/protocol.md gives them (test_websocket.py pins the server's).
+  const JOG_BOUNDS = jogBoundsOf({ op: 'hello', jog_bounds: { linear_m: 0.01, angular_rad: 0.05, joint_rad: 0.05 } });
   for (const s of LINEAR_STEPS_M) assert.ok(s > 0 && s <= JOG_BOUNDS.linear, `${s}`);
   for (const s of ANGULAR_STEPS_RAD) assert.ok(s > 0 && s <= JOG_BOUNDS.angular && s <= JOG_BOUNDS.joint, `${s}`);
 });

@@ -55,22 +55,28 @@ test('chosen index and invalid-slot reasons', () => {
 });
 
 test('jog messages: the Cartesian and the joint form, within the server bounds', async () => {
-  const { jogMessage, jointJogMessage, JOG_BOUNDS } = await import('../js/protocol.js');
-  assert.deepEqual(jogMessage({ id: 'g1', seq: 3, live: true, linear: { x: 0.005, y: 0, z: 0 }, frame: 'tool' }),
+  const { jogMessage, jointJogMessage, jogBoundsOf } = await import('../js/protocol.js');
+  // The hello's jog_bounds as docs/protocol.md gives them (test_websocket.py pins the server's).
+  const bounds = jogBoundsOf({ op: 'hello', jog_bounds: { linear_m: 0.01, angular_rad: 0.05, joint_rad: 0.05 } });
+  assert.deepEqual(bounds, { linear: 0.01, angular: 0.05, joint: 0.05 });
+  assert.equal(jogBoundsOf({ op: 'hello' }), null);
+  assert.equal(jogBoundsOf({ op: 'hello', jog_bounds: { linear_m: 0.01, angular_rad: -1, joint_rad: 0.05 } }), null);
+  assert.throws(() => jogMessage({ id: 1, live: true, linear: { x: 0.001, y: 0, z: 0 } }), /jog bounds/);
+  assert.throws(() => jointJogMessage({ id: 1, live: true, delta: [0, 0, 0, 0, 0, 0] }), /jog bounds/);
+  assert.deepEqual(jogMessage({ id: 'g1', seq: 3, live: true, bounds, linear: { x: 0.005, y: 0, z: 0 }, frame: 'tool' }),
     { op: 'jog', id: 'g1', seq: 3, live: true, cartesian: { linear: { x: 0.005, y: 0, z: 0 } }, frame: 'tool' });
-  assert.deepEqual(jogMessage({ id: 'g2', live: false, angular: { x: 0, y: 0, z: -0.02 } }),
+  assert.deepEqual(jogMessage({ id: 'g2', live: false, bounds, angular: { x: 0, y: 0, z: -0.02 } }),
     { op: 'jog', id: 'g2', live: false, cartesian: { angular: { x: 0, y: 0, z: -0.02 } }, frame: 'base' });
-  assert.deepEqual(jointJogMessage({ id: 'g3', seq: 4, live: true, names: ['a', 'b', 'c', 'd', 'e', 'f'], delta: [0, 0.05, 0, 0, 0, 0] }),
+  assert.deepEqual(jointJogMessage({ id: 'g3', seq: 4, live: true, bounds, names: ['a', 'b', 'c', 'd', 'e', 'f'], delta: [0, 0.05, 0, 0, 0, 0] }),
     { op: 'jog', id: 'g3', seq: 4, live: true, joint_delta: { name: ['a', 'b', 'c', 'd', 'e', 'f'], position: [0, 0.05, 0, 0, 0, 0] } });
-  assert.equal(JOG_BOUNDS.linear, 0.01);
-  assert.throws(() => jogMessage({ id: 1, live: true }), /cartesian/);
-  assert.throws(() => jogMessage({ id: 1, live: true, linear: { x: 0.011, y: 0, z: 0 } }), /cartesian.linear/);
-  assert.throws(() => jogMessage({ id: 1, live: true, angular: { x: 0.04, y: 0.04, z: 0 } }), /cartesian.angular/);
-  assert.throws(() => jogMessage({ id: 1, live: true, linear: { x: NaN, y: 0, z: 0 } }), /cartesian.linear/);
-  assert.throws(() => jogMessage({ id: 1, live: true, linear: { x: 0, y: 0, z: 0.001 }, frame: 'world' }), /frame/);
-  assert.throws(() => jogMessage({ id: 1, seq: 1.5, live: true, linear: { x: 0, y: 0, z: 0.001 } }), /seq/);
-  assert.throws(() => jointJogMessage({ id: 1, live: true, delta: [0, 0, -0.06, 0, 0, 0] }), /joint_delta.position\[2\]/);
-  assert.throws(() => jointJogMessage({ id: 1, live: true, delta: [0, 0, 0] }), /position/);
+  assert.throws(() => jogMessage({ id: 1, live: true, bounds }), /cartesian/);
+  assert.throws(() => jogMessage({ id: 1, live: true, bounds, linear: { x: 0.011, y: 0, z: 0 } }), /cartesian.linear/);
+  assert.throws(() => jogMessage({ id: 1, live: true, bounds, angular: { x: 0.04, y: 0.04, z: 0 } }), /cartesian.angular/);
+  assert.throws(() => jogMessage({ id: 1, live: true, bounds, linear: { x: NaN, y: 0, z: 0 } }), /cartesian.linear/);
+  assert.throws(() => jogMessage({ id: 1, live: true, bounds, linear: { x: 0, y: 0, z: 0.001 }, frame: 'world' }), /frame/);
+  assert.throws(() => jogMessage({ id: 1, seq: 1.5, live: true, bounds, linear: { x: 0, y: 0, z: 0.001 } }), /seq/);
+  assert.throws(() => jointJogMessage({ id: 1, live: true, bounds, delta: [0, 0, -0.06, 0, 0, 0] }), /joint_delta.position\[2\]/);
+  assert.throws(() => jointJogMessage({ id: 1, live: true, bounds, delta: [0, 0, 0] }), /position/);
   assert.equal(parseServerMessage('{"op":"jog","id":"g1","accepted":true}').op, 'jog');
 });
 

@@ -87,7 +87,11 @@ std::string WsApi::hello(const WsSessionState& s, const Json& robot, double stat
                       {"capabilities", {"ik", "fk", "target", "joints", "jog", "jog_stop", "estop", "control", "arm",
                                         "reboot", "enable", "identify", "handover", "ping"}},
                       {"state_rate_hz", state_rate_hz},
-                      {"stale_timeout_s", supervisor_.config().stale_timeout_s}};
+                      {"stale_timeout_s", supervisor_.config().stale_timeout_s},
+                      // The most one jog message may ask (parseJog refuses more), so that the
+                      // page sizes its steps from the server's bounds instead of restating them.
+                      {"jog_bounds", {{"linear_m", kJogMaxLinear}, {"angular_rad", kJogMaxAngular},
+                                      {"joint_rad", kJogMaxJointStep}}}};
   return toWire(hello);
 }
 

@@ -36,6 +36,8 @@ class WebSocket(ServerTestCase):
                 self.assertEqual(hello["op"], "hello")
                 self.assertTrue(hello["session"].startswith("ws-"))
                 self.assertEqual(hello["stale_timeout_s"], 0.15)
+                # The numbers docs/protocol.md gives and the page's unit tests use (web/test).
+                self.assertEqual(hello["jog_bounds"], {"linear_m": 0.01, "angular_rad": 0.05, "joint_rad": 0.05})
                 self.assertEqual(len(hello["robot"]["joint_names"]), 6)
                 await ws.send(json.dumps({"op": "target", "id": "t1", "seq": 1, "pose": POSE}))
                 ik = await recv_op(ws, "ik")
