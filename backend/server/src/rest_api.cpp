@@ -166,63 +166,54 @@ RestReply RestApi::move(const RestRequest& r) const {
 }
 
 RestReply RestApi::handle(const RestRequest& r) const {
+  if (!isApiPath(r.path)) return {404, errorJson("path", "no such route"), "", ""};
+  const RestRoute* known = nullptr;
+  for (const RestRoute& k : kRestRoutes)
+    if (k.path == r.path) known = &k;
+  if (known == nullptr) return {404, errorJson("path", "no such route"), "", ""};
+  const std::string_view method = r.method == "HEAD" ? std::string_view("GET") : r.method;
+  if (method != known->method) return methodNotAllowed(known->method == "GET" ? "GET" : "POST");
   std::string_view path = r.path;
   if (path == "/ik") path = "/api/v1/ik";
   if (path == "/fk") path = "/api/v1/fk";
-  if (!isApiPath(path)) return {404, errorJson("path", "no such route"), "", ""};
   const std::string_view route = path.substr(kPrefix.size());
-  const bool get = r.method == "GET" || r.method == "HEAD";
-  const bool post = r.method == "POST";
   try {
-    if (route == "/info") return get ? RestReply{200, info_, "", ""} : methodNotAllowed("GET");
-    if (route == "/robot") return get ? RestReply{200, robot_, "", ""} : methodNotAllowed("GET");
-    if (route == "/robot.urdf") return get ? RestReply{200, {}, "", robot_urdf_, "application/xml"} : methodNotAllowed("GET");
+    if (route == "/info") return {200, info_, "", ""};
+    if (route == "/robot") return {200, robot_, "", ""};
+    if (route == "/robot.urdf") return {200, {}, "", robot_urdf_, "application/xml"};
     if (route == "/reachability") {
-      if (!get) return methodNotAllowed("GET");
       if (!reachability_) return {404, errorJson("path", "no reachability map in this server"), "", ""};
       TextAnswer a = reachability_();
       return {a.status, {}, "", std::move(a.body)};
     }
-    if (route == "/openapi.json") return get ? RestReply{200, openapi_, "", ""} : methodNotAllowed("GET");
-    if (route == "/state") {
-      if (!get) return methodNotAllowed("GET");
-      return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), actingClient(r)), "", ""};
-    }
-    if (route == "/ik") return post ? ik(r) : methodNotAllowed("POST");
-    if (route == "/fk") return post ? fk(r) : methodNotAllowed("POST");
-    if (route == "/move") return post ? move(r) : methodNotAllowed("POST");
+    if (route == "/openapi.json") return {200, openapi_, "", ""};
+    if (route == "/state") return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), actingClient(r)), "", ""};
+    if (route == "/ik") return ik(r);
+    if (route == "/fk") return fk(r);
+    if (route == "/move") return move(r);
     if (route == "/estop") {
-      if (!post) return methodNotAllowed("POST");
       supervisor_.estop(r.client, "REST /estop");
       return {200, {{"estop", true}}, "", ""};
     }
     if (route == "/estop/reset") {
-      if (!post) return methodNotAllowed("POST");
       if (Verdict v = supervisor_.resetEstop(actingClient(r)); !v.ok()) return refusal(v);
       return {200, {{"estop", false}}, "", ""};
     }
     if (route == "/arm") {
-      if (!post) return methodNotAllowed("POST");
       if (Verdict v = supervisor_.arm(actingClient(r)); !v.ok()) return refusal(v);
       return {200, {{"armed", true}}, "", ""};
     }
     if (route == "/reboot") {
-      if (!post) return methodNotAllowed("POST");
       if (!r.body.empty()) allowOnly(parseBody(r.body), "", {});
       if (Verdict v = supervisor_.rebootMotors(actingClient(r)); !v.ok()) return refusal(v);
       return {200, {{"rebooted", true}}, "", ""};
     }
     if (route == "/disarm") {
-      if (!post) return methodNotAllowed("POST");
       supervisor_.disarm(r.client);
       return {200, {{"armed", false}}, "", ""};
     }
-    if (route == "/control/request") {
-      if (!post) return methodNotAllowed("POST");
-      return requestControl(r);
-    }
+    if (route == "/control/request") return requestControl(r);
     if (route == "/control/release") {
-      if (!post) return methodNotAllowed("POST");
       const std::string client = actingClient(r);
       supervisor_.releaseControl(client);
       return {200, controlJson(client), "", ""};

@@ -119,13 +119,53 @@ Json openApiDocument(const ArmDescription& arm, const std::string& version) {
                      {"required", {"name", "version", "robot", "joint_names", "limits", "units", "capabilities", "serial"}}};
   schemas["Robot"] = {{"type", "object"},
                       {"required", {"name", "joint_names", "geometry", "chain", "limits", "motors", "home", "workspace"}}};
+  const Json boolean = {{"type", "boolean"}}, integer = {{"type", "integer"}}, text = {{"type", "string"}};
+  const Json nullable_text = {{"type", "string"}, {"nullable", true}};
+  const Json warnings = {{"type", "array"}, {"items", ref("Warning")}};
+  auto object = [](Json properties) {
+    Json required = Json::array();
+    for (const auto& [k, v] : properties.items()) required.push_back(k);
+    return Json{{"type", "object"}, {"properties", std::move(properties)}, {"required", std::move(required)}};
+  };
   schemas["State"] = {{"type", "object"},
                       {"properties",
-                       {{"mode", {{"enum", {"disarmed", "armed", "holding", "estop"}}}},
-                        {"reasons", {{"type", "array"}, {"items", {{"type", "string"}}}}},
+                       {{"seq", integer},
+                        {"stamp", number()},
+                        {"mode", {{"enum", {"disarmed", "armed", "holding", "estop"}}}},
+                        {"reasons", {{"type", "array"}, {"items", text}}},
+                        {"estop", boolean},
+                        {"armed", boolean},
+                        {"live", boolean},
+                        {"controller", nullable_text},
+                        {"controller_name", nullable_text},
+                        {"handover", {{"type", "object"},
+                                      {"nullable", true},
+                                      {"properties", {{"from", text}, {"name", nullable_text}, {"expires_in_s", number()}}}}},
+                        {"you_control", boolean},
+                        {"observers", integer},
                         {"commanded", ref("JointState")},
                         {"measured", ref("JointState")},
-                        {"tcp_pose", ref("Pose")}}},
+                        {"tcp_pose", ref("Pose")},
+                        {"target_pose", {{"nullable", true}, {"allOf", {ref("Pose")}}}},
+                        {"link", object({{"state", {{"enum", {"connected", "lost", "reconnecting", "connecting", "none"}}}},
+                                         {"quality", number()},
+                                         {"age_s", number()},
+                                         {"message", text},
+                                         {"cycle_rate_hz", number()},
+                                         {"overruns", integer},
+                                         {"saturated", boolean}})},
+                        {"motors", {{"type", "array"},
+                                    {"items", object({{"id", integer}, {"error", integer}, {"alert", boolean},
+                                                      {"fault", text}, {"torque", boolean}})},
+                                    {"minItems", 6},
+                                    {"maxItems", 6}}},
+                        {"warnings", warnings},
+                        {"measured_warnings", warnings},
+                        {"deadman", object({{"engaged", boolean}, {"held", boolean}})},
+                        {"speed_scale", numbers(6)},
+                        {"counters", object({{"refused_jumps", integer}, {"stale_holds", integer}, {"move_timeouts", integer},
+                                             {"dropped_state_frames", integer}, {"internal_errors", integer},
+                                             {"driver_cycles", integer}})}}},
                       {"required", {"seq", "stamp", "mode", "reasons", "estop", "armed", "controller", "commanded", "measured", "tcp_pose", "link", "motors"}}};
   schemas["Control"] = {{"type", "object"},
                         {"properties", {{"owner", {{"type", "string"}, {"nullable", true}}},

@@ -15,6 +15,22 @@
 
 namespace ik6r::server {
 
+// A route RestApi::handle answers: its method (HEAD is answered as GET) and its path.
+struct RestRoute {
+  std::string_view method;
+  std::string_view path;
+};
+// Every route, in one place: handle() answers 404 for a path not here and 405 for another
+// method, and the OpenAPI document lists exactly these (tests/backend/test_openapi.cpp).
+inline constexpr RestRoute kRestRoutes[] = {
+    {"GET", "/api/v1/info"},           {"GET", "/api/v1/robot"},          {"GET", "/api/v1/robot.urdf"},
+    {"GET", "/api/v1/reachability"},   {"GET", "/api/v1/openapi.json"},   {"GET", "/api/v1/state"},
+    {"POST", "/api/v1/ik"},            {"POST", "/api/v1/fk"},            {"POST", "/ik"},
+    {"POST", "/fk"},                   {"POST", "/api/v1/move"},          {"POST", "/api/v1/estop"},
+    {"POST", "/api/v1/estop/reset"},   {"POST", "/api/v1/arm"},           {"POST", "/api/v1/reboot"},
+    {"POST", "/api/v1/disarm"},        {"POST", "/api/v1/control/request"}, {"POST", "/api/v1/control/release"},
+};
+
 struct RestRequest {
   std::string_view method;  // "GET", "POST", ...
   std::string_view path;    // without the query
