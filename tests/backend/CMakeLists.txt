@@ -2,7 +2,7 @@
 # integration tests that run the real ik6r-server (with the real mock board on a pty where the
 # serial bridge is built) against real HTTP and WebSocket clients.
 set(IK6R_BACKEND_UNIT_TESTS test_api test_supervisor test_static_files test_rest_api test_ws_api test_access
-  test_state_message test_shape_writers test_openapi)
+  test_state_message test_shape_writers test_openapi test_pose_forms)
 foreach(t ${IK6R_BACKEND_UNIT_TESTS})
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE ik6r::backend GTest::gtest GTest::gtest_main)
