@@ -94,7 +94,7 @@ std::string parseCsvRow(std::string& line, std::size_t row, bool& header, Pose<d
   seed = Joints<double>{};
   if (count == 18)
     for (std::size_t i = 0; i < 6; ++i) seed[i] = v[12 + i];
-  return server::checkRotation(pose.R);
+  return server::checkRotation(pose.R).message;
 }
 
 int runCsv(const ArmDescription& d, const Options<double>& opt, const BatchArgs& a, BatchPool& pool) {
@@ -227,7 +227,7 @@ int runNpy(const ArmDescription& d, const Options<double>& opt_double, const Bat
       // A 4 x 4 row's last line must be 0 0 0 1; a double rotation the server's check (the
       // CSV form's); a float one the float solver's own.
       bool bad = cols == 16 && !(r[12] == S(0) && r[13] == S(0) && r[14] == S(0) && r[15] == S(1));
-      if constexpr (std::is_same_v<S, double>) bad = bad || !server::checkRotation(p.R).empty();
+      if constexpr (std::is_same_v<S, double>) bad = bad || !server::checkRotation(p.R).ok();
       refused[i] = bad;
     }
     const Joints<S>* seed_ptr = seed_in ? seeds.data() : nullptr;

@@ -46,21 +46,21 @@ TEST(PoseConvert, RpyIsFixedAxesXYZ) {
 }
 
 TEST(PoseConvert, ChecksNameTheProblem) {
-  EXPECT_EQ(checkQuaternion({0, 0, 0, 1}), "");
-  EXPECT_NE(checkQuaternion({0, 0, 0, 2}).find("norm 2"), std::string::npos);
-  EXPECT_NE(checkQuaternion({0, 0, 0, 0}).find("norm 0"), std::string::npos);
-  EXPECT_NE(checkQuaternion({std::numeric_limits<double>::quiet_NaN(), 0, 0, 1}).find("finite"), std::string::npos);
-  EXPECT_EQ(checkQuaternion({0, 0, 0, 1 + 5e-7}), "");
-  EXPECT_EQ(checkRotation(rotX(0.4)), "");
+  EXPECT_TRUE(checkQuaternion({0, 0, 0, 1}).ok());
+  EXPECT_NE(checkQuaternion({0, 0, 0, 2}).message.find("norm 2"), std::string::npos);
+  EXPECT_NE(checkQuaternion({0, 0, 0, 0}).message.find("norm 0"), std::string::npos);
+  EXPECT_NE(checkQuaternion({std::numeric_limits<double>::quiet_NaN(), 0, 0, 1}).message.find("finite"), std::string::npos);
+  EXPECT_TRUE(checkQuaternion({0, 0, 0, 1 + 5e-7}).ok());
+  EXPECT_TRUE(checkRotation(rotX(0.4)).ok());
   Mat3<double> mirror = Mat3<double>::identity();
   mirror.m[2][2] = -1;
-  EXPECT_NE(checkRotation(mirror).find("reflection"), std::string::npos);
+  EXPECT_NE(checkRotation(mirror).message.find("reflection"), std::string::npos);
   Mat3<double> scaled = Mat3<double>::identity();
   scaled.m[0][0] = 2;
-  EXPECT_NE(checkRotation(scaled).find("not orthonormal"), std::string::npos);
+  EXPECT_NE(checkRotation(scaled).message.find("not orthonormal"), std::string::npos);
   Mat3<double> stretched = rotZ(0.2);
   stretched.m[0][1] *= 1.01;  // a 1 % error is a mistake, not rounding
-  EXPECT_NE(checkRotation(stretched).find("not orthonormal"), std::string::npos);
+  EXPECT_NE(checkRotation(stretched).message.find("not orthonormal"), std::string::npos);
 }
 
 // A rotation written with 6 decimals (as a spreadsheet or a ROS log prints it) is taken, and
@@ -70,7 +70,7 @@ TEST(PoseConvert, NearRotationsAreReOrthonormalised) {
   Mat3<double> printed = exact;
   for (auto& row : printed.m)
     for (auto& v : row) v = std::round(v * 1e6) / 1e6;
-  EXPECT_EQ(checkRotation(printed), "");
+  EXPECT_TRUE(checkRotation(printed).ok());
   const Mat3<double> fixed = nearestRotation(printed);
   double ortho = 0, moved = 0;
   const Mat3<double> rtr = transpose(fixed) * fixed;

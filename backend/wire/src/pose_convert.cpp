@@ -32,24 +32,27 @@ std::string num(double v) {
 
 }  // namespace
 
-std::string checkQuaternion(const Quaternion& q) {
+PoseCheck checkQuaternion(const Quaternion& q) {
   if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w))
-    return "quaternion components must be finite numbers";
+    return {PoseInput::quaternion, "quaternion components must be finite numbers"};
   const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   if (std::fabs(n - 1.0) > kQuaternionNormTolerance)
-    return "quaternion norm " + num(n) + " is not 1 (tolerance " + num(kQuaternionNormTolerance) + ")";
+    return {PoseInput::quaternion,
+            "quaternion norm " + num(n) + " is not 1 (tolerance " + num(kQuaternionNormTolerance) + ")"};
   return {};
 }
 
-std::string checkRotation(const Mat3<double>& R) {
+PoseCheck checkRotation(const Mat3<double>& R) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      if (!std::isfinite(R.m[i][j])) return "rotation matrix entries must be finite numbers";
+      if (!std::isfinite(R.m[i][j])) return {PoseInput::matrix, "rotation matrix entries must be finite numbers"};
   const Eigen::Matrix3d m = toEigen(R);
   const double ortho = (m.transpose() * m - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (ortho > kRotationTolerance)
-    return "rotation matrix is not orthonormal: max |R^T R - I| = " + num(ortho) + " > " + num(kRotationTolerance);
-  if (m.determinant() <= 0) return "rotation matrix is a reflection (det R = " + num(m.determinant()) + ", must be +1)";
+    return {PoseInput::matrix,
+            "rotation matrix is not orthonormal: max |R^T R - I| = " + num(ortho) + " > " + num(kRotationTolerance)};
+  if (m.determinant() <= 0)
+    return {PoseInput::matrix, "rotation matrix is a reflection (det R = " + num(m.determinant()) + ", must be +1)"};
   return {};
 }
 

@@ -42,14 +42,14 @@ PoseResult poseFromForms(const PoseForms& f, const PoseFormNames& names) {
   PoseResult r;
   r.pose.p = f.position;
   if (f.quaternion) {
-    if (std::string why = checkQuaternion(*f.quaternion); !why.empty()) return problem(PoseInput::quaternion, why);
+    if (PoseCheck c = checkQuaternion(*f.quaternion); !c.ok()) return problem(c.input, std::move(c.message));
     r.pose.R = toRotation(*f.quaternion);
   } else if (f.rpy) {
     if (!std::isfinite(f.rpy->roll) || !std::isfinite(f.rpy->pitch) || !std::isfinite(f.rpy->yaw))
       return problem(PoseInput::rpy, "roll, pitch and yaw must be finite numbers");
     r.pose.R = toRotation(*f.rpy);
   } else {
-    if (std::string why = checkRotation(*f.matrix); !why.empty()) return problem(PoseInput::matrix, why);
+    if (PoseCheck c = checkRotation(*f.matrix); !c.ok()) return problem(c.input, std::move(c.message));
     r.pose.R = nearestRotation(*f.matrix);
   }
   return r;

@@ -1,8 +1,10 @@
 #pragma once
 // Conversions at the system's boundary between the forms a user writes a rotation in
 // (quaternion xyzw, roll-pitch-yaw about fixed X, Y, Z, a 3x3 matrix) and the solver's Pose,
-// with the checks docs/protocol.md fixes. Pure functions; errors are values, not throws.
+// with the checks docs/protocol.md fixes. Pure functions; errors are values (PoseCheck), not
+// throws.
 #include <array>
+#include <cstdint>
 #include <string>
 
 #include "ik6r/arm.hpp"
@@ -23,9 +25,21 @@ inline constexpr double kRotationTolerance = 1e-5;
 // nearest rotation (nearestRotation).
 inline constexpr double kRotationExact = 1e-12;
 
-// Empty string on success, otherwise a message suitable for a 400 reply.
-std::string checkQuaternion(const Quaternion& q);
-std::string checkRotation(const Mat3<double>& R);
+// The input a conversion's message is about: the whole pose (a count of rotation forms), the
+// position or one rotation form.
+enum class PoseInput : std::uint8_t { pose, position, quaternion, rpy, matrix };
+
+// The pose conversion's one result shape: ok, or the input at fault (the code) and why, in
+// words fit for a 400 reply or a CLI error line. poseFromForms (pose_forms.hpp) extends it with
+// the pose.
+struct PoseCheck {
+  PoseInput input = PoseInput::pose;
+  std::string message;  // empty: ok
+  bool ok() const noexcept { return message.empty(); }
+};
+
+PoseCheck checkQuaternion(const Quaternion& q);  // on failure, input quaternion
+PoseCheck checkRotation(const Mat3<double>& R);  // on failure, input matrix
 
 // The rotation nearest to R in the Frobenius norm (the polar factor U V^T of R's SVD), for a
 // matrix that passed checkRotation; R itself when it is orthonormal to kRotationExact.

@@ -4,7 +4,6 @@
 // WebSocket parsers (JSON) and the CLI (flags) fill PoseForms from their own syntax and call
 // poseFromForms, so both check the same things and say the same words; each names the field
 // in its own syntax (pose.orientation, --quaternion). No JSON, no throw.
-#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,10 +19,6 @@ struct PoseForms {
   std::optional<Mat3<double>> matrix;
 };
 
-// The input a PoseResult's message is about: the whole pose (a count of rotation forms), the
-// position or one rotation form.
-enum class PoseInput : std::uint8_t { pose, position, quaternion, rpy, matrix };
-
 // What a caller calls the rotation forms, for the messages that list them.
 struct PoseFormNames {
   std::string_view quaternion, rpy, matrix;
@@ -31,12 +26,9 @@ struct PoseFormNames {
 inline constexpr PoseFormNames kWirePoseFormNames{"orientation", "rpy", "matrix"};
 inline constexpr PoseFormNames kCliPoseFormNames{"--quaternion", "--rpy", "--matrix"};
 
-// The pose conversion's result: the pose, or the input at fault and why (message empty: ok).
-struct PoseResult {
+// The pose conversion's result (pose_convert.hpp PoseCheck) with the pose when it is ok.
+struct PoseResult : PoseCheck {
   Pose<double> pose;
-  PoseInput input = PoseInput::pose;
-  std::string message;
-  bool ok() const noexcept { return message.empty(); }
 };
 
 // A position farther than kMaxPositionMagnitude on an axis is a typo, not a target.
