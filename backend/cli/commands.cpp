@@ -155,7 +155,7 @@ int runIk(int argc, char** argv) {
         w.endArray();
       });
       json j = {{"arm", d.name}, {"status", to_string(all.status)}, {"best_index", best.status == Status::ok ? best.index : -1},
-                {"solutions", slots}, {"workspace", {{"reachable", all.workspace_margin >= 0}, {"margin", all.workspace_margin}}}};
+                {"solutions", slots}, {"workspace", server::treeOf([&](auto& w) { server::writeWorkspace(w, all.workspace_margin); })}};
       std::cout << j.dump(2) << "\n";
     } else {
       std::printf("slot shoulder elbow wrist  status       %12s %12s %12s %12s %12s %12s  flags\n", "q1", "q2", "q3", "q4",

@@ -67,6 +67,9 @@ TEST(ShapeWriters, BothSinksWriteTheSameValue) {
   same(bothSinks([&](auto& w) { writeJointState(w, arm, kQ); }));
   same(bothSinks([&](auto& w) { writeErrorCode(w, kSuccess.val, kSuccess.name, ""); }));
   same(bothSinks([&](auto& w) { writeWarning(w, "JOINT_LIMIT", "joint2 outside its limits", std::nullopt, 2); }));
+  same(bothSinks([&](auto& w) { writeWorkspace(w, -0.25); }));
+  EXPECT_EQ(treeOf([&](auto& w) { writeWorkspace(w, -0.25); }), (Json{{"reachable", false}, {"margin", -0.25}}));
+  EXPECT_EQ(treeOf([&](auto& w) { writeWorkspace(w, std::nan("")); }), (Json{{"reachable", true}, {"margin", 0.0}}));
   for (int i = 0; i < 8; ++i) {
     same(bothSinks([&](auto& w) { writeBranch(w, i); }));
     same(bothSinks([&](auto& w) { writeSolution(w, arm, a.solutions.slot[std::size_t(i)], i, kQ); }));

@@ -49,7 +49,8 @@ std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json
       if (a.best.solution.limit_mask & (1u << i))
         writeWarning(w, "JOINT_LIMIT", arm.joint_names[static_cast<std::size_t>(i)] + " outside its limits", std::nullopt,
                      i + 1);
-  w.endArray().key("workspace").beginObject().key("reachable").value(reachable).key("margin").value(margin).endObject();
+  w.endArray().key("workspace");
+  writeWorkspace(w, margin);
   if (!reachable && has_best) {
     w.key("approximate_pose");
     writePose(w, forward(arm.arm, a.best.solution.q));

@@ -68,6 +68,11 @@ template <class W> void writeSingularityWarnings(W& w, const Slot<double>& s, st
     writeWarning(w, "NEAR_WRIST_SINGULARITY", p + "|sin phi5| = " + fmt(s.distance.wrist), s.distance.wrist);
 }
 
+template <class W> void writeWorkspace(W& w, double margin) {
+  if (!std::isfinite(margin)) margin = 0.0;
+  w.beginObject().key("reachable").value(margin >= 0).key("margin").value(margin).endObject();
+}
+
 template <class W>
 void writeSolution(W& w, const ArmDescription& arm, const Slot<double>& s, int index, const Joints<double>& seed) {
   const bool finite = finiteJoints(s.q);
@@ -114,6 +119,7 @@ void writeSolution(W& w, const ArmDescription& arm, const Slot<double>& s, int i
   template void writeErrorCode(W&, int, const char*, std::string_view);                                       \
   template void writeWarning(W&, std::string_view, std::string_view, std::optional<double>, std::optional<int>); \
   template void writeSingularityWarnings(W&, const Slot<double>&, std::string_view);                          \
+  template void writeWorkspace(W&, double);                                                                   \
   template void writeSolution(W&, const ArmDescription&, const Slot<double>&, int, const Joints<double>&);
 IK6R_SHAPE_WRITERS(JsonWriter)
 IK6R_SHAPE_WRITERS(JsonTreeWriter)

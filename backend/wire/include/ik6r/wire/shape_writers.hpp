@@ -85,6 +85,9 @@ void writeWarning(W& w, std::string_view code, std::string_view message, std::op
 // The NEAR_*_SINGULARITY warnings of a slot's flags, each message after `prefix`; no array of
 // their own (the caller's warnings array holds them).
 template <class W> void writeSingularityWarnings(W& w, const Slot<double>& slot, std::string_view prefix = {});
+// The /ik reply's `workspace`: {reachable, margin}, margin in m (negative outside; a margin
+// that is not finite is written as 0, reachable).
+template <class W> void writeWorkspace(W& w, double margin);
 // One entry of the /ik reply's `solutions` (protocol.md "Solution"). A slot with a non-finite
 // joint is written as unreachable with the seed's joints, so that no null reaches a client.
 template <class W>
