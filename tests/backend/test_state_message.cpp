@@ -81,7 +81,7 @@ TEST_F(StateMessageTest, MeasuredIsTheDriversUnlessANumberIsNotFinite) {
   j = state(s);
   EXPECT_EQ(j["measured"], j["commanded"]);
   EXPECT_EQ(j["link"]["quality"], 0.0);
-  // A stopped driver has no link: "lost" (linkStateName says "none" for it).
+  // A stopped driver has no link: "lost".
   s.driver.link = motion::LinkState::stopped;
   EXPECT_EQ(state(s)["link"]["state"], "lost");
 }
@@ -163,12 +163,18 @@ TEST_F(StateMessageTest, MeasuredArmWarningsAtAWristSingularity) {
   EXPECT_EQ(w.back()["message"].get<std::string>().rfind("measured arm: ", 0), 0u);
 }
 
-TEST(LinkStateName, EveryState) {
-  EXPECT_STREQ(linkStateName(motion::LinkState::connecting), "connecting");
-  EXPECT_STREQ(linkStateName(motion::LinkState::connected), "connected");
-  EXPECT_STREQ(linkStateName(motion::LinkState::lost), "lost");
-  EXPECT_STREQ(linkStateName(motion::LinkState::reconnecting), "reconnecting");
-  EXPECT_STREQ(linkStateName(motion::LinkState::stopped), "none");
+TEST(LinkStateWords, EveryStateHasItsNameAndReason) {
+  using motion::LinkState;
+  EXPECT_STREQ(to_string(LinkState::connecting), "connecting");
+  EXPECT_STREQ(to_string(LinkState::connected), "connected");
+  EXPECT_STREQ(to_string(LinkState::lost), "lost");
+  EXPECT_STREQ(to_string(LinkState::reconnecting), "reconnecting");
+  EXPECT_STREQ(to_string(LinkState::stopped), "stopped");
+  EXPECT_STREQ(reasonCode(LinkState::connected), "");
+  EXPECT_STREQ(reasonCode(LinkState::lost), "LINK_LOST");
+  EXPECT_STREQ(reasonCode(LinkState::stopped), "LINK_STOPPED");
+  // A value outside the enum (a corrupted snapshot) reads as a lost link, never past the table.
+  EXPECT_STREQ(reasonCode(static_cast<LinkState>(200)), "LINK_LOST");
 }
 
 }  // namespace

@@ -22,15 +22,5 @@ inline Joints<double> presentPositions(const motion::ArmState& s) noexcept {
   return q;
 }
 
-inline const char* linkReason(motion::LinkState s) noexcept {
-  switch (s) {
-    case motion::LinkState::connecting: return "LINK_CONNECTING";
-    case motion::LinkState::connected: return "";
-    case motion::LinkState::lost: return "LINK_LOST";
-    case motion::LinkState::reconnecting: return "LINK_RECONNECTING";
-    case motion::LinkState::stopped: return "LINK_STOPPED";
-  }
-  return "LINK_LOST";
-}
 
 }  // namespace ik6r::server::motion_detail

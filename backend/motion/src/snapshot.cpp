@@ -65,7 +65,7 @@ SupervisorSnapshot Supervisor::snapshot() const {
   if (driver_ == nullptr) {
     s.reasons.push_back("NO_SERIAL_LINK");
   } else {
-    if (s.driver.link != motion::LinkState::connected) s.reasons.push_back(linkReason(s.driver.link));
+    if (s.driver.link != motion::LinkState::connected) s.reasons.push_back(motion::reasonCode(s.driver.link));
     if (s.driver.fault) s.reasons.push_back("MOTOR_FAULT");
   }
   return s;

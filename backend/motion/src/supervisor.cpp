@@ -79,7 +79,7 @@ Verdict Supervisor::arm(const std::string& client) {
     if (estop_) return {Refusal::estopped, "e-stop is latched: reset it first"};
     if (driver_ == nullptr) return {Refusal::no_link, "no serial link (server started with --serial none)"};
     const motion::ArmState s = driver_->state();
-    if (s.link != motion::LinkState::connected) return {Refusal::no_link, std::string("link is ") + linkReason(s.link)};
+    if (s.link != motion::LinkState::connected) return {Refusal::no_link, std::string("link is ") + motion::reasonCode(s.link)};
     if (s.fault) return {Refusal::no_link, "a motor reports a fault: " + s.message};
     if (armed_) return {};
   }

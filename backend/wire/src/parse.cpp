@@ -104,8 +104,7 @@ Options<double> parseIkOptions(const Json* j, const std::string& field) {
     if (!v->is_string()) throw ApiError(field + ".variant", "must be a string");
     const auto& s = v->get_ref<const std::string&>();
     bool found = false;
-    for (const Variant c : {Variant::implicit_1, Variant::implicit_2, Variant::implicit_3, Variant::explicit_1,
-                            Variant::explicit_2, Variant::explicit_3})
+    for (const Variant c : kVariants)
       if (s == to_string(c)) {
         o.variant = c;
         found = true;

@@ -3,10 +3,12 @@
 #include "ik6r/wire/api.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "ik6r/forward.hpp"
 #include "ik6r/slot_names.hpp"
 #include "ik6r/wire/shape_writers.hpp"
 #include "ik6r/wire/pose_convert.hpp"
@@ -111,18 +113,18 @@ Json limitsJson(const ArmDescription& arm) {
 
 Json robotJson(const ArmDescription& arm) {
   const Arm& a = arm.arm;
-  // The paper's frame chain (arm.hpp) as forwardFrames builds its JointFrames, frame 4 where the
-  // forearm leaves the a3 offset: frame_i = frame_{i-1} * Trans(origin_i) * Rot(axis_i, phi_i),
-  // phi_i = direction_i * q_i + offset_i; the flange is frame_6 * tool. The page draws from it.
-  const double origins[6][3] = {{0, 0, a.d1}, {a.a1, 0, 0}, {-a.a2, 0, 0}, {0, 0, a.a3}, {a.d4, 0, 0}, {a.d6, 0, 0}};
-  const double axes[6][3] = {{0, 0, 1}, {0, 1, 0}, {0, -1, 0}, {1, 0, 0}, {0, -1, 0}, {1, 0, 0}};
+  // The paper's frame chain, as forward.hpp owns it: the page draws from it.
+  const std::array<Vec3<double>, 6> origins = jointOrigins(a);
   Json chain = Json::array();
-  for (std::size_t i = 0; i < 6; ++i)
+  for (std::size_t i = 0; i < 6; ++i) {
+    double axis[3] = {0, 0, 0};
+    axis[kJointAxes[i].column] = kJointAxes[i].sign;
     chain.push_back({{"joint", arm.joint_names[i]},
-                     {"origin", {origins[i][0], origins[i][1], origins[i][2]}},
-                     {"axis", {axes[i][0], axes[i][1], axes[i][2]}},
+                     {"origin", {origins[i].x, origins[i].y, origins[i].z}},
+                     {"axis", {axis[0], axis[1], axis[2]}},
                      {"direction", a.direction[i]},
                      {"offset", a.offset[i]}});
+  }
   // The 8 slots' branches in the words of every reply (slot_names.hpp): the page labels its
   // table from these before the first IK reply.
   Json slots = Json::array();

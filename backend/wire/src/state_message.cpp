@@ -5,24 +5,13 @@
 
 namespace ik6r::server {
 
-const char* linkStateName(motion::LinkState s) noexcept {
-  switch (s) {
-    case motion::LinkState::connecting: return "connecting";
-    case motion::LinkState::connected: return "connected";
-    case motion::LinkState::lost: return "lost";
-    case motion::LinkState::reconnecting: return "reconnecting";
-    case motion::LinkState::stopped: return "none";
-  }
-  return "lost";
-}
-
 Json activeWarnings(const SupervisorSnapshot& s) {
   Json w = Json::array();
   if (s.estop) w.push_back(warningJson("ESTOP", "e-stop latched"));
   if (std::find(s.reasons.begin(), s.reasons.end(), "STALE_COMMAND") != s.reasons.end())
     w.push_back(warningJson("STALE_COMMAND", "no fresh target: holding"));
   if (s.has_driver && s.driver.link != motion::LinkState::connected)
-    w.push_back(warningJson("LINK_LOST", std::string("serial link ") + linkStateName(s.driver.link) +
+    w.push_back(warningJson("LINK_LOST", std::string("serial link ") + to_string(s.driver.link) +
                                              (s.driver.message.empty() ? "" : ": " + s.driver.message.str())));
   double slowest = 1.0;
   std::string slowed;
@@ -92,8 +81,9 @@ Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const Sta
           {"tcp_pose", poseJson(forward(arm.arm, measured))},
           {"target_pose", s.has_target ? poseJson(forward(arm.arm, s.target)) : Json(nullptr)},
           {"link",
-           // A driver that is not running (not started yet, or stopped) has no link: "lost".
-           {{"state", !s.has_driver ? "none" : s.driver.link == motion::LinkState::stopped ? "lost" : linkStateName(s.driver.link)},
+           // A driver that is not running (not started yet, or stopped) has no link: "lost";
+           // no driver at all (--serial none): "none".
+           {{"state", !s.has_driver ? "none" : s.driver.link == motion::LinkState::stopped ? "lost" : to_string(s.driver.link)},
             {"quality", s.has_driver ? quality : 0.0},
             {"age_s", s.has_driver ? age : 0.0},
             {"message", s.has_driver ? s.driver.message.str() : std::string("no serial link (--serial none)")},

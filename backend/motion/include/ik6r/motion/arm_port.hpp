@@ -69,16 +69,23 @@ class FixedText {
 
 enum class LinkState : std::uint8_t { connecting, connected, lost, reconnecting, stopped };
 
-inline const char* to_string(LinkState s) noexcept {
-  switch (s) {
-    case LinkState::connecting: return "connecting";
-    case LinkState::connected: return "connected";
-    case LinkState::lost: return "lost";
-    case LinkState::reconnecting: return "reconnecting";
-    case LinkState::stopped: return "stopped";
-  }
-  return "unknown";
+// The link's words, their one owner: its name (the state message's link.state, logs, errors)
+// and the reason code that a hold or a refusal carries (web/js/status.js words those for
+// people). Indexed by LinkState.
+struct LinkStateWords {
+  const char* name;
+  const char* reason;
+};
+inline constexpr LinkStateWords kLinkStateWords[] = {
+    {"connecting", "LINK_CONNECTING"}, {"connected", ""}, {"lost", "LINK_LOST"},
+    {"reconnecting", "LINK_RECONNECTING"}, {"stopped", "LINK_STOPPED"}};
+
+inline const LinkStateWords& wordsOf(LinkState s) noexcept {
+  const auto i = static_cast<std::size_t>(s);
+  return i < std::size(kLinkStateWords) ? kLinkStateWords[i] : kLinkStateWords[2];  // unknown: lost
 }
+inline const char* to_string(LinkState s) noexcept { return wordsOf(s).name; }
+inline const char* reasonCode(LinkState s) noexcept { return wordsOf(s).reason; }
 
 // What a motor reports as wrong with itself. `code` is the driver's own number for it, passed
 // through to clients as is (0 when the driver has none, as for a fault it knows of but has not

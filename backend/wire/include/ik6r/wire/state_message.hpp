@@ -17,8 +17,6 @@ struct StateContext {
   std::uint64_t internal_errors = 0;  // handler faults caught by the session nets (should stay 0)
 };
 
-const char* linkStateName(motion::LinkState s) noexcept;
-
 // Without "op"; add it for the WebSocket.
 Json stateJson(const ArmDescription& arm, const SupervisorSnapshot& s, const StateContext& c, const std::string& client);
 
