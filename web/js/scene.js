@@ -10,7 +10,6 @@ THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 performance.mark('ik6r:three-evaluated');
 
 const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 10, 1, false);
-const GHOST_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 6, 1, true);
 const UNIT_SPHERE = new THREE.SphereGeometry(1, 12, 8);
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
 
@@ -19,15 +18,16 @@ const Y_AXIS = new THREE.Vector3(0, 1, 0);
 // its joints, and a redraw allocates nothing. Under software rendering (SwiftShader) a draw
 // call costs about 0.2 ms however little it draws: drawn as one mesh a stick, the figures were
 // 72 of a frame's 90 calls (bench/README.md, the page under live control).
-// Ghosts (withJoints false) draw links only: eight translucent arms are the costliest part
-// of a frame under software rendering, and the joint balls add little to a ghost.
+// Ghosts draw no sticks of their own (withSticks false): GhostBands draws their links, and the
+// joint balls add little to a ghost; their figures keep the points, the labels and, for a
+// URDF arm, the meshes.
 class ArmFigure {
-  constructor(material, radius, { maxPoints = 8, withJoints = true } = {}) {
+  constructor(material, radius, { maxPoints = 8, withSticks = true } = {}) {
     this.group = new THREE.Group();
     this.radius = radius;
     this.material = material;
-    this.linkMesh = new THREE.InstancedMesh(withJoints ? UNIT_CYLINDER : GHOST_CYLINDER, material, maxPoints - 1);
-    this.jointMesh = withJoints ? new THREE.InstancedMesh(UNIT_SPHERE, material, maxPoints) : null;
+    this.linkMesh = withSticks ? new THREE.InstancedMesh(UNIT_CYLINDER, material, maxPoints - 1) : null;
+    this.jointMesh = withSticks ? new THREE.InstancedMesh(UNIT_SPHERE, material, maxPoints) : null;
     for (const m of this.sticks()) {
       m.count = 0;
       // The instances move every frame; their bounding sphere would be stale.
@@ -46,7 +46,7 @@ class ArmFigure {
   }
 
   // The instanced meshes of the sticks (links, then joints when drawn).
-  sticks() { return this.jointMesh ? [this.linkMesh, this.jointMesh] : [this.linkMesh]; }
+  sticks() { return this.linkMesh ? [this.linkMesh, this.jointMesh] : []; }
 
   // Whether any stick is drawn (not when the URDF's meshes stand in for them).
   sticksShown() { return this.sticks().some((m) => m.visible && m.count > 0); }
@@ -64,17 +64,15 @@ class ArmFigure {
 
   setPoints(points) {
     this.points = points;
-    if (this.meshFrames) return;  // meshes drawn: the sticks stay hidden
-    if (this.jointMesh) {
-      const n = Math.min(points.length, this.jointMesh.instanceMatrix.count);
-      this.scale.setScalar(this.radius * 1.35);
-      for (let i = 0; i < n; ++i) {
-        this.a.fromArray(points[i]);
-        this.jointMesh.setMatrixAt(i, this.m.compose(this.a, this.noRot, this.scale));
-      }
-      this.jointMesh.count = n;
-      this.jointMesh.instanceMatrix.needsUpdate = true;
+    if (this.meshFrames || !this.linkMesh) return;  // meshes drawn, or no sticks: nothing to place
+    const joints = Math.min(points.length, this.jointMesh.instanceMatrix.count);
+    this.scale.setScalar(this.radius * 1.35);
+    for (let i = 0; i < joints; ++i) {
+      this.a.fromArray(points[i]);
+      this.jointMesh.setMatrixAt(i, this.m.compose(this.a, this.noRot, this.scale));
     }
+    this.jointMesh.count = joints;
+    this.jointMesh.instanceMatrix.needsUpdate = true;
     let n = 0;
     const max = this.linkMesh.instanceMatrix.count;
     for (let i = 0; i + 1 < points.length && n < max; ++i) {
@@ -135,6 +133,74 @@ class ArmFigure {
 
   set visible(v) { this.group.visible = v; }
   get visible() { return this.group.visible; }
+}
+
+// The ghosts' links as flat bands turned to the camera, three vertices across (the centre line
+// denser than the edges, so a band reads as a translucent rod): four triangles a link, all
+// ghosts in one draw call. Under software rendering a triangle costs by the rows it spans, and
+// a long translucent cylinder of 12 triangles made the 8 ghosts a third of a frame
+// (bench/README.md, the page under live control). Ghosts that draw the URDF's meshes are not
+// banded: their figures draw them.
+class GhostBands {
+  constructor(colour, maxLinks) {
+    this.colour = new THREE.Color(colour);
+    this.maxLinks = maxLinks;
+    this.position = new THREE.BufferAttribute(new Float32Array(maxLinks * 6 * 3), 3).setUsage(THREE.DynamicDrawUsage);
+    this.rgba = new THREE.BufferAttribute(new Float32Array(maxLinks * 6 * 4), 4).setUsage(THREE.DynamicDrawUsage);
+    const index = [];
+    for (let k = 0; k < maxLinks; ++k) {
+      const [l0, c0, r0, l1, c1, r1] = [0, 1, 2, 3, 4, 5].map((v) => 6 * k + v);
+      index.push(l0, c0, l1, c0, c1, l1, c0, r0, c1, r0, r1, c1);
+    }
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', this.position);
+    g.setAttribute('color', this.rgba);
+    g.setIndex(index);
+    g.setDrawRange(0, 0);
+    this.mesh = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ vertexColors: true, transparent: true, depthWrite: false, side: THREE.DoubleSide }));
+    this.mesh.frustumCulled = false;
+    this.a = new THREE.Vector3();
+    this.b = new THREE.Vector3();
+    this.dir = new THREE.Vector3();
+    this.side = new THREE.Vector3();
+    this.eye = new THREE.Vector3();
+  }
+
+  // figures: the ghost ArmFigures (visible, points, radius, opacity); camera: the view's.
+  update(figures, camera) {
+    let n = 0;
+    const p = this.position.array, c = this.rgba.array, { r, g, b } = this.colour;
+    for (const fig of figures) {
+      if (!fig.visible || !fig.points || fig.meshFrames) continue;
+      const pts = fig.points;
+      for (let i = 0; i + 1 < pts.length && n < this.maxLinks; ++i) {
+        this.a.fromArray(pts[i]);
+        this.b.fromArray(pts[i + 1]);
+        this.dir.subVectors(this.b, this.a);
+        if (!(this.dir.lengthSq() > 1e-18)) continue;
+        this.eye.addVectors(this.a, this.b).multiplyScalar(0.5).sub(camera.position).negate();
+        this.side.crossVectors(this.dir, this.eye);
+        const len = this.side.length();
+        if (!(len > 1e-12)) continue;  // the link points at the camera: nothing to draw
+        this.side.multiplyScalar(fig.radius / len);
+        const o = n * 18;
+        for (const [k, end] of [[0, this.a], [9, this.b]]) {
+          p[o + k] = end.x - this.side.x; p[o + k + 1] = end.y - this.side.y; p[o + k + 2] = end.z - this.side.z;
+          p[o + k + 3] = end.x; p[o + k + 4] = end.y; p[o + k + 5] = end.z;
+          p[o + k + 6] = end.x + this.side.x; p[o + k + 7] = end.y + this.side.y; p[o + k + 8] = end.z + this.side.z;
+        }
+        const q = n * 24, edge = fig.opacity * 0.35, centre = Math.min(1, fig.opacity * 1.25);
+        for (let v = 0; v < 6; ++v) {
+          c[q + 4 * v] = r; c[q + 4 * v + 1] = g; c[q + 4 * v + 2] = b;
+          c[q + 4 * v + 3] = v % 3 === 1 ? centre : edge;
+        }
+        n += 1;
+      }
+    }
+    this.mesh.geometry.setDrawRange(0, n * 12);
+    this.position.needsUpdate = true;
+    this.rgba.needsUpdate = true;
+  }
 }
 
 function ghostMaterial(colour, opacity) {
@@ -231,13 +297,16 @@ export class ArmView {
     this.scene.add(this.measured.group);
     this.ghosts = [];
     for (let i = 0; i < 8; ++i) {
-      const fig = new ArmFigure(ghostMaterial(GHOST_COLOUR, 0.3), GHOST_RADIUS, { withJoints: false });
+      const fig = new ArmFigure(ghostMaterial(GHOST_COLOUR, 0.3), GHOST_RADIUS, { withSticks: false });
+      fig.opacity = 0.3;  // of its band (GhostBands), and of its meshes (ghostMaterial)
       fig.label = this.addLabel('ghost-label');
       fig.labelEl = fig.label.el;
       fig.visible = false;
       this.ghosts.push(fig);
       this.scene.add(fig.group);
     }
+    this.ghostBands = new GhostBands(GHOST_COLOUR, 8 * 7);
+    this.scene.add(this.ghostBands.mesh);
 
     this.target = new THREE.Group();
     this.target.add(new THREE.AxesHelper(0.12));
@@ -599,7 +668,8 @@ export class ArmView {
       if (g.chosen) fig.labelEl.textContent = g.label;  // read by the tests; the chosen label shows it
       fig.setPoints(g.points);
       if (g.frames) fig.setFrames(g.frames);
-      fig.material.opacity = g.valid ? 0.3 : 0.1;
+      fig.opacity = g.valid ? 0.3 : 0.1;
+      fig.material.opacity = fig.opacity;
       fig.labelEl.classList.toggle('invalid', !g.valid);
     });
     this.dirty = true;
@@ -742,6 +812,7 @@ export class ArmView {
   render() {
     this.noteDragFrame(performance.now());
     this.updateReachSlice();
+    this.ghostBands.update(this.ghosts, this.camera);
     this.renderer.render(this.scene, this.camera);
     this.layoutLabels();
     this.dirty = false;
