@@ -9,8 +9,10 @@ import { layoutLabels, leaderEnd } from './labels.js';
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 performance.mark('ik6r:three-evaluated');
 
-const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 10, 1, false);
-const UNIT_SPHERE = new THREE.SphereGeometry(1, 12, 8);
+// Tessellated no finer than a joint's 20-40 px on screen needs: under software rendering every
+// triangle costs, and the 16 balls of the chosen and measured arms were a sixth of a frame.
+const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 8, 1, false);
+const UNIT_SPHERE = new THREE.SphereGeometry(1, 10, 6);
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
 
 // Links as cylinders between consecutive points, joints as spheres; all share unit geometry,
