@@ -4,7 +4,7 @@
 // stream's send intervals (p50/p95/max, and the longest gap against the server's 150 ms stale
 // hold), renders while the gizmo is held still, and the floor of this machine: an empty
 // three.js scene and one that changes every frame, drawn in the same browser at the view's size.
-//   node bench/web/bench_live.mjs   (IK6R_BENCH_DRAG_MS=4000, IK6R_BENCH_VP=1280x800, IK6R_BENCH_MOVE_HZ=0,
+//   node bench/web/bench_live.mjs   (IK6R_BENCH_DRAG_MS=4000, IK6R_BENCH_VP=1280x800, IK6R_BENCH_MOVE_HZ=0 or 60,
 //   IK6R_BENCH_PROFILE=1 prints the main thread's self time by function; IK6R_E2E_URL=... runs
 //   against a server already up, e.g. one serving an older web/ to compare)
 import os from 'node:os';
@@ -56,13 +56,25 @@ run('bench live control', async () => {
   const t0 = await page.evaluate(() => performance.now());
   const wall0 = Date.now();
   let k = 0;
-  while (Date.now() - wall0 < DRAG_MS) {
-    const a = (k++ / 40) * 2 * Math.PI;
-    await page.mouse.move(at.x + 40 * Math.cos(a) - 40, at.y + 40 * Math.sin(a));
-    // IK6R_BENCH_MOVE_HZ: pointer moves at a mouse's rate (60 Hz); 0: as fast as the
-    // browser takes them (each CDP move is handled on its own, never coalesced to a frame).
-    if (MOVE_HZ > 0) await new Promise((r) => setTimeout(r, 1000 / MOVE_HZ));
+  const path = () => { const a = (k++ / 40) * 2 * Math.PI; return [at.x + 40 * Math.cos(a) - 40, at.y + 40 * Math.sin(a)]; };
+  if (MOVE_HZ > 0) {
+    // IK6R_BENCH_MOVE_HZ: a device's pointer, which moves at its own rate however fast the page
+    // takes the events (a mouse 60-125 Hz, a SpaceMouse's pointer-emulation about 60): each move
+    // is sent on a timer, not after the page handled the one before; the browser queues and
+    // coalesces them to its frames as it does a real device's.
+    const pending = [];
+    await new Promise((resolve) => {
+      const timer = setInterval(() => {
+        if (Date.now() - wall0 >= DRAG_MS) { clearInterval(timer); resolve(); return; }
+        pending.push(page.mouse.move(...path()));
+      }, 1000 / MOVE_HZ);
+    });
+    await Promise.all(pending);
+  } else {
+    // 0: each CDP move waits until the page handled the one before (the fastest the page takes them).
+    while (Date.now() - wall0 < DRAG_MS) await page.mouse.move(...path());
   }
+  const moves = k;
   const d = await page.evaluate((start) => {
     const now = performance.now();
     const s = window.ik6r.stats;
@@ -157,6 +169,7 @@ run('bench live control', async () => {
 
   const rows = [
     ['machine', `${os.cpus().length} cpus, load ${os.loadavg()[0].toFixed(2)}, view ${view.w}x${view.h}, pointer moves ${MOVE_HZ > 0 ? `${MOVE_HZ} Hz` : 'flood'}`],
+    ['pointer moves sent /s', f1(moves / d.secs)],
     ['live drag: frames drawn /s', f1(d.renders / d.secs)],
     ['live drag: animation frames /s (browser)', f1(d.raf / d.secs)],
     ['input -> ghost on screen p50 / p95 ms', `${f1(percentile(d.lat, 50))} / ${f1(percentile(d.lat, 95))} (n ${d.lat.length})`],
