@@ -66,10 +66,9 @@ int main(int argc, char** argv) {
   }
   if (ids.empty()) ids = {1, 2, 3, 4, 5, 6};
 
-  std::string error;
-  std::unique_ptr<ik6r::dxl::Transport> transport = ik6r::dxl::openTransport(port, int(baud), error);
-  if (!transport) {
-    std::fprintf(stderr, "dxl_ping: %s: %s\n", port.c_str(), error.c_str());
+  std::unique_ptr<ik6r::dxl::Transport> transport;
+  if (const ik6r::dxl::PortStatus opened = ik6r::dxl::openTransport(port, int(baud), transport); !opened.ok()) {
+    std::fprintf(stderr, "dxl_ping: %s: %s\n", port.c_str(), opened.message.c_str());
     return 1;
   }
   ik6r::dxl::Bus bus(*transport, std::chrono::milliseconds(margin_ms));

@@ -54,15 +54,14 @@ class DriverStarter {
           std::unique_lock lock(mutex_);
           while (!wake_.wait_for(lock, std::chrono::seconds(1), [this] { return stopping_; })) {
             lock.unlock();
-            std::string error;
-            const bool ok = driver.start(error);
+            const dxl::PortStatus started = driver.start();
             lock.lock();
-            if (ok) {
+            if (started.ok()) {
               std::cerr << "ik6r-server: serial link started\n";
               return;
             }
-            if (error != last) std::cerr << "ik6r-server: serial: " << error << " (retrying)\n";
-            last = error;
+            if (started.message != last) std::cerr << "ik6r-server: serial: " << started.message << " (retrying)\n";
+            last = started.message;
           }
         }) {}
   ~DriverStarter() {
@@ -285,11 +284,10 @@ int main(int argc, char** argv) {
       dc.lost_after_failed_cycles = 5;
     }
     driver = dxl::makeArmDriver(dc);
-    std::string error;
-    if (!driver->start(error)) {
+    if (const dxl::PortStatus started = driver->start(); !started.ok()) {
       // Not fatal: the page still works, the state says why the arm cannot be armed, and the
       // start is retried (a board plugged in later, a mock board not answering yet).
-      std::cerr << "ik6r-server: serial " << port << ": " << error << " (retrying every second)\n";
+      std::cerr << "ik6r-server: serial " << port << ": " << started.message << " (retrying every second)\n";
       starter.emplace(*driver);
     }
   }

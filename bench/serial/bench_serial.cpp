@@ -34,9 +34,8 @@ struct Rig {
   // wire_baud 0: no wire-time model (bytes as fast as the pty passes them).
   explicit Rig(int wire_baud = 0)
       : mock(wire_baud > 0 ? std::vector<std::string>{"--wire-baud", std::to_string(wire_baud)} : std::vector<std::string>{}) {
-    std::string error;
-    transport = openTransport(mock.endpoint(), wire_baud > 0 ? wire_baud : 1000000, error);
-    if (!transport) throw std::runtime_error(error);
+    const PortStatus opened = openTransport(mock.endpoint(), wire_baud > 0 ? wire_baud : 1000000, transport);
+    if (!opened.ok()) throw std::runtime_error(opened.message);  // a benchmark's set-up, not the driver
     bus = std::make_unique<Bus>(*transport, std::chrono::milliseconds(50));
     for (std::uint8_t id : ids) bus->write(id, pro::kReturnDelayTime, {0});  // as the driver does
     bus->write(kBroadcastId, pro::kTorqueEnable, {1});
@@ -116,9 +115,8 @@ void BM_DriverAtBaud(benchmark::State& state) {
   config.cycle_hz = 100;
   config.reply_margin_s = 0.05;
   auto driver = makeArmDriver(config);
-  std::string error;
-  if (!driver->start(error)) {
-    state.SkipWithError(error.c_str());
+  if (const PortStatus started = driver->start(); !started.ok()) {
+    state.SkipWithError(started.message.c_str());
     return;
   }
   const std::uint64_t c0 = driver->state().cycles;
@@ -149,9 +147,8 @@ void BM_DriverCycleRate(benchmark::State& state) {
   config.status_every_cycles = 10;
   config.reply_margin_s = 0.05;  // as the bus rig: a loaded machine should not turn into timeouts
   auto driver = makeArmDriver(config);
-  std::string error;
-  if (!driver->start(error)) {
-    state.SkipWithError(error.c_str());
+  if (const PortStatus started = driver->start(); !started.ok()) {
+    state.SkipWithError(started.message.c_str());
     return;
   }
   const std::uint64_t c0 = driver->state().cycles;

@@ -149,8 +149,8 @@ int main(int argc, char** argv) {
     return usageError(std::string("--arm: ") + e.what());
   }
   ik6r::dxl::JointMotors joints;
-  std::string error;
-  if (!ik6r::dxl::mapJoints(arm, joints, error)) return usageError("--arm: " + error);
+  if (const ik6r::dxl::PortStatus mapped = ik6r::dxl::mapJoints(arm, joints); !mapped.ok())
+    return usageError("--arm: " + mapped.message);
   for (int id : options.faulted_ids) {
     bool known = false;
     for (const auto& j : joints) known = known || j.id == id;

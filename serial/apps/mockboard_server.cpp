@@ -214,7 +214,7 @@ class Server {
 
   bool openListener(std::string& error) {
     std::string host, port;
-    if (!parseTcpUrl(options_.listen_url, host, port)) {
+    if (!parseTcpUrl(options_.listen_url, host, port).ok()) {
       error = "bad --listen url '" + options_.listen_url + "' (expected tcp://host:port)";
       return false;
     }

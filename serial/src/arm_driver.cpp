@@ -5,7 +5,8 @@
 namespace ik6r::dxl {
 namespace detail {
 
-bool DxlArmDriver::validateConfig(std::string& error) const {
+PortStatus DxlArmDriver::validateConfig() const {
+  const char* error = nullptr;
   if (!(config_.cycle_hz > 0 && config_.cycle_hz <= 2000)) error = "cycle_hz must be in (0, 2000]";
   else if (config_.lost_after_failed_cycles < 1) error = "lost_after_failed_cycles must be at least 1";
   else if (!(config_.max_step_rad > 0) || !std::isfinite(config_.max_step_rad)) error = "max_step_rad must be > 0";
@@ -15,36 +16,35 @@ bool DxlArmDriver::validateConfig(std::string& error) const {
     error = "reconnect backoff must be positive and max >= initial";
   else if (config_.status_every_cycles < 1) error = "status_every_cycles must be at least 1";
   else if (config_.goal_repeat_cycles < 0) error = "goal_repeat_cycles must be >= 0";
-  else return true;
-  return false;
+  else return {};
+  return PortStatus::fail(PortCode::bad_config, error);
 }
 
-bool DxlArmDriver::start(std::string& error) {
+PortStatus DxlArmDriver::start() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (running_) {
-      error = "driver already started";
-      return false;
-    }
+    if (running_) return PortStatus::fail(PortCode::wrong_state, "driver already started");
   }
   work_ = ArmState{};
   status_ = {};
   resetCycleRate();
   // A failed start leaves the state saying why (link stopped, message), for status pages.
-  const auto fail = [&] {
+  const auto fail = [&](PortStatus failure) {
     bus_.reset();
     transport_.reset();
     std::lock_guard<std::mutex> lock(mutex_);
     published_ = ArmState{};
     published_.link = LinkState::stopped;
-    published_.message = error;
-    return false;
+    published_.message = failure.message;
+    return failure;
   };
-  if (!validateConfig(error) || !mapJoints(config_.arm, joints_, error)) return fail();
+  if (PortStatus s = validateConfig(); !s.ok()) return fail(std::move(s));
+  if (PortStatus s = mapJoints(config_.arm, joints_); !s.ok()) return fail(std::move(s));
   ids_.clear();
   for (const JointMotor& j : joints_) ids_.push_back(j.id);
   identity_.reset();  // a start is a new session: whatever answers now is this driver's bus
-  if (!open(error) || !handshake(error)) return fail();
+  if (PortStatus s = open(); !s.ok()) return fail(std::move(s));
+  if (PortStatus s = handshake(); !s.ok()) return fail(std::move(s));
   work_.link = LinkState::connected;
   work_.needs_rearm = true;
   work_.torque_on = std::all_of(work_.motor.begin(), work_.motor.end(), [](const MotorState& m) { return m.torque_on; });
@@ -58,7 +58,7 @@ bool DxlArmDriver::start(std::string& error) {
     running_ = true;
   }
   if (config_.cycle_thread) thread_ = std::thread([this] { loop(); });
-  return true;
+  return {};
 }
 
 void DxlArmDriver::stop() {
@@ -75,7 +75,7 @@ void DxlArmDriver::stop() {
     left.swap(requests_);
     published_.link = LinkState::stopped;
   }
-  for (auto& r : left) r->done.set_value({false, "driver stopped"});
+  for (auto& r : left) r->done.set_value(PortStatus::fail(PortCode::wrong_state, "driver stopped"));
   bus_.reset();
   transport_.reset();
 }
@@ -108,40 +108,31 @@ void DxlArmDriver::hold() {
   command_.reset();
 }
 
-bool DxlArmDriver::request(std::function<bool(std::string&)> run, std::string& error) {
+PortStatus DxlArmDriver::request(std::function<PortStatus()> run) {
+  const PortStatus not_running = PortStatus::fail(PortCode::wrong_state, "driver not running");
   if (!config_.cycle_thread) {  // the caller's thread is the cycle's
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!running_) {
-        error = "driver not running";
-        return false;
-      }
+      if (!running_) return not_running;
     }
-    const bool ok = run(error);
+    PortStatus result = run();
     publish();
-    return ok;
+    return result;
   }
   auto r = std::make_shared<Request>();
   r->run = std::move(run);
   auto done = r->done.get_future();
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!running_) {
-      error = "driver not running";
-      return false;
-    }
+    if (!running_) return not_running;
     requests_.push_back(r);
   }
   wake_.notify_all();
   // Generous: a request waits for the current cycle and a few transactions of its own.
   const auto limit = std::chrono::milliseconds(2000) + std::chrono::milliseconds(long(40 * config_.reply_margin_s * 1000));
-  if (done.wait_for(limit) != std::future_status::ready) {
-    error = "driver did not answer in time";
-    return false;
-  }
-  auto [ok, message] = done.get();
-  if (!ok) error = message;
-  return ok;
+  if (done.wait_for(limit) != std::future_status::ready)
+    return PortStatus::fail(PortCode::no_answer, "driver did not answer in time");
+  return done.get();
 }
 
 void DxlArmDriver::processRequests() {
@@ -153,93 +144,78 @@ void DxlArmDriver::processRequests() {
       r = requests_.front();
       requests_.pop_front();
     }
-    std::string error;
-    const bool ok = r->run(error);
+    PortStatus result = r->run();
     publish();  // before the caller sees the result: a command() right after enable is accepted
-    r->done.set_value({ok, error});
+    r->done.set_value(std::move(result));
   }
 }
 
-bool DxlArmDriver::writeTorqueAll(std::uint8_t value, std::string& error) {
+PortStatus DxlArmDriver::writeTorqueAll(std::uint8_t value) {
   Bus::Entries entries;
   for (std::uint8_t id : ids_) entries.push_back({id, {value}});
   for (int attempt = 0; attempt <= std::max(config_.retries, 2); ++attempt) {
     if (bus_->syncWrite(pro::kTorqueEnable, 1, entries) == TxStatus::link_down) {
       tx_link_down_ = true;
-      error = "link lost while writing Torque Enable";
-      return false;
+      return PortStatus::fail(PortCode::link_down, "link lost while writing Torque Enable");
     }
     if (pollStatus()) {
       bool all = true;
       for (const MotorState& m : work_.motor) all = all && m.torque_on == (value != 0);
-      if (all) return true;
+      if (all) return {};
     }
     if (tx_link_down_) break;
   }
   for (std::size_t i = 0; i < 6; ++i)
-    if (work_.motor[i].torque_on != (value != 0)) {
-      error = jointName(i, joints_[i]) + ": Torque Enable did not become " + std::to_string(value);
-      return false;
-    }
-  error = "cannot confirm Torque Enable on every motor";
-  return false;
+    if (work_.motor[i].torque_on != (value != 0))
+      return PortStatus::fail(PortCode::bus_error,
+                              jointName(i, joints_[i]) + ": Torque Enable did not become " + std::to_string(value));
+  return PortStatus::fail(PortCode::bus_error, "cannot confirm Torque Enable on every motor");
 }
 
-bool DxlArmDriver::doEnable(std::string& error) {
-  if (work_.link != LinkState::connected) {
-    error = std::string("link is ") + to_string(work_.link);
-    return false;
-  }
+PortStatus DxlArmDriver::linkNotConnected() const {
+  return PortStatus::fail(PortCode::link_down, std::string("link is ") + to_string(work_.link));
+}
+
+PortStatus DxlArmDriver::doEnable() {
+  if (work_.link != LinkState::connected) return linkNotConnected();
   for (std::size_t i = 0; i < 6; ++i) {
-    if (status_[i].faulted()) {
-      error = jointName(i, joints_[i]) + " reports a hardware error (" +
-              hardwareErrorText(status_[i].hardware_error) + "): reboot it first";
-      return false;
-    }
+    if (status_[i].faulted())
+      return PortStatus::fail(PortCode::motor_fault, jointName(i, joints_[i]) + " reports a hardware error (" +
+                                                         hardwareErrorText(status_[i].hardware_error) +
+                                                         "): reboot it first");
   }
   std::array<bool, 6> ok{};
   bool feedback_ok = false;
   for (int a = 0; a < 1 + std::max(config_.retries, 2) && !feedback_ok && !tx_link_down_; ++a)
     feedback_ok = readFeedback(true, ok);
-  if (!feedback_ok) {
-    error = "cannot read the present positions before enabling torque";
-    return false;
-  }
+  if (!feedback_ok) return PortStatus::fail(PortCode::bus_error, "cannot read the present positions before enabling torque");
   goalFromPresent();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     command_.reset();
     hold_requested_ = false;
   }
-  if (!sendGoals(goal_)) {  // goal := present, then torque: nothing can jump
-    error = "link lost while writing goals";
-    return false;
-  }
-  if (!writeTorqueAll(1, error)) return false;
+  if (!sendGoals(goal_))  // goal := present, then torque: nothing can jump
+    return PortStatus::fail(PortCode::link_down, "link lost while writing goals");
+  if (PortStatus s = writeTorqueAll(1); !s.ok()) return s;
   work_.torque_on = true;
   work_.needs_rearm = false;
   work_.fault = false;
   work_.message.clear();
-  return true;
+  return {};
 }
 
-bool DxlArmDriver::doDisable(std::string& error) {
-  if (work_.link != LinkState::connected) {
-    error = std::string("link is ") + to_string(work_.link);
-    return false;
-  }
-  const bool ok = writeTorqueAll(0, error);
+PortStatus DxlArmDriver::doDisable() {
+  if (work_.link != LinkState::connected) return linkNotConnected();
+  PortStatus result = writeTorqueAll(0);
   work_.torque_on = false;
   work_.needs_rearm = true;
   goalFromPresent();
-  return ok;
+  return result;
 }
 
-bool DxlArmDriver::doReboot(std::string& error) {
-  if (work_.link != LinkState::connected) {
-    error = std::string("link is ") + to_string(work_.link);
-    return false;
-  }
+PortStatus DxlArmDriver::doReboot() {
+  if (work_.link != LinkState::connected) return linkNotConnected();
   bool any = false;
   for (std::size_t i = 0; i < 6; ++i) {
     if (!status_[i].faulted()) continue;
@@ -247,21 +223,17 @@ bool DxlArmDriver::doReboot(std::string& error) {
     const Reply r = bus_->reboot(joints_[i].id);
     noteTransaction(i, r.ok());
     if (r.status == TxStatus::link_down) tx_link_down_ = true;
-    if (!r.ok()) {
-      error = jointName(i, joints_[i]) + ": reboot not acknowledged (" + to_string(r.status) + ")";
-      return false;
-    }
+    if (!r.ok())
+      return PortStatus::fail(r.status == TxStatus::link_down ? PortCode::link_down : PortCode::bus_error,
+                              jointName(i, joints_[i]) + ": reboot not acknowledged (" + to_string(r.status) + ")");
   }
-  if (!any) {
-    error = "no motor reports a hardware error";
-    return false;
-  }
+  if (!any) return PortStatus::fail(PortCode::wrong_state, "no motor reports a hardware error");
   work_.needs_rearm = true;
   work_.torque_on = false;
   pollStatus();
   work_.fault = anyFault();
   goalFromPresent();
-  return true;
+  return {};
 }
 
 void DxlArmDriver::publish() {

@@ -136,12 +136,12 @@ class DxlArmDriver final : public ArmDriver {
   explicit DxlArmDriver(const DriverConfig& config) : config_(config) {}
   ~DxlArmDriver() override { stop(); }
 
-  bool start(std::string& error) override;
+  PortStatus start() override;
   void stop() override;
   ArmState state() const override;
-  bool enableTorque(std::string& error) override { return request([this](std::string& e) { return doEnable(e); }, error); }
-  bool disableTorque(std::string& error) override { return request([this](std::string& e) { return doDisable(e); }, error); }
-  bool rebootFaulted(std::string& error) override { return request([this](std::string& e) { return doReboot(e); }, error); }
+  PortStatus enableTorque() override { return request([this] { return doEnable(); }); }
+  PortStatus disableTorque() override { return request([this] { return doDisable(); }); }
+  PortStatus rebootFaulted() override { return request([this] { return doReboot(); }); }
   bool setMotionClock(MotionClock* clock) override {
     std::lock_guard<std::mutex> lock(clock_mutex_);  // waits for a call in flight
     clock_ = clock;
@@ -154,15 +154,15 @@ class DxlArmDriver final : public ArmDriver {
 
  private:
   struct Request {
-    std::function<bool(std::string&)> run;
-    std::promise<std::pair<bool, std::string>> done;
+    std::function<PortStatus()> run;
+    std::promise<PortStatus> done;
   };
 
   // --- configuration and connection (cycle thread, or the caller before the thread starts)
-  bool validateConfig(std::string& error) const;
-  bool open(std::string& error);
-  bool handshake(std::string& error);
-  bool checkIdentity(const BusIdentity& found, bool with_information, std::string& error);
+  PortStatus validateConfig() const;
+  PortStatus open();
+  PortStatus handshake();
+  PortStatus checkIdentity(const BusIdentity& found, bool with_information);
   bool readFeedback(bool retry, std::array<bool, 6>& ok);
   bool pollStatus();
   void goalFromPresent();
@@ -175,11 +175,12 @@ class DxlArmDriver final : public ArmDriver {
   void onLinkDown(const std::string& why);
   void tryReconnect();
   void processRequests();
-  bool request(std::function<bool(std::string&)> run, std::string& error);
-  bool doEnable(std::string& error);
-  bool doDisable(std::string& error);
-  bool doReboot(std::string& error);
-  bool writeTorqueAll(std::uint8_t value, std::string& error);
+  PortStatus request(std::function<PortStatus()> run);
+  PortStatus doEnable();
+  PortStatus doDisable();
+  PortStatus doReboot();
+  PortStatus writeTorqueAll(std::uint8_t value);
+  PortStatus linkNotConnected() const;  // link_down, "link is <state>"
   bool sendGoals(const Joints6& q);
   void publish();
   void noteTransaction(std::size_t joint, bool good);

@@ -20,34 +20,25 @@ double JointMotor::pulseToRadians() const noexcept {
   return model == nullptr ? 0 : pulsesToRadians(*model, 1);
 }
 
-bool mapJoints(const ik6r::ArmDescription& arm, JointMotors& out, std::string& error) {
+PortStatus mapJoints(const ik6r::ArmDescription& arm, JointMotors& out) {
+  const auto bad = [](std::string message) { return PortStatus::fail(PortCode::bad_config, std::move(message)); };
   for (std::size_t i = 0; i < 6; ++i) {
     const ik6r::MotorConfig& m = arm.motors[i];
     const std::string joint = "joint " + std::to_string(i + 1);
     const ModelSpec* model = findModel(m.model);
-    if (model == nullptr) {
-      error = joint + ": motor model '" + m.model + "' is not a legacy Dynamixel PRO this bridge drives (" +
-              supportedModelsText() + ")";
-      return false;
-    }
-    if (m.id < 1 || m.id > 252) {
-      error = joint + ": motor id " + std::to_string(m.id) + " outside 1..252";
-      return false;
-    }
+    if (model == nullptr)
+      return bad(joint + ": motor model '" + m.model + "' is not a legacy Dynamixel PRO this bridge drives (" +
+              supportedModelsText() + ")");
+    if (m.id < 1 || m.id > 252)
+      return bad(joint + ": motor id " + std::to_string(m.id) + " outside 1..252");
     for (std::size_t k = 0; k < i; ++k) {
-      if (arm.motors[k].id == m.id) {
-        error = joint + ": motor id " + std::to_string(m.id) + " already used by joint " + std::to_string(k + 1);
-        return false;
-      }
+      if (arm.motors[k].id == m.id)
+        return bad(joint + ": motor id " + std::to_string(m.id) + " already used by joint " + std::to_string(k + 1));
     }
-    if (m.direction != 1 && m.direction != -1) {
-      error = joint + ": motor direction must be +1 or -1";
-      return false;
-    }
-    if (!std::isfinite(m.zero_offset)) {
-      error = joint + ": motor zero offset is not finite";
-      return false;
-    }
+    if (m.direction != 1 && m.direction != -1)
+      return bad(joint + ": motor direction must be +1 or -1");
+    if (!std::isfinite(m.zero_offset))
+      return bad(joint + ": motor zero offset is not finite");
     JointMotor& jm = out[i];
     jm.id = static_cast<std::uint8_t>(m.id);
     jm.model = model;
@@ -58,17 +49,15 @@ bool mapJoints(const ik6r::ArmDescription& arm, JointMotors& out, std::string& e
     if (!arm.arm.continuous[i]) {
       const double lo = arm.arm.lower[i];
       const double hi = arm.arm.upper[i];
-      if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi) {
-        error = joint + ": joint limits are not a finite interval";
-        return false;
-      }
+      if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi)
+        return bad(joint + ": joint limits are not a finite interval");
       const std::int32_t a = radiansToPulses(*model, double(m.direction) * (lo - m.zero_offset));
       const std::int32_t b = radiansToPulses(*model, double(m.direction) * (hi - m.zero_offset));
       jm.min_pulse = std::min(a, b);
       jm.max_pulse = std::max(a, b);
     }
   }
-  return true;
+  return {};
 }
 
 }  // namespace ik6r::dxl

@@ -19,6 +19,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "termios_speed.hpp"
 
@@ -179,26 +180,23 @@ std::string inUse(const std::string& path, long pid) {
          ": one bus, one driver";
 }
 
+// open_failed, closing `fd` only after the message was written (it reads errno and the fd's lock).
+PortStatus openFailed(int fd, std::string message) {
+  ::close(fd);
+  return PortStatus::fail(PortCode::open_failed, std::move(message));
+}
+
 // Opened so that one bus has one driver: flock(LOCK_EX|LOCK_NB) before anything touches the
 // line (another ik6r driver, or any tool that locks the same way, is refused), then TIOCEXCL so
 // that later opens by unprivileged processes fail with EBUSY. Both end with the transport.
-std::unique_ptr<Transport> openTty(const std::string& path, int baud, std::string& error) {
+PortStatus openTty(const std::string& path, int baud, std::unique_ptr<Transport>& out) {
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) {
-    error = errno == EBUSY ? inUse(path, 0) : errnoText("cannot open", path);
-    return nullptr;
-  }
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    error = errno == EWOULDBLOCK ? inUse(path, flockHolder(fd)) : errnoText("cannot lock", path);
-    ::close(fd);
-    return nullptr;
-  }
+  if (fd < 0) return PortStatus::fail(PortCode::open_failed, errno == EBUSY ? inUse(path, 0) : errnoText("cannot open", path));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
+    return openFailed(fd, errno == EWOULDBLOCK ? inUse(path, flockHolder(fd)) : errnoText("cannot lock", path));
   struct termios tio {};
-  if (!::isatty(fd) || ::tcgetattr(fd, &tio) != 0) {
-    error = path + " is not a tty (use tcp://host:port for a network bridge)";
-    ::close(fd);
-    return nullptr;
-  }
+  if (!::isatty(fd) || ::tcgetattr(fd, &tio) != 0)
+    return openFailed(fd, path + " is not a tty (use tcp://host:port for a network bridge)");
   ::cfmakeraw(&tio);
   tio.c_cflag |= CLOCAL | CREAD | CS8;
   tio.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | PARENB | CRTSCTS);
@@ -210,43 +208,29 @@ std::unique_ptr<Transport> openTty(const std::string& path, int baud, std::strin
     ::cfsetispeed(&tio, speed);
     ::cfsetospeed(&tio, speed);
   }
-  if (::tcsetattr(fd, TCSANOW, &tio) != 0) {
-    error = errnoText("cannot configure", path);
-    ::close(fd);
-    return nullptr;
-  }
-  if (speed == B0 && !detail::setCustomBaud(fd, baud)) {
-    error = errnoText(("cannot set " + std::to_string(baud) + " baud on").c_str(), path);
-    ::close(fd);
-    return nullptr;
-  }
-  if (::ioctl(fd, TIOCEXCL) != 0) {
-    error = errnoText("cannot take exclusive use of", path);
-    ::close(fd);
-    return nullptr;
-  }
+  if (::tcsetattr(fd, TCSANOW, &tio) != 0)
+    return openFailed(fd, errnoText("cannot configure", path));
+  if (speed == B0 && !detail::setCustomBaud(fd, baud))
+    return openFailed(fd, errnoText(("cannot set " + std::to_string(baud) + " baud on").c_str(), path));
+  if (::ioctl(fd, TIOCEXCL) != 0)
+    return openFailed(fd, errnoText("cannot take exclusive use of", path));
   ::tcflush(fd, TCIOFLUSH);
-  return std::make_unique<FdTransport>(fd, false, 10.0 / baud, path + " @ " + std::to_string(baud));
+  out = std::make_unique<FdTransport>(fd, false, 10.0 / baud, path + " @ " + std::to_string(baud));
+  return {};
 }
 
-std::unique_ptr<Transport> openTcp(const std::string& url, int baud, std::string& error,
-                                   std::chrono::milliseconds connect_timeout) {
+PortStatus openTcp(const std::string& url, int baud, std::unique_ptr<Transport>& out,
+                   std::chrono::milliseconds connect_timeout) {
   std::string host, port;
-  if (!parseTcpUrl(url, host, port)) {
-    error = "bad tcp url '" + url + "' (expected tcp://host:port)";
-    return nullptr;
-  }
+  if (PortStatus parsed = parseTcpUrl(url, host, port); !parsed.ok()) return parsed;
   struct addrinfo hints {};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
   struct addrinfo* found = nullptr;
   const int rc = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found);
-  if (rc != 0) {
-    error = "cannot resolve " + url + ": " + gai_strerror(rc);
-    return nullptr;
-  }
+  if (rc != 0) return PortStatus::fail(PortCode::open_failed, "cannot resolve " + url + ": " + gai_strerror(rc));
   const auto deadline = Clock::now() + connect_timeout;
-  error = "cannot connect to " + url;
+  std::string error = "cannot connect to " + url;
   for (struct addrinfo* a = found; a != nullptr; a = a->ai_next) {
     const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
     if (fd < 0) continue;
@@ -266,14 +250,14 @@ std::unique_ptr<Transport> openTcp(const std::string& url, int baud, std::string
       const int one = 1;
       ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
       ::freeaddrinfo(found);
-      error.clear();
-      return std::make_unique<FdTransport>(fd, true, 10.0 / baud, url);
+      out = std::make_unique<FdTransport>(fd, true, 10.0 / baud, url);
+      return {};
     }
     error = "cannot connect to " + url + ": " + std::strerror(errno);
     ::close(fd);
   }
   ::freeaddrinfo(found);
-  return nullptr;
+  return PortStatus::fail(PortCode::open_failed, error);
 }
 
 }  // namespace
@@ -292,36 +276,34 @@ bool isSupportedBaud(int baud) noexcept {
   return baud >= 9600 && standardSpeed(baud) != B0;
 }
 
-bool parseTcpUrl(const std::string& url, std::string& host, std::string& port) {
+PortStatus parseTcpUrl(const std::string& url, std::string& host, std::string& port) {
+  const PortStatus bad = PortStatus::fail(PortCode::bad_url, "bad tcp url '" + url + "' (expected tcp://host:port)");
   const std::string scheme = "tcp://";
-  if (url.compare(0, scheme.size(), scheme) != 0) return false;
+  if (url.compare(0, scheme.size(), scheme) != 0) return bad;
   const std::string rest = url.substr(scheme.size());
   const std::size_t colon = rest.rfind(':');
-  if (colon == std::string::npos || colon == 0 || colon + 1 >= rest.size()) return false;
-  host = rest.substr(0, colon);
-  port = rest.substr(colon + 1);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  for (char c : port)
-    if (c < '0' || c > '9') return false;
-  return port.size() <= 5 && std::stoi(port) <= 65535;
+  if (colon == std::string::npos || colon == 0 || colon + 1 >= rest.size()) return bad;
+  std::string name = rest.substr(0, colon);
+  const std::string number = rest.substr(colon + 1);
+  if (name.size() > 2 && name.front() == '[' && name.back() == ']') name = name.substr(1, name.size() - 2);
+  for (char c : number)
+    if (c < '0' || c > '9') return bad;
+  if (number.size() > 5 || std::stoi(number) > 65535) return bad;
+  host = name;
+  port = number;
+  return {};
 }
 
-std::unique_ptr<Transport> openTransport(const std::string& port, int baud, std::string& error,
-                                         std::chrono::milliseconds connect_timeout) {
-  if (baud == 1200) {
-    error = "1200 baud refused: an OpenCR reboots into its bootloader when the host sets 1200";
-    return nullptr;
-  }
-  if (!isSupportedBaud(baud)) {
-    error = "unsupported baud rate " + std::to_string(baud);
-    return nullptr;
-  }
-  if (port.rfind("tcp://", 0) == 0) return openTcp(port, baud, error, connect_timeout);
-  if (port.empty()) {
-    error = "no serial port given";
-    return nullptr;
-  }
-  return openTty(port, baud, error);
+PortStatus openTransport(const std::string& port, int baud, std::unique_ptr<Transport>& out,
+                         std::chrono::milliseconds connect_timeout) {
+  out.reset();
+  if (baud == 1200)
+    return PortStatus::fail(PortCode::bad_config,
+                            "1200 baud refused: an OpenCR reboots into its bootloader when the host sets 1200");
+  if (!isSupportedBaud(baud)) return PortStatus::fail(PortCode::bad_config, "unsupported baud rate " + std::to_string(baud));
+  if (port.rfind("tcp://", 0) == 0) return openTcp(port, baud, out, connect_timeout);
+  if (port.empty()) return PortStatus::fail(PortCode::bad_config, "no serial port given");
+  return openTty(port, baud, out);
 }
 
 }  // namespace ik6r::dxl

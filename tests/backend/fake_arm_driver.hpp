@@ -14,27 +14,24 @@ class FakeArmDriver : public motion::ArmPort {
     state_.link = motion::LinkState::connected;
     state_.needs_rearm = true;
   }
-  bool start(std::string&) override { return true; }
+  motion::PortStatus start() override { return {}; }
   void stop() override {}
   motion::ArmState state() const override {
     std::lock_guard lock(mutex_);
     return state_;
   }
-  bool enableTorque(std::string& error) override {
+  motion::PortStatus enableTorque() override {
     std::lock_guard lock(mutex_);
-    if (refuse_torque) {
-      error = "refused by the test";
-      return false;
-    }
+    if (refuse_torque) return motion::PortStatus::fail(motion::PortCode::bus_error, "refused by the test");
     for (std::size_t i = 0; i < 6; ++i) state_.goal[i] = state_.motor[i].position;
     state_.torque_on = true;
     state_.needs_rearm = false;
-    return true;
+    return {};
   }
-  bool disableTorque(std::string&) override {
+  motion::PortStatus disableTorque() override {
     std::lock_guard lock(mutex_);
     state_.torque_on = false;
-    return true;
+    return {};
   }
   void command(const std::array<double, 6>& goal) override {
     std::lock_guard lock(mutex_);
@@ -46,18 +43,15 @@ class FakeArmDriver : public motion::ArmPort {
     clock = c;
     return accept_clock;
   }
-  bool rebootFaulted(std::string& error) override {
+  motion::PortStatus rebootFaulted() override {
     std::lock_guard lock(mutex_);
-    if (!state_.fault) {
-      error = "no motor reports a hardware error";
-      return false;
-    }
+    if (!state_.fault) return motion::PortStatus::fail(motion::PortCode::wrong_state, "no motor reports a hardware error");
     ++reboots;
     state_.fault = false;
     state_.torque_on = false;
     state_.needs_rearm = true;
     for (std::size_t i = 0; i < 6; ++i) state_.goal[i] = state_.motor[i].position;
-    return true;
+    return {};
   }
   void hold() override {
     std::lock_guard lock(mutex_);

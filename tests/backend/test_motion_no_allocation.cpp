@@ -106,8 +106,8 @@ constexpr std::array<double, 6> kStart{0.0, 1.2, 1.5, 0.0, 0.4, 0.0};
 TEST(MotionPath, ASupervisorStepAndABusCycleAllocateNothing) {
   const ArmDescription arm = paperArmDescription();
   JointMotors joints{};
-  std::string error;
-  ASSERT_TRUE(mapJoints(arm, joints, error)) << error;
+  const PortStatus mapped = mapJoints(arm, joints);
+  ASSERT_TRUE(mapped.ok()) << mapped;
   std::vector<SimMotorSetup> motors;
   for (std::size_t i = 0; i < 6; ++i) motors.push_back({joints[i].id, joints[i].model, joints[i].toPulses(kStart[i]), 0, 7});
   SimBus bus(motors, 1);
@@ -116,9 +116,13 @@ TEST(MotionPath, ASupervisorStepAndABusCycleAllocateNothing) {
   config.port = "sim";
   config.arm = arm;
   config.cycle_thread = false;  // the test runs each cycle
-  config.open_transport = [&bus](std::string&) { return std::unique_ptr<Transport>(new SimTransport(bus)); };
+  config.open_transport = [&bus](std::unique_ptr<Transport>& out) {
+    out.reset(new SimTransport(bus));
+    return PortStatus{};
+  };
   const std::unique_ptr<ArmDriver> driver = makeArmDriver(config);
-  ASSERT_TRUE(driver->start(error)) << error;
+  const PortStatus started = driver->start();
+  ASSERT_TRUE(started.ok()) << started;
 
   server::Supervisor supervisor(arm, driver.get());
   ASSERT_TRUE(supervisor.clockedByDriver());

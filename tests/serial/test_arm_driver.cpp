@@ -83,13 +83,13 @@ Joints6 presentOf(const ArmState& s) {
 }
 
 bool startArmed(ArmDriver& driver) {
-  std::string error;
-  if (!driver.start(error)) {
-    ADD_FAILURE() << error;
+  PortStatus result;
+  if (!(result = driver.start()).ok()) {
+    ADD_FAILURE() << result;
     return false;
   }
-  if (!driver.enableTorque(error)) {
-    ADD_FAILURE() << error;
+  if (!(result = driver.enableTorque()).ok()) {
+    ADD_FAILURE() << result;
     return false;
   }
   return true;
@@ -98,8 +98,8 @@ bool startArmed(ArmDriver& driver) {
 TEST(ArmDriver, StartUpConfiguresWithoutMovingAnything) {
   MockBoardProcess mock;
   auto driver = makeArmDriver(configFor(mock));
-  std::string error;
-  ASSERT_TRUE(driver->start(error)) << error;
+  PortStatus result;
+  ASSERT_TRUE((result = driver->start()).ok()) << result;
   ArmState s = driver->state();
   EXPECT_EQ(s.link, LinkState::connected);
   EXPECT_TRUE(s.needs_rearm);
@@ -128,8 +128,8 @@ TEST(ArmDriver, StartUpConfiguresWithoutMovingAnything) {
 TEST(ArmDriver, CommandsAreIgnoredWhileDisarmed) {
   MockBoardProcess mock;
   auto driver = makeArmDriver(configFor(mock));
-  std::string error;
-  ASSERT_TRUE(driver->start(error)) << error;
+  PortStatus result;
+  ASSERT_TRUE((result = driver->start()).ok()) << result;
   Joints6 q = kMockStart;
   q[0] = 0.3;
   for (int k = 0; k < 5; ++k) driver->command(q);
@@ -144,13 +144,14 @@ TEST(ArmDriver, CommandsAreIgnoredWhileDisarmed) {
 TEST(ArmDriver, RefusesAnotherModelWithAClearMessage) {
   MockBoardProcess mock({"--model-number", "3=53769"});  // a PRO(A): other control table
   auto driver = makeArmDriver(configFor(mock));
-  std::string error;
-  EXPECT_FALSE(driver->start(error));
+  PortStatus result;
+  EXPECT_FALSE((result = driver->start()).ok());
   EXPECT_EQ(driver->state().link, LinkState::stopped);
-  EXPECT_EQ(driver->state().message, error);
-  EXPECT_NE(error.find("joint 3 (ID 3)"), std::string::npos) << error;
-  EXPECT_NE(error.find("53769"), std::string::npos) << error;
-  EXPECT_NE(error.find("54024"), std::string::npos) << error;
+  EXPECT_EQ(result.code, PortCode::wrong_motor) << result;
+  EXPECT_EQ(driver->state().message, result.message);
+  EXPECT_NE(result.message.find("joint 3 (ID 3)"), std::string::npos) << result;
+  EXPECT_NE(result.message.find("53769"), std::string::npos) << result;
+  EXPECT_NE(result.message.find("54024"), std::string::npos) << result;
   EXPECT_TRUE(goalFrames(mock.recordLines()).empty());
 }
 
@@ -159,24 +160,26 @@ TEST(ArmDriver, RefusesAModelThatDiffersFromTheDescription) {
   DriverConfig config = configFor(mock);
   config.arm.motors[4].model = "H54-100-S500-R";  // the bus has an H42 there
   auto driver = makeArmDriver(config);
-  std::string error;
-  EXPECT_FALSE(driver->start(error));
-  EXPECT_NE(error.find("joint 5 (ID 5)"), std::string::npos) << error;
-  EXPECT_NE(error.find("H42-20-S300-R"), std::string::npos) << error;
+  PortStatus result;
+  EXPECT_FALSE((result = driver->start()).ok());
+  EXPECT_NE(result.message.find("joint 5 (ID 5)"), std::string::npos) << result;
+  EXPECT_NE(result.message.find("H42-20-S300-R"), std::string::npos) << result;
 }
 
 TEST(ArmDriver, RefusesAMissingMotorAndTwelveHundredBaud) {
   MockBoardProcess mock;
   DriverConfig config = configFor(mock);
   config.arm.motors[5].id = 17;
-  std::string error;
-  EXPECT_FALSE(makeArmDriver(config)->start(error));
-  EXPECT_NE(error.find("ID 17"), std::string::npos) << error;
-  EXPECT_NE(error.find("no answer"), std::string::npos) << error;
+  PortStatus result;
+  EXPECT_FALSE((result = makeArmDriver(config)->start()).ok());
+  EXPECT_EQ(result.code, PortCode::no_answer) << result;
+  EXPECT_NE(result.message.find("ID 17"), std::string::npos) << result;
+  EXPECT_NE(result.message.find("no answer"), std::string::npos) << result;
   config = configFor(mock);
   config.baud = 1200;
-  EXPECT_FALSE(makeArmDriver(config)->start(error));
-  EXPECT_NE(error.find("1200"), std::string::npos) << error;
+  EXPECT_FALSE((result = makeArmDriver(config)->start()).ok());
+  EXPECT_EQ(result.code, PortCode::bad_config) << result;
+  EXPECT_NE(result.message.find("1200"), std::string::npos) << result;
 }
 
 TEST(ArmDriver, ArmMoveAndReadBackWithBoundedSteps) {
@@ -328,8 +331,8 @@ TEST(ArmDriver, KilledBoardIsLostThenReconnectsWithoutMoving) {
   const std::uint64_t c0 = driver->state().cycles;
   ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; })) << describe(driver->state());
   EXPECT_TRUE(goalFrames(back->recordLines(), before).empty()) << "a goal was sent before re-arming";
-  std::string error;
-  ASSERT_TRUE(driver->enableTorque(error)) << error;
+  PortStatus result;
+  ASSERT_TRUE((result = driver->enableTorque()).ok()) << result;
   driver->command(target);
   ASSERT_TRUE(waitUntil([&] { return goalFrames(back->recordLines(), before).size() >= 2; }));
   const auto frames = goalFrames(back->recordLines(), before);
@@ -420,8 +423,8 @@ TEST_P(ReconnectToAnotherBoard, IsRefusedAndWritesNothing) {
   EXPECT_TRUE(s.needs_rearm);
   EXPECT_NE(s.message.find(other.says), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("nothing written"), std::string::npos) << s.message;
-  std::string error;
-  EXPECT_FALSE(driver->enableTorque(error));
+  PortStatus result;
+  EXPECT_FALSE((result = driver->enableTorque()).ok());
   driver->command(kMockStart);
   EXPECT_GT(driver->state().ignored_commands, 0u);
   // What reached the foreign bus: pings and reads, nothing else.
@@ -497,13 +500,14 @@ TEST(ArmDriver, SecondDriverOnTheSameBusIsRefused) {
   auto first = makeArmDriver(configFor(mock));
   ASSERT_TRUE(startArmed(*first));
   auto second = makeArmDriver(configFor(mock));
-  std::string error;
-  EXPECT_FALSE(second->start(error));
-  EXPECT_NE(error.find(mock.link() + " is in use by another process"), std::string::npos) << error;
+  PortStatus result;
+  EXPECT_FALSE((result = second->start()).ok());
+  EXPECT_EQ(result.code, PortCode::open_failed) << result;
+  EXPECT_NE(result.message.find(mock.link() + " is in use by another process"), std::string::npos) << result;
   EXPECT_EQ(second->state().link, LinkState::stopped);
   EXPECT_EQ(first->state().link, LinkState::connected);
   first->stop();
-  EXPECT_TRUE(second->start(error)) << error;  // released with the first driver
+  EXPECT_TRUE((result = second->start()).ok()) << result;  // released with the first driver
 }
 
 TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
@@ -532,14 +536,14 @@ TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
   ASSERT_TRUE(waitUntil([&] { return driver->state().cycles >= c0 + 20; })) << describe(driver->state());
   // At most the frames already in flight when the fault was seen; none after.
   EXPECT_LE(goalFrames(mock.recordLines()).size(), frames_at_fault + 1);
-  std::string error;
-  EXPECT_FALSE(driver->enableTorque(error));
-  EXPECT_NE(error.find("reboot"), std::string::npos) << error;
-  ASSERT_TRUE(driver->rebootFaulted(error)) << error;
+  PortStatus result;
+  EXPECT_FALSE((result = driver->enableTorque()).ok());
+  EXPECT_NE(result.message.find("reboot"), std::string::npos) << result;
+  ASSERT_TRUE((result = driver->rebootFaulted()).ok()) << result;
   ASSERT_TRUE(waitUntil([&] { return !driver->state().fault; })) << describe(driver->state());
   EXPECT_TRUE(driver->state().needs_rearm);
   const std::size_t before_rearm = mock.recordLines().size();
-  ASSERT_TRUE(driver->enableTorque(error)) << error;
+  ASSERT_TRUE((result = driver->enableTorque()).ok()) << result;
   const Joints6 present = presentOf(driver->state());
   const auto frames = goalFrames(mock.recordLines(), before_rearm);
   ASSERT_FALSE(frames.empty());
@@ -549,13 +553,14 @@ TEST(ArmDriver, MotorFaultIsReportedAndNothingResumesByItself) {
 TEST(ArmDriver, MotorFaultedBeforeStartIsReportedAndRefusesArming) {
   MockBoardProcess mock({"--fault", "6"});
   auto driver = makeArmDriver(configFor(mock));
-  std::string error;
-  ASSERT_TRUE(driver->start(error)) << error;  // connected, so the fault can be seen and cleared
+  PortStatus result;
+  ASSERT_TRUE((result = driver->start()).ok()) << result;  // connected, so the fault can be seen and cleared
   const ArmState s = driver->state();
   EXPECT_TRUE(s.fault);
   EXPECT_TRUE(s.motor[5].fault.active);
-  EXPECT_FALSE(driver->enableTorque(error));
-  EXPECT_NE(error.find("joint 6"), std::string::npos) << error;
+  EXPECT_FALSE((result = driver->enableTorque()).ok());
+  EXPECT_EQ(result.code, PortCode::motor_fault) << result;
+  EXPECT_NE(result.message.find("joint 6"), std::string::npos) << result;
   EXPECT_TRUE(goalFrames(mock.recordLines()).empty());
 }
 
@@ -580,16 +585,16 @@ TEST(ArmDriver, TorqueAlreadyOnAtStartIsKeptAndEepromLeftAlone) {
   MockBoardProcess mock;
   {
     // A previous server left the arm holding: torque on, factory return delay.
-    std::string error;
-    auto transport = openTransport(mock.endpoint(), 1000000, error);
-    ASSERT_TRUE(transport) << error;
+    std::unique_ptr<Transport> transport;
+    const PortStatus opened = openTransport(mock.endpoint(), 1000000, transport);
+    ASSERT_TRUE(opened.ok()) << opened;
     Bus bus(*transport, std::chrono::milliseconds(200));
     ASSERT_TRUE(bus.write(kBroadcastId, pro::kTorqueEnable, {1}).ok());
     ASSERT_TRUE(waitUntil([&] { return jsonField(mock.control("stats"), "torque").find("false") == std::string::npos; }));
   }
   auto driver = makeArmDriver(configFor(mock));
-  std::string error;
-  ASSERT_TRUE(driver->start(error)) << error;
+  PortStatus result;
+  ASSERT_TRUE((result = driver->start()).ok()) << result;
   const ArmState s = driver->state();
   EXPECT_TRUE(s.torque_on);
   EXPECT_TRUE(s.needs_rearm);  // holding, but nothing is commanded until re-armed
@@ -597,7 +602,7 @@ TEST(ArmDriver, TorqueAlreadyOnAtStartIsKeptAndEepromLeftAlone) {
   for (double rd : jsonNumbers(jsonField(mock.control("stats"), "return_delay"))) EXPECT_EQ(rd, 250);
   driver->command(kMockStart);
   EXPECT_EQ(driver->state().ignored_commands, 1u);
-  ASSERT_TRUE(driver->enableTorque(error)) << error;
+  ASSERT_TRUE((result = driver->enableTorque()).ok()) << result;
   EXPECT_FALSE(driver->state().needs_rearm);
 }
 
@@ -605,8 +610,8 @@ TEST(ArmDriver, DisableTorqueGoesLimpAndRequiresRearm) {
   MockBoardProcess mock;
   auto driver = makeArmDriver(configFor(mock));
   ASSERT_TRUE(startArmed(*driver));
-  std::string error;
-  ASSERT_TRUE(driver->disableTorque(error)) << error;
+  PortStatus result;
+  ASSERT_TRUE((result = driver->disableTorque()).ok()) << result;
   EXPECT_FALSE(driver->state().torque_on);
   EXPECT_TRUE(driver->state().needs_rearm);
   for (double t : jsonNumbers(jsonField(mock.control("stats"), "torque"))) EXPECT_EQ(t, 0);
@@ -830,17 +835,18 @@ TEST(ArmDriver, RejectsBadConfiguration) {
   DriverConfig config;
   config.port = "/dev/null";
   config.arm = ik6r::paperArmDescription();
-  std::string error;
+  PortStatus result;
   config.cycle_hz = 0;
-  EXPECT_FALSE(makeArmDriver(config)->start(error));
-  EXPECT_NE(error.find("cycle_hz"), std::string::npos);
+  EXPECT_FALSE((result = makeArmDriver(config)->start()).ok());
+  EXPECT_EQ(result.code, PortCode::bad_config) << result;
+  EXPECT_NE(result.message.find("cycle_hz"), std::string::npos);
   config.cycle_hz = 100;
   config.max_step_rad = std::nan("");
-  EXPECT_FALSE(makeArmDriver(config)->start(error));
+  EXPECT_FALSE((result = makeArmDriver(config)->start()).ok());
   config.max_step_rad = 0.05;
   config.arm.motors[0].model = "MX-28";
-  EXPECT_FALSE(makeArmDriver(config)->start(error));
-  EXPECT_NE(error.find("MX-28"), std::string::npos);
+  EXPECT_FALSE((result = makeArmDriver(config)->start()).ok());
+  EXPECT_NE(result.message.find("MX-28"), std::string::npos);
   EXPECT_STREQ(to_string(LinkState::reconnecting), "reconnecting");
 }
 

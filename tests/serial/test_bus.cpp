@@ -17,9 +17,8 @@ struct Connected {
   std::unique_ptr<Bus> bus;
   explicit Connected(std::vector<std::string> extra = {}, std::chrono::milliseconds margin = std::chrono::milliseconds(300))
       : mock(std::move(extra)) {
-    std::string error;
-    transport = openTransport(mock.endpoint(), 1000000, error);
-    if (!transport) throw std::runtime_error(error);
+    const PortStatus opened = openTransport(mock.endpoint(), 1000000, transport);
+    if (!opened.ok()) throw std::runtime_error(opened.message);  // a fixture's set-up
     bus = std::make_unique<Bus>(*transport, margin);
   }
 };
@@ -133,9 +132,10 @@ TEST(Bus, LateReplyIsNeverCreditedToTheNextRequest) {
 // it has 103 ms to spare (margin and return delays, slack for a loaded machine).
 TEST(Bus, DeadlinesFollowTheBaudAndWhatIsStillOnTheWire) {
   MockBoardProcess mock({"--wire-baud", "57600"});
-  std::string error;
-  auto transport = openTransport(mock.endpoint(), 57600, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.endpoint(), 57600, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(100));
   const std::vector<std::uint8_t> ids{1, 2, 3, 4, 5, 6};
   for (std::uint8_t id : ids) ASSERT_TRUE(bus.write(id, pro::kReturnDelayTime, {0}).ok());

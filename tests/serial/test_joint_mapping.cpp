@@ -11,8 +11,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 TEST(JointMapping, PaperArmMapsToItsMotors) {
   JointMotors joints;
-  std::string error;
-  ASSERT_TRUE(mapJoints(ik6r::paperArmDescription(), joints, error)) << error;
+  const PortStatus mapped = mapJoints(ik6r::paperArmDescription(), joints);
+  ASSERT_TRUE(mapped.ok()) << mapped;
   const char* models[6] = {"H54-100-S500-R", "H54-200-S500-R", "H54-200-S500-R",
                            "H54-100-S500-R", "H42-20-S300-R", "H42-20-S300-R"};
   for (std::size_t i = 0; i < 6; ++i) {
@@ -33,8 +33,8 @@ TEST(JointMapping, DirectionAndZeroOffset) {
   arm.motors[3].direction = -1;
   arm.motors[3].zero_offset = 0.5;
   JointMotors joints;
-  std::string error;
-  ASSERT_TRUE(mapJoints(arm, joints, error)) << error;
+  const PortStatus mapped = mapJoints(arm, joints);
+  ASSERT_TRUE(mapped.ok()) << mapped;
   const JointMotor& j = joints[3];
   // motor = -(q - 0.5): q = 0.5 is the motor's zero, q = 0.5 + pi/2 is -pi/2 at the motor.
   EXPECT_EQ(j.toPulses(0.5), 0);
@@ -48,8 +48,8 @@ TEST(JointMapping, DirectionAndZeroOffset) {
 
 TEST(JointMapping, GoalsAreClampedIntoTheLimits) {
   JointMotors joints;
-  std::string error;
-  ASSERT_TRUE(mapJoints(ik6r::paperArmDescription(), joints, error));
+  const PortStatus mapped = mapJoints(ik6r::paperArmDescription(), joints);
+  ASSERT_TRUE(mapped.ok()) << mapped;
   EXPECT_EQ(joints[1].toPulses(-0.3), 0);         // J2 lower limit 0
   EXPECT_EQ(joints[0].toPulses(3.0), 125481);     // J1 upper limit 90 deg
   EXPECT_EQ(joints[0].toPulses(std::nan("")), 0);  // never a NaN on the wire
@@ -57,25 +57,26 @@ TEST(JointMapping, GoalsAreClampedIntoTheLimits) {
 
 TEST(JointMapping, RefusesWhatTheBusCannotDrive) {
   JointMotors joints;
-  std::string error;
   ik6r::ArmDescription arm = ik6r::paperArmDescription();
   arm.motors[2].model = "XM430-W350";
-  EXPECT_FALSE(mapJoints(arm, joints, error));
-  EXPECT_NE(error.find("joint 3"), std::string::npos) << error;
-  EXPECT_NE(error.find("XM430-W350"), std::string::npos) << error;
+  PortStatus mapped = mapJoints(arm, joints);
+  EXPECT_EQ(mapped.code, PortCode::bad_config) << mapped;
+  EXPECT_NE(mapped.message.find("joint 3"), std::string::npos) << mapped;
+  EXPECT_NE(mapped.message.find("XM430-W350"), std::string::npos) << mapped;
 
   arm = ik6r::paperArmDescription();
   arm.motors[4].id = 2;
-  EXPECT_FALSE(mapJoints(arm, joints, error));
-  EXPECT_NE(error.find("already used"), std::string::npos) << error;
+  mapped = mapJoints(arm, joints);
+  EXPECT_EQ(mapped.code, PortCode::bad_config) << mapped;
+  EXPECT_NE(mapped.message.find("already used"), std::string::npos) << mapped;
 
   arm = ik6r::paperArmDescription();
   arm.motors[0].id = 253;
-  EXPECT_FALSE(mapJoints(arm, joints, error));
+  EXPECT_EQ(mapJoints(arm, joints).code, PortCode::bad_config);
 
   arm = ik6r::paperArmDescription();
   arm.motors[0].direction = 2;
-  EXPECT_FALSE(mapJoints(arm, joints, error));
+  EXPECT_EQ(mapJoints(arm, joints).code, PortCode::bad_config);
 }
 
 }  // namespace

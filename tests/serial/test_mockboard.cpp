@@ -45,9 +45,10 @@ TEST(MockBoardCli, PtyPrintsTheSlavePathFirstAndServesTheBus) {
   EXPECT_EQ(mock.endpoint().rfind("/dev/pts/", 0), 0u) << mock.endpoint();
   struct stat st {};
   EXPECT_EQ(::lstat(mock.link().c_str(), &st), 0);
-  std::string error;
-  auto transport = openTransport(mock.endpoint(), 1000000, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.endpoint(), 1000000, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   for (std::uint8_t id = 1; id <= 6; ++id) {
     const Reply r = bus.ping(id);
@@ -74,13 +75,15 @@ TEST(MockBoardCli, DefaultAndGivenInitialPositions) {
 TEST(MockBoardCli, ListenServesTcpAndANewClientReplacesTheOld) {
   MockBoardProcess mock({}, true);
   EXPECT_EQ(mock.endpoint().rfind("tcp://127.0.0.1:", 0), 0u) << mock.endpoint();
-  std::string error;
-  auto first = openTransport(mock.endpoint(), 1000000, error);
-  ASSERT_TRUE(first) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> first;
+  opened = openTransport(mock.endpoint(), 1000000, first);
+  ASSERT_TRUE(opened.ok() && first) << opened;
   Bus bus1(*first, std::chrono::milliseconds(200));
   ASSERT_TRUE(bus1.ping(1).ok());
-  auto second = openTransport(mock.endpoint(), 1000000, error);
-  ASSERT_TRUE(second) << error;
+  std::unique_ptr<Transport> second;
+  opened = openTransport(mock.endpoint(), 1000000, second);
+  ASSERT_TRUE(opened.ok() && second) << opened;
   Bus bus2(*second, std::chrono::milliseconds(500));
   ASSERT_TRUE(test::waitUntil([&] { return bus2.ping(3).ok(); }));
   EXPECT_EQ(bus1.ping(1).status, TxStatus::link_down);  // the old connection was closed
@@ -104,9 +107,10 @@ TEST(MockBoardCli, ControlCommandsReplyOkOrError) {
 
 TEST(MockBoardCli, FaultSetsAlertAndHardwareErrorUntilReboot) {
   MockBoardProcess mock;
-  std::string error;
-  auto transport = openTransport(mock.endpoint(), 1000000, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.endpoint(), 1000000, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   ASSERT_EQ(mock.control("fault 2"), "ok");
   Reply r = bus.read(2, pro::kHardwareErrorStatus, 1);
@@ -122,9 +126,10 @@ TEST(MockBoardCli, FaultSetsAlertAndHardwareErrorUntilReboot) {
 
 TEST(MockBoardCli, UnplugClosesThePtyAndPlugMakesANewOneBehindTheLink) {
   MockBoardProcess mock;
-  std::string error;
-  auto transport = openTransport(mock.link(), 1000000, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.link(), 1000000, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   ASSERT_TRUE(bus.ping(1).ok());
   ASSERT_EQ(mock.control("unplug"), "ok");
@@ -132,35 +137,40 @@ TEST(MockBoardCli, UnplugClosesThePtyAndPlugMakesANewOneBehindTheLink) {
   EXPECT_EQ(jsonField(mock.control("stats"), "plugged"), "false");
   ASSERT_EQ(mock.control("plug"), "ok");
   EXPECT_FALSE(mock.readLine(std::chrono::seconds(10)).empty());  // the new slave path
-  auto again = openTransport(mock.link(), 1000000, error);
-  ASSERT_TRUE(again) << error;
+  std::unique_ptr<Transport> again;
+  opened = openTransport(mock.link(), 1000000, again);
+  ASSERT_TRUE(opened.ok() && again) << opened;
   Bus bus2(*again, std::chrono::milliseconds(200));
   EXPECT_TRUE(bus2.ping(1).ok());
 }
 
 TEST(MockBoardCli, TcpUnplugRefusesClientsUntilPlugOnTheSamePort) {
   MockBoardProcess mock({}, true);
-  std::string error;
-  auto transport = openTransport(mock.endpoint(), 1000000, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.endpoint(), 1000000, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   ASSERT_TRUE(bus.ping(1).ok());
   ASSERT_EQ(mock.control("unplug"), "ok");
   EXPECT_EQ(bus.ping(1).status, TxStatus::link_down);
-  EXPECT_EQ(openTransport(mock.endpoint(), 1000000, error), nullptr);
+  std::unique_ptr<Transport> none;
+  EXPECT_EQ(openTransport(mock.endpoint(), 1000000, none).code, PortCode::open_failed);
   ASSERT_EQ(mock.control("plug"), "ok");
   EXPECT_EQ(mock.readLine(std::chrono::seconds(10)), mock.endpoint());
-  auto again = openTransport(mock.endpoint(), 1000000, error);
-  ASSERT_TRUE(again) << error;
+  std::unique_ptr<Transport> again;
+  opened = openTransport(mock.endpoint(), 1000000, again);
+  ASSERT_TRUE(opened.ok() && again) << opened;
   Bus bus2(*again, std::chrono::milliseconds(500));
   EXPECT_TRUE(test::waitUntil([&] { return bus2.ping(1).ok(); }));
 }
 
 TEST(MockBoardCli, RecordsEveryInstructionAsJsonLines) {
   MockBoardProcess mock;
-  std::string error;
-  auto transport = openTransport(mock.endpoint(), 1000000, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.endpoint(), 1000000, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   ASSERT_TRUE(bus.ping(1).ok());
   ASSERT_EQ(bus.syncWrite(pro::kGoalPosition, 4, {{1, le32(1000)}, {2, le32(2000)}}), TxStatus::ok);
@@ -207,9 +217,10 @@ TEST(MockBoardCli, LinkFollowsTheSlaveAcrossPlugAndGoesAtExit) {
   ASSERT_EQ(slave.rfind("/dev/pts/", 0), 0u) << slave;
   EXPECT_EQ(readLink(mock.link()), slave);
   EXPECT_NE(::lstat((mock.link() + ".tmp").c_str(), &st), 0);  // renewed by rename, no leftover
-  std::string error;
-  auto transport = openTransport(mock.link(), 1000000, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.link(), 1000000, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   EXPECT_TRUE(bus.ping(4).ok());
   transport.reset();
@@ -239,9 +250,10 @@ TEST(MockBoardCli, ALinkReplacedByAnotherBoardIsLeftToIt) {
 TEST(MockBoardCli, ModelInformationCarriesTheSessionNonce) {
   MockBoardProcess mock({"--nonce", "305419896"});  // 0x12345678
   EXPECT_EQ(jsonField(mock.control("stats"), "nonce"), "305419896");
-  std::string error;
-  auto transport = openTransport(mock.link(), 1000000, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.link(), 1000000, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   for (std::uint8_t id = 1; id <= 6; ++id) EXPECT_EQ(modelInformation(bus, id), 0x12345678u) << int(id);
   const Reply w = bus.write(1, pro::kModelInformation, le32(7));
@@ -249,8 +261,9 @@ TEST(MockBoardCli, ModelInformationCarriesTheSessionNonce) {
   EXPECT_EQ(w.error, static_cast<std::uint8_t>(ErrorNumber::access));
   ASSERT_EQ(mock.control("unplug"), "ok");
   ASSERT_EQ(mock.control("plug"), "ok");
-  auto again = openTransport(mock.link(), 1000000, error);
-  ASSERT_TRUE(again) << error;
+  std::unique_ptr<Transport> again;
+  opened = openTransport(mock.link(), 1000000, again);
+  ASSERT_TRUE(opened.ok() && again) << opened;
   Bus bus2(*again, std::chrono::milliseconds(200));
   EXPECT_EQ(modelInformation(bus2, 3), 0x12345678u);
   for (const std::vector<std::string>& args :
@@ -262,11 +275,13 @@ TEST(MockBoardCli, ModelInformationCarriesTheSessionNonce) {
 
 TEST(MockBoardCli, EachBoardPicksItsOwnNonce) {
   MockBoardProcess a, b;
-  std::string error;
-  auto ta = openTransport(a.link(), 1000000, error);
-  ASSERT_TRUE(ta) << error;
-  auto tb = openTransport(b.link(), 1000000, error);
-  ASSERT_TRUE(tb) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> ta;
+  opened = openTransport(a.link(), 1000000, ta);
+  ASSERT_TRUE(opened.ok() && ta) << opened;
+  std::unique_ptr<Transport> tb;
+  opened = openTransport(b.link(), 1000000, tb);
+  ASSERT_TRUE(opened.ok() && tb) << opened;
   Bus bus_a(*ta, std::chrono::milliseconds(200));
   Bus bus_b(*tb, std::chrono::milliseconds(200));
   const std::uint32_t na = modelInformation(bus_a, 1);
@@ -290,9 +305,10 @@ TEST(MockBoardCli, SigtermExitsCleanly) {
 TEST(MockBoardWire, RepliesTakeTheWireTimeOfTheBaud) {
   MockBoardProcess mock({"--wire-baud", "57600"});
   EXPECT_EQ(jsonField(mock.control("stats"), "wire_baud"), "57600");
-  std::string error;
-  auto transport = openTransport(mock.endpoint(), 57600, error);
-  ASSERT_TRUE(transport) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> transport;
+  opened = openTransport(mock.endpoint(), 57600, transport);
+  ASSERT_TRUE(opened.ok() && transport) << opened;
   Bus bus(*transport, std::chrono::milliseconds(200));
   const std::vector<std::uint8_t> ids{1, 2, 3, 4, 5, 6};
   std::vector<Reply> replies;

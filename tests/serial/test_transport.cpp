@@ -40,10 +40,12 @@ struct PtyPair {
 };
 
 TEST(Transport, RefusesTwelveHundredBaudBeforeOpening) {
-  std::string error;
-  EXPECT_EQ(openTransport("/dev/this-does-not-exist", 1200, error), nullptr);
-  EXPECT_NE(error.find("1200"), std::string::npos) << error;
-  EXPECT_NE(error.find("bootloader"), std::string::npos) << error;
+  std::unique_ptr<Transport> none;
+  const PortStatus opened = openTransport("/dev/this-does-not-exist", 1200, none);
+  EXPECT_EQ(opened.code, PortCode::bad_config) << opened;
+  EXPECT_EQ(none, nullptr);
+  EXPECT_NE(opened.message.find("1200"), std::string::npos) << opened;
+  EXPECT_NE(opened.message.find("bootloader"), std::string::npos) << opened;
 }
 
 TEST(Transport, SupportedRates) {
@@ -53,34 +55,42 @@ TEST(Transport, SupportedRates) {
 }
 
 TEST(Transport, ClearErrorsForMissingPortsAndNonTtys) {
-  std::string error;
-  EXPECT_EQ(openTransport("/dev/ik6r-no-such-port", 1000000, error), nullptr);
-  EXPECT_NE(error.find("/dev/ik6r-no-such-port"), std::string::npos);
-  EXPECT_EQ(openTransport("/dev/null", 1000000, error), nullptr);
-  EXPECT_NE(error.find("not a tty"), std::string::npos) << error;
-  EXPECT_EQ(openTransport("", 1000000, error), nullptr);
-  EXPECT_EQ(openTransport("tcp://nohost", 1000000, error), nullptr);
-  EXPECT_NE(error.find("tcp://host:port"), std::string::npos) << error;
+  std::unique_ptr<Transport> none;
+  PortStatus opened = openTransport("/dev/ik6r-no-such-port", 1000000, none);
+  EXPECT_EQ(opened.code, PortCode::open_failed) << opened;
+  EXPECT_NE(opened.message.find("/dev/ik6r-no-such-port"), std::string::npos);
+  opened = openTransport("/dev/null", 1000000, none);
+  EXPECT_EQ(opened.code, PortCode::open_failed) << opened;
+  EXPECT_NE(opened.message.find("not a tty"), std::string::npos) << opened;
+  EXPECT_EQ(openTransport("", 1000000, none).code, PortCode::bad_config);
+  opened = openTransport("tcp://nohost", 1000000, none);
+  EXPECT_EQ(opened.code, PortCode::bad_url) << opened;
+  EXPECT_NE(opened.message.find("tcp://host:port"), std::string::npos) << opened;
+  EXPECT_EQ(none, nullptr);
 }
 
 TEST(Transport, ParsesTcpUrls) {
   std::string host, port;
-  EXPECT_TRUE(parseTcpUrl("tcp://127.0.0.1:5555", host, port));
+  EXPECT_TRUE(parseTcpUrl("tcp://127.0.0.1:5555", host, port).ok());
   EXPECT_EQ(host, "127.0.0.1");
   EXPECT_EQ(port, "5555");
-  EXPECT_TRUE(parseTcpUrl("tcp://[::1]:80", host, port));
+  EXPECT_TRUE(parseTcpUrl("tcp://[::1]:80", host, port).ok());
   EXPECT_EQ(host, "::1");
-  EXPECT_FALSE(parseTcpUrl("tcp://host:", host, port));
-  EXPECT_FALSE(parseTcpUrl("tcp://host:99999", host, port));
-  EXPECT_FALSE(parseTcpUrl("udp://host:1", host, port));
-  EXPECT_FALSE(parseTcpUrl("tcp://host:12a", host, port));
+  for (const char* bad : {"tcp://host:", "tcp://host:99999", "udp://host:1", "tcp://host:12a"}) {
+    const PortStatus parsed = parseTcpUrl(bad, host, port);
+    EXPECT_EQ(parsed.code, PortCode::bad_url) << bad;
+    EXPECT_EQ(parsed.message, std::string("bad tcp url '") + bad + "' (expected tcp://host:port)");
+  }
+  EXPECT_EQ(host, "::1");  // untouched by a failed parse
+  EXPECT_EQ(port, "80");
 }
 
 TEST(Transport, PtyRoundTripTimeoutAndHangUp) {
   PtyPair pty;
-  std::string error;
-  auto t = openTransport(pty.slave, 1000000, error);
-  ASSERT_TRUE(t) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> t;
+  opened = openTransport(pty.slave, 1000000, t);
+  ASSERT_TRUE(opened.ok() && t) << opened;
   EXPECT_DOUBLE_EQ(t->secondsPerByte(), 1e-5);
   const std::uint8_t out[] = {1, 2, 3};
   ASSERT_EQ(t->writeAll(out, 3, Clock::now() + std::chrono::seconds(5)), IoResult::ok);
@@ -109,9 +119,10 @@ extern "C" void ik6rCountSignal(int) { g_signals = g_signals + 1; }
 
 TEST(Transport, SignalsDuringAReadOrWriteAreRetried) {
   PtyPair pty;
-  std::string error;
-  auto t = openTransport(pty.slave, 1000000, error);
-  ASSERT_TRUE(t) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> t;
+  opened = openTransport(pty.slave, 1000000, t);
+  ASSERT_TRUE(opened.ok() && t) << opened;
   struct sigaction act {}, old_act{};
   act.sa_handler = ik6rCountSignal;
   sigemptyset(&act.sa_mask);
@@ -148,19 +159,23 @@ TEST(Transport, SecondOpenOfAPortIsRefusedAsInUse) {
   const test::ScopedTempDir dir;
   const std::string link = dir.path + "/bus";
   ASSERT_EQ(::symlink(pty.slave.c_str(), link.c_str()), 0);
-  std::string error;
-  auto first = openTransport(pty.slave, 1000000, error);
-  ASSERT_TRUE(first) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> first;
+  opened = openTransport(pty.slave, 1000000, first);
+  ASSERT_TRUE(opened.ok() && first) << opened;
   for (const std::string& path : {pty.slave, link}) {
-    error.clear();
-    EXPECT_EQ(openTransport(path, 1000000, error), nullptr) << path;
-    EXPECT_NE(error.find(path + " is in use by another process"), std::string::npos) << error;
-    EXPECT_NE(error.find("(pid " + std::to_string(::getpid()) + ")"), std::string::npos) << error;  // the holder
+    std::unique_ptr<Transport> none;
+    opened = openTransport(path, 1000000, none);
+    EXPECT_EQ(opened.code, PortCode::open_failed) << path;
+    EXPECT_EQ(none, nullptr) << path;
+    EXPECT_NE(opened.message.find(path + " is in use by another process"), std::string::npos) << opened;
+    EXPECT_NE(opened.message.find("(pid " + std::to_string(::getpid()) + ")"), std::string::npos) << opened;  // the holder
   }
   // Released on close: the next driver gets it.
   first.reset();
-  auto second = openTransport(link, 1000000, error);
-  EXPECT_TRUE(second) << error;
+  std::unique_ptr<Transport> second;
+  opened = openTransport(link, 1000000, second);
+  EXPECT_TRUE(opened.ok() && second) << opened;
   ::unlink(link.c_str());
 }
 
@@ -168,9 +183,10 @@ TEST(Transport, SecondOpenOfAPortIsRefusedAsInUse) {
 // (TIOCEXCL) while held; both are dropped on close.
 TEST(Transport, HoldsAnFlockAndExclusiveModeUntilClosed) {
   PtyPair pty;
-  std::string error;
-  auto t = openTransport(pty.slave, 1000000, error);
-  ASSERT_TRUE(t) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> t;
+  opened = openTransport(pty.slave, 1000000, t);
+  ASSERT_TRUE(opened.ok() && t) << opened;
   const int probe = ::open(pty.slave.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);  // root passes TIOCEXCL
   ASSERT_GE(probe, 0);
   int exclusive = -1;
@@ -181,8 +197,9 @@ TEST(Transport, HoldsAnFlockAndExclusiveModeUntilClosed) {
   // Another process is refused as well.
   const pid_t child = ::fork();
   if (child == 0) {
-    std::string e;
-    ::_exit(openTransport(pty.slave, 1000000, e) == nullptr && e.find("in use") != std::string::npos ? 0 : 1);
+    std::unique_ptr<Transport> none;
+    const PortStatus refused = openTransport(pty.slave, 1000000, none);
+    ::_exit(!refused.ok() && none == nullptr && refused.message.find("in use") != std::string::npos ? 0 : 1);
   }
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);
@@ -196,9 +213,10 @@ TEST(Transport, HoldsAnFlockAndExclusiveModeUntilClosed) {
 
 TEST(Transport, NonStandardRateOnAPty) {
   PtyPair pty;
-  std::string error;
-  auto t = openTransport(pty.slave, 4500000, error);
-  ASSERT_TRUE(t) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> t;
+  opened = openTransport(pty.slave, 4500000, t);
+  ASSERT_TRUE(opened.ok() && t) << opened;
   EXPECT_NEAR(t->secondsPerByte(), 10.0 / 4500000, 1e-15);
 }
 
@@ -212,9 +230,10 @@ TEST(Transport, TcpConnectEchoAndPeerClose) {
   socklen_t len = sizeof addr;
   ::getsockname(listener, reinterpret_cast<sockaddr*>(&addr), &len);
   const std::string url = "tcp://127.0.0.1:" + std::to_string(ntohs(addr.sin_port));
-  std::string error;
-  auto t = openTransport(url, 1000000, error);
-  ASSERT_TRUE(t) << error;
+  PortStatus opened;
+  std::unique_ptr<Transport> t;
+  opened = openTransport(url, 1000000, t);
+  ASSERT_TRUE(opened.ok() && t) << opened;
   const int peer = ::accept(listener, nullptr, nullptr);
   ASSERT_GE(peer, 0);
   const std::uint8_t out[] = {9, 8, 7};
@@ -229,8 +248,10 @@ TEST(Transport, TcpConnectEchoAndPeerClose) {
   EXPECT_EQ(t->readSome(in, sizeof in, got, Clock::now() + std::chrono::seconds(5)), IoResult::link_down);
   ::close(listener);
   // Nobody listening any more: a clear refusal.
-  EXPECT_EQ(openTransport(url, 1000000, error), nullptr);
-  EXPECT_NE(error.find(url), std::string::npos) << error;
+  std::unique_ptr<Transport> none;
+  opened = openTransport(url, 1000000, none);
+  EXPECT_EQ(opened.code, PortCode::open_failed) << opened;
+  EXPECT_NE(opened.message.find(url), std::string::npos) << opened;
 }
 
 }  // namespace

@@ -84,10 +84,9 @@ Verdict Supervisor::arm(const std::string& client) {
     if (armed_) return {};
   }
   // Outside the lock: torque enable is a bus transaction.
-  std::string error;
-  const bool enabled = driver_->enableTorque(error);
+  const motion::PortStatus enabled = driver_->enableTorque();
   std::lock_guard lock(mutex_);
-  if (!enabled) return {Refusal::driver_error, error.empty() ? "torque enable failed" : error};
+  if (!enabled.ok()) return {Refusal::driver_error, enabled.message.empty() ? "torque enable failed" : enabled.message};
   if (estop_ || shut_down_ || !controller_ || *controller_ != client) {
     driver_->hold();
     return {estop_ ? Refusal::estopped : Refusal::not_controller, "state changed while arming"};
@@ -115,10 +114,9 @@ Verdict Supervisor::rebootMotors(const std::string& client) {
     if (driver_ == nullptr) return {Refusal::no_link, "no serial link (server started with --serial none)"};
   }
   // Outside the lock: reboots are bus transactions (each waits for its status packet).
-  std::string error;
-  const bool ok = driver_->rebootFaulted(error);
+  const motion::PortStatus rebooted = driver_->rebootFaulted();
   std::lock_guard lock(mutex_);
-  if (!ok) return {Refusal::driver_error, error.empty() ? "reboot failed" : error};
+  if (!rebooted.ok()) return {Refusal::driver_error, rebooted.message.empty() ? "reboot failed" : rebooted.message};
   armed_ = false;
   kind_ = TargetKind::none;
   velocity_ = {};

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "ik6r/arm_description.hpp"
+#include "ik6r/dxl/status.hpp"
 #include "ik6r/motion/arm_port.hpp"
 
 namespace ik6r::dxl {
@@ -43,7 +44,7 @@ struct DriverConfig {
                                   // nothing until it changes again (no frames while idle)
   // Tests: the transport to use instead of opening `port` (an in-process bus), and no cycle
   // thread (the test runs each cycle with ArmDriver::cycleOnce()).
-  std::function<std::unique_ptr<Transport>(std::string& error)> open_transport;
+  std::function<PortStatus(std::unique_ptr<Transport>& out)> open_transport;
   bool cycle_thread = true;
 };
 
@@ -58,9 +59,9 @@ class ArmDriver : public motion::ArmPort {
  public:
   // Opens the port, pings every ID, checks model numbers, writes Return Delay Time 0 and the
   // position limits (torque off), reads present positions and sets goal := present, then
-  // starts the cycle thread. Returns false with a message on any failure (nothing moved);
-  // state() then says link == stopped with that message, and start() may be called again.
-  bool start(std::string& error) override = 0;
+  // starts the cycle thread. A failed PortStatus on any failure (nothing moved); state() then
+  // says link == stopped with that message, and start() may be called again.
+  PortStatus start() override = 0;
 
   // Without a cycle thread (DriverConfig::cycle_thread false): requests run at once on the
   // caller's thread, and this runs one cycle now (the goal, the feedback, the status poll when

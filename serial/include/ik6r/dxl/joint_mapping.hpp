@@ -10,6 +10,7 @@
 
 #include "ik6r/arm_description.hpp"
 #include "ik6r/dxl/control_table.hpp"
+#include "ik6r/dxl/status.hpp"
 
 namespace ik6r::dxl {
 
@@ -28,8 +29,8 @@ struct JointMotor {
 
 using JointMotors = std::array<JointMotor, 6>;
 
-// Fails (false + message naming the joint) on an unknown model name, an ID outside 1..252,
-// duplicate IDs, a direction other than +-1 or a non-finite offset or limit.
-bool mapJoints(const ik6r::ArmDescription& arm, JointMotors& out, std::string& error);
+// Fails (bad_config, the message naming the joint) on an unknown model name, an ID outside
+// 1..252, duplicate IDs, a direction other than +-1 or a non-finite offset or limit.
+PortStatus mapJoints(const ik6r::ArmDescription& arm, JointMotors& out);
 
 }  // namespace ik6r::dxl

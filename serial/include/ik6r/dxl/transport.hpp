@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 
+#include "ik6r/dxl/status.hpp"
+
 namespace ik6r::dxl {
 
 enum class IoResult : std::uint8_t { ok, timeout, link_down };
@@ -38,12 +40,14 @@ bool isSupportedBaud(int baud) noexcept;
 
 // "tcp://host:port" opens a TCP connection (baud only sets the timeout estimate); anything
 // else is a tty path opened raw 8N1 at `baud`, O_NOCTTY, exclusively: flock(LOCK_EX|LOCK_NB)
-// and TIOCEXCL, both released when the transport is destroyed. nullptr plus a message on
-// failure; a port held by another driver gives "PATH is in use by another process (pid N)...".
-std::unique_ptr<Transport> openTransport(const std::string& port, int baud, std::string& error,
-                                         std::chrono::milliseconds connect_timeout = std::chrono::milliseconds(2000));
+// and TIOCEXCL, both released when the transport is destroyed. The transport goes to `out`
+// (reset on failure). Fails with bad_config (the baud, an empty port), bad_url or open_failed;
+// a port held by another driver gives "PATH is in use by another process (pid N)...".
+PortStatus openTransport(const std::string& port, int baud, std::unique_ptr<Transport>& out,
+                         std::chrono::milliseconds connect_timeout = std::chrono::milliseconds(2000));
 
-// Splits "tcp://host:port"; false if `url` is not of that form.
-bool parseTcpUrl(const std::string& url, std::string& host, std::string& port);
+// Splits "tcp://host:port" (host and port untouched on failure); bad_url if `url` is not of
+// that form.
+PortStatus parseTcpUrl(const std::string& url, std::string& host, std::string& port);
 
 }  // namespace ik6r::dxl

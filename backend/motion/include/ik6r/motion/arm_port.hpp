@@ -16,6 +16,8 @@
 #include <string>
 #include <string_view>
 
+#include "ik6r/motion/port_status.hpp"
+
 namespace ik6r::motion {
 
 // A text of at most N - 1 characters, stored in place: copying it never allocates. Assigning a
@@ -152,10 +154,10 @@ class ArmPort {
     return false;
   }
 
-  // Connects and checks the motors without moving anything, and starts the cycle. False with
-  // a message on any failure; state() then says link == stopped with that message, and start()
-  // may be called again.
-  virtual bool start(std::string& error) = 0;
+  // Connects and checks the motors without moving anything, and starts the cycle. A failed
+  // PortStatus (port_status.hpp) on any failure; state() then says link == stopped with that
+  // message, and start() may be called again.
+  virtual PortStatus start() = 0;
   // Stops the cycle; torque is left as it is (the motors hold their last goal).
   virtual void stop() = 0;
 
@@ -163,9 +165,9 @@ class ArmPort {
   virtual ArmState state() const = 0;
 
   // Torque on all six: first goal := present, then torque. Clears needs_rearm.
-  virtual bool enableTorque(std::string& error) = 0;
+  virtual PortStatus enableTorque() = 0;
   // Torque off (the motors go limp).
-  virtual bool disableTorque(std::string& error) = 0;
+  virtual PortStatus disableTorque() = 0;
 
   // Latest-wins goal slot, joint radians. Ignored (and counted) while torque is off, the link
   // is not connected, or needs_rearm is set.
@@ -176,9 +178,8 @@ class ArmPort {
   // Reboots every motor that reports a fault (on Dynamixel PRO the only way to clear a
   // shutdown). Torque is off afterwards and needs_rearm stays set. A default so test doubles
   // need not implement it.
-  virtual bool rebootFaulted(std::string& error) {
-    error = "reboot not supported by this driver";
-    return false;
+  virtual PortStatus rebootFaulted() {
+    return PortStatus::fail(PortCode::unsupported, "reboot not supported by this driver");
   }
 };
 
