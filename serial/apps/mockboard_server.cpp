@@ -21,6 +21,7 @@
 #include <cstring>
 #include <deque>
 #include <sstream>
+#include <utility>
 
 #include "ik6r/dxl/control_table.hpp"
 #include "ik6r/dxl/packet_parser.hpp"
@@ -76,28 +77,25 @@ class Server {
     if (record_ != nullptr) std::fclose(record_);
   }
 
-  bool start(std::string& error) {
+  PortStatus start() {
     if (!options_.record_path.empty()) {
       record_ = std::fopen(options_.record_path.c_str(), "a");
-      if (record_ == nullptr) {
-        error = "cannot open record file " + options_.record_path + ": " + std::strerror(errno);
-        return false;
-      }
+      if (record_ == nullptr)
+        return PortStatus::fail(PortCode::open_failed,
+                                "cannot open record file " + options_.record_path + ": " + std::strerror(errno));
     }
     for (int id : options_.faulted_ids) {
       SimMotor* m = sim_.motor(static_cast<std::uint8_t>(id));
-      if (m == nullptr) {
-        error = "--fault: no motor with id " + std::to_string(id);
-        return false;
-      }
+      if (m == nullptr) return PortStatus::fail(PortCode::bad_config, "--fault: no motor with id " + std::to_string(id));
       m->raiseHardwareError(pro::kErrorOverload);
     }
-    if (!options_.control_path.empty() && !openControl(error)) return false;
-    if (!plug(error)) return false;
+    if (!options_.control_path.empty())
+      if (PortStatus s = openControl(); !s.ok()) return s;
+    if (PortStatus s = plug(); !s.ok()) return s;
     std::printf("%s\n", endpoint_.c_str());
     std::fflush(stdout);
     log("serving " + endpoint_ + " (session nonce " + std::to_string(options_.nonce) + " in Model Information)");
-    return true;
+    return {};
   }
 
   void run() {
@@ -167,32 +165,27 @@ class Server {
 
   // --- bus endpoint ------------------------------------------------------------------------
 
-  bool plug(std::string& error) {
-    if (options_.use_pty) return openPty(error);
-    return openListener(error);
+  PortStatus plug() {
+    if (options_.use_pty) return openPty();
+    return openListener();
   }
 
-  bool openPty(std::string& error) {
+  // open_failed with errno's text, closing `fd` (when open) only after the message is written.
+  static PortStatus openFailed(int fd, std::string message) {
+    if (fd >= 0) ::close(fd);
+    return PortStatus::fail(PortCode::open_failed, std::move(message));
+  }
+
+  PortStatus openPty() {
     const int master = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
-    if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) {
-      error = std::string("cannot create a pty: ") + std::strerror(errno);
-      if (master >= 0) ::close(master);
-      return false;
-    }
+    if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0)
+      return openFailed(master, std::string("cannot create a pty: ") + std::strerror(errno));
     char name[128];
-    if (::ptsname_r(master, name, sizeof name) != 0) {
-      error = std::string("ptsname: ") + std::strerror(errno);
-      ::close(master);
-      return false;
-    }
+    if (::ptsname_r(master, name, sizeof name) != 0) return openFailed(master, std::string("ptsname: ") + std::strerror(errno));
     // Hold the slave open ourselves: the master then never reads EIO or polls POLLHUP while
     // no driver is attached, and the line discipline settings below persist across reopens.
     const int slave = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
-    if (slave < 0) {
-      error = std::string("cannot open ") + name + ": " + std::strerror(errno);
-      ::close(master);
-      return false;
-    }
+    if (slave < 0) return openFailed(master, std::string("cannot open ") + name + ": " + std::strerror(errno));
     struct termios tio {};
     ::tcgetattr(slave, &tio);
     ::cfmakeraw(&tio);  // no echo, no line editing: bytes pass through untouched
@@ -204,38 +197,31 @@ class Server {
     if (!options_.link_path.empty()) {
       const std::string tmp = options_.link_path + ".tmp";
       ::unlink(tmp.c_str());
-      if (::symlink(name, tmp.c_str()) != 0 || ::rename(tmp.c_str(), options_.link_path.c_str()) != 0) {
-        error = "cannot link " + options_.link_path + ": " + std::strerror(errno);
-        return false;
-      }
+      if (::symlink(name, tmp.c_str()) != 0 || ::rename(tmp.c_str(), options_.link_path.c_str()) != 0)
+        return openFailed(-1, "cannot link " + options_.link_path + ": " + std::strerror(errno));
     }
-    return true;
+    return {};
   }
 
-  bool openListener(std::string& error) {
+  PortStatus openListener() {
     std::string host, port;
-    if (!parseTcpUrl(options_.listen_url, host, port).ok()) {
-      error = "bad --listen url '" + options_.listen_url + "' (expected tcp://host:port)";
-      return false;
-    }
+    if (!parseTcpUrl(options_.listen_url, host, port).ok())
+      return PortStatus::fail(PortCode::bad_url, "bad --listen url '" + options_.listen_url + "' (expected tcp://host:port)");
     if (bound_port_ != 0) port = std::to_string(bound_port_);  // re-plug: same port as before
     struct addrinfo hints {};
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
     hints.ai_flags = AI_PASSIVE;
     struct addrinfo* found = nullptr;
-    if (int rc = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); rc != 0) {
-      error = "cannot resolve " + host + ": " + gai_strerror(rc);
-      return false;
-    }
+    if (int rc = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); rc != 0)
+      return openFailed(-1, "cannot resolve " + host + ": " + gai_strerror(rc));
     int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_CLOEXEC, found->ai_protocol);
     const int one = 1;
     if (fd >= 0) ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
     if (fd < 0 || ::bind(fd, found->ai_addr, found->ai_addrlen) != 0 || ::listen(fd, 4) != 0) {
-      error = "cannot listen on " + options_.listen_url + ": " + std::strerror(errno);
-      if (fd >= 0) ::close(fd);
+      PortStatus failed = openFailed(fd, "cannot listen on " + options_.listen_url + ": " + std::strerror(errno));
       ::freeaddrinfo(found);
-      return false;
+      return failed;
     }
     ::freeaddrinfo(found);
     sockaddr_storage addr{};
@@ -245,7 +231,7 @@ class Server {
                                              : ntohs(reinterpret_cast<sockaddr_in*>(&addr)->sin_port);
     listen_fd_ = fd;
     endpoint_ = "tcp://" + host + ":" + std::to_string(bound_port_);
-    return true;
+    return {};
   }
 
   // Like udev removing /dev/serial/by-id/... when the adapter goes: a stale link must not lead
@@ -461,23 +447,18 @@ class Server {
 
   // --- control socket ----------------------------------------------------------------------
 
-  bool openControl(std::string& error) {
+  PortStatus openControl() {
     sockaddr_un addr{};
     addr.sun_family = AF_UNIX;
-    if (options_.control_path.size() >= sizeof addr.sun_path) {
-      error = "control socket path too long: " + options_.control_path;
-      return false;
-    }
+    if (options_.control_path.size() >= sizeof addr.sun_path)
+      return PortStatus::fail(PortCode::bad_config, "control socket path too long: " + options_.control_path);
     std::memcpy(addr.sun_path, options_.control_path.c_str(), options_.control_path.size() + 1);
     ::unlink(options_.control_path.c_str());
     const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || ::listen(fd, 8) != 0) {
-      error = "cannot listen on control socket " + options_.control_path + ": " + std::strerror(errno);
-      if (fd >= 0) ::close(fd);
-      return false;
-    }
+    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || ::listen(fd, 8) != 0)
+      return openFailed(fd, "cannot listen on control socket " + options_.control_path + ": " + std::strerror(errno));
     control_fd_ = fd;
-    return true;
+    return {};
   }
 
   void onControlAccept() {
@@ -586,7 +567,7 @@ class Server {
     }
     if (verb == "plug") {
       if (plugged_) return "ok";
-      if (!plug(error)) return "error " + error;
+      if (const PortStatus plugged = plug(); !plugged.ok()) return "error " + plugged.message;
       plugged_ = true;
       std::printf("%s\n", endpoint_.c_str());
       std::fflush(stdout);
@@ -666,9 +647,8 @@ int runMockBoard(const Options& options, const JointMotors& joints, const std::v
   ::sigaction(SIGINT, &sa, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
   Server server(options, joints, motors);
-  std::string error;
-  if (!server.start(error)) {
-    std::fprintf(stderr, "ik6r-mockboard: %s\n", error.c_str());
+  if (const PortStatus started = server.start(); !started.ok()) {
+    std::fprintf(stderr, "ik6r-mockboard: %s\n", started.message.c_str());
     return 1;
   }
   server.run();
