@@ -68,14 +68,15 @@ if(IK6R_BUILD_TESTS)
   add_test(NAME firmware.paper_table
            COMMAND ${ik6r_firmware_check} --host-twin $<TARGET_FILE:ik6r-firmware-host-twin> --check accuracy)
   # Deterministic cost (instructions under -icount), stack high-water mark and code size. The
-  # ceilings hold what is measured (explicit-2, 300 poses: float nearest about 2,340
-  # instructions per call, all 8 about 4,900; dbl-sp, double on the single-precision FPU,
-  # about 16,600 and 30,800) against regressions; dbl-sp's are below the paper's 65,520 cycles. The
-  # test output prints MET/MISSED against the targets of firmware/README.md for each.
+  # ceilings hold what is measured, with about 2% to spare, against regressions (explicit-2,
+  # 300 poses: float nearest 1,926 instructions per call, all 8 4,788; dbl-sp, double on the
+  # single-precision FPU, 16,628 and 30,916, below the paper's 65,520 cycles; deepest stack
+  # 1,880 bytes; float solver text 9,290 bytes). The test output prints MET/MISSED against the
+  # targets of firmware/README.md for each.
   add_test(NAME firmware.cost
            COMMAND ${ik6r_firmware_check} --check cost
-                   --max-float-nearest 2600 --max-float-inverse 5500 --max-dblsp-nearest 25000
-                   --max-dblsp-inverse 50000 --max-stack 2048 --max-solver-text 12288
+                   --max-float-nearest 1960 --max-float-inverse 4880 --max-dblsp-nearest 16950
+                   --max-dblsp-inverse 31500 --max-stack 1984 --max-solver-text 9316
                    --size-tool ${IK6R_ARM_SIZE} --solver-library ${ik6r_firmware_dir}/libik6r_solver_m7.a
                    --size-map ${ik6r_firmware_dir}/ik6r-solver-float.map
                    --size-map ${ik6r_firmware_dir}/ik6r-solver-double.map

@@ -25,14 +25,22 @@ endfunction()
 
 # The portable solver, compiled as it is for the host (arm_description.cpp is the
 # configuration edge: JSON, strings, exceptions; it has no place on the target).
-# The same sources and flags as the host's ik6r::solver (solver/CMakeLists.txt).
+# The same sources as the host's ik6r::solver (solver/CMakeLists.txt); the options and
+# definitions below are the target's own (code size, the FPU), none of them changes an equation.
 include(${IK6R_SOURCE_DIR}/solver/sources.cmake)
 add_library(ik6r_solver_m7 STATIC ${IK6R_SOLVER_PORTABLE_SOURCES})
 target_include_directories(ik6r_solver_m7 PUBLIC ${IK6R_SOURCE_DIR}/solver/include)
 target_compile_options(ik6r_solver_m7 PRIVATE -fno-math-errno -fstack-usage)
+# Target only: no block reordering. GCC's reordering copies blocks to lay out the likely path,
+# which here costs more code than it saves instructions (measured, explicit-2: float solver text
+# 9,378 -> 9,290 B, nearest 1,944 -> 1,926 instructions, inverse 4,741 -> 4,788).
+target_compile_options(ik6r_solver_m7 PRIVATE -fno-reorder-blocks)
 # The float atan2 of the batches: a polynomial on the FPU (solver/src/atan2f_poly.hpp) instead of
 # the C library's atan2f (about 35 instructions a call instead of 100).
 target_compile_definitions(ik6r_solver_m7 PRIVATE IK6R_SOLVER_ATAN2F_POLY=1)
+# Code size where the default variant does not go (solver/src/inverse_common.hpp): the implicit
+# variants' products out of line and compiled for size, short loops of calls kept as loops.
+target_compile_definitions(ik6r_solver_m7 PRIVATE IK6R_SOLVER_COMPACT=1)
 ik6r_firmware_warnings(ik6r_solver_m7)
 
 # Start-up, semihosting and the board's cost clock, shared by both images.

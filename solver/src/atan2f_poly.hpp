@@ -21,14 +21,14 @@ inline float atan2fPoly(float y, float x) noexcept {
   if (bits - 1u >= 0x7f7fffffu) return std::atan2(y, x);
   const float a = std::fmax(ax, ay), b = std::fmin(ax, ay);  // VMAXNM, VMINNM on the M7
   // Selects, not branches: one copy of the polynomial (code size), and no unpredictable jumps.
-  const float k = b > 0.414213562f * a ? 1.0f : 0.0f;  // above tan(pi/8): atan(b/a) = pi/4 + atan((b-a)/(b+a))
-  const float t = (b - k * a) / (a + k * b);            // k = 0: b/a exactly
+  const bool above = b > 0.414213562f * a;  // above tan(pi/8): atan(b/a) = pi/4 + atan((b-a)/(b+a))
+  const float t = (b - (above ? a : 0.0f)) / (a + (above ? b : 0.0f));  // - 0 and + 0 are exact
   const float z = t * t;
   const float p = (((-0.0645192821f * z + 0.107437315f) * z - 0.142639556f) * z + 0.199995405f) * z - 0.333333318f;
-  float r = (t + t * (z * p)) + k * 0.785398163f;  // + pi/4 (or + 0, exact)
-  if (ay > ax) r = 1.57079633f - r;                 // pi/2
-  if (std::signbit(x)) r = 3.14159265f - r;         // pi
-  return std::copysign(r, y);
+  float r = (t + t * (z * p)) + (above ? 0.785398163f : 0.0f);  // + pi/4
+  if (ay > ax) r = 1.57079633f - r;          // pi/2
+  if (std::signbit(x)) r = 3.14159265f - r;  // pi
+  return std::signbit(y) ? -r : r;           // r >= 0: copysign(r, y)
 }
 
 }  // namespace ik6r::detail

@@ -2,6 +2,35 @@
 
 namespace ik6r {
 
+namespace detail {
+// a * b, for forward()'s tool and for the inverse's tool and implicit variants
+// (inverse_common.hpp). A microcontroller build (IK6R_SOLVER_COMPACT) keeps them out of line:
+// one copy of each product. (forward()'s own 0R3 3R6 stays inline: out of line, the M7's
+// compiler fuses its multiply-adds otherwise, and the float poses the firmware measures on
+// would round differently.)
+#ifdef IK6R_SOLVER_COMPACT
+#define IK6R_PRODUCT_FN __attribute__((noinline))
+#else
+#define IK6R_PRODUCT_FN
+#endif
+template <class S>
+IK6R_PRODUCT_FN Mat3<S> mulMat3(const Mat3<S>& a, const Mat3<S>& b) noexcept {
+  return a * b;
+}
+template <class S>
+IK6R_PRODUCT_FN Pose<S> composePoses(const Pose<S>& a, const Pose<S>& b) noexcept {
+  return {mulMat3(a.R, b.R), a.R * b.p + a.p};  // operator*(Pose, Pose)
+}
+template Mat3<float> mulMat3(const Mat3<float>&, const Mat3<float>&) noexcept;
+template Mat3<double> mulMat3(const Mat3<double>&, const Mat3<double>&) noexcept;
+template Pose<float> composePoses(const Pose<float>&, const Pose<float>&) noexcept;
+template Pose<double> composePoses(const Pose<double>&, const Pose<double>&) noexcept;
+#ifdef IK6R_SOLVER_EXTENDED
+template Mat3<long double> mulMat3(const Mat3<long double>&, const Mat3<long double>&) noexcept;
+template Pose<long double> composePoses(const Pose<long double>&, const Pose<long double>&) noexcept;
+#endif
+}  // namespace detail
+
 template <class S>
 JointFrames<S> forwardFrames(const BasicArm<S>& arm, const Joints<S>& q) noexcept {
   Joints<S> phi;
@@ -46,7 +75,7 @@ Pose<S> forward(const BasicArm<S>& arm, const Joints<S>& q) noexcept {
   Pose<S> t06;
   t06.R = r03 * r36;
   t06.p = p05 + arm.d6 * t06.R.col(0);
-  return t06 * arm.tool;
+  return detail::composePoses(t06, arm.tool);
 }
 
 template <class S>

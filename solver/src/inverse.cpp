@@ -48,18 +48,25 @@ struct Shoulder {
   bool singular;
 };
 
-// Algebra only; phi1 itself comes from the batch (index returned), or is held.
+// Section 6.4.1: phi1 is undefined on axis 1; keep the current one (rare: out of line, and on
+// a microcontroller compiled for size, as are the other singular branches below).
 template <class S>
-int shoulderAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Joints<S>& current, const Options<S>& opt,
-                    Shoulder<S>& sh, Atan2Batch<S>& batch) noexcept {
+__attribute__((noinline, cold)) void holdShoulder(const BasicArm<S>& arm, S current1, Shoulder<S>& sh, S& c, S& s) noexcept {
+  sh.singular = true;
+  sh.phi1[0] = arm.toModel(0, current1);
+  c = std::cos(sh.phi1[0]);
+  s = std::sin(sh.phi1[0]);
+}
+
+// Algebra only; phi1 itself comes from the batch (index returned), or is held. Out of line:
+// inverse() and nearest() share one copy.
+template <class S>
+__attribute__((noinline)) int shoulderAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Joints<S>& current,
+                                              const Options<S>& opt, Shoulder<S>& sh, Atan2Batch<S>& batch) noexcept {
   S c, s;
   int index = -1;
   if (g.shoulder_distance <= opt.shoulder_threshold) {
-    // Section 6.4.1: phi1 is undefined on axis 1; keep the current one.
-    sh.singular = true;
-    sh.phi1[0] = arm.toModel(0, current[0]);
-    c = std::cos(sh.phi1[0]);
-    s = std::sin(sh.phi1[0]);
+    holdShoulder(arm, current[0], sh, c, s);
   } else {
     sh.singular = false;
     c = g.p05.x / g.shoulder_distance;
@@ -96,6 +103,25 @@ struct Elbow {
   bool reachable() const noexcept { return reach == Reach::exact; }
 };
 
+// Outside the workspace, eq. 63-64: phi2 - phi3 is beta3 - beta2 (stretched; folded by eq. 64
+// with its own beta3) or pi - beta2 + beta3 (folded onto the triangle), so its cos and sin
+// follow from those of beta2 and beta3 without waiting for any atan2.
+template <class S>
+__attribute__((noinline, cold)) void approximateElbow(const BasicArm<S>& arm, S x1, S z1, S l13, S l35, S l_fold, Elbow<S>& e,
+                                                      Atan2Batch<S>& batch) noexcept {
+  const S a2 = arm.a2;
+  const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
+  const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);  // cos, sin of beta2
+  const S sb2 = z1 * inv13;
+  const bool eq64 = e.reach == Reach::folded_eq64;
+  const S l3 = eq64 ? l_fold : l35;
+  const S cb3 = l3 > S(0) ? (eq64 ? arm.d4 - a2 : arm.d4) / l3 : S(1), sb3 = l3 > S(0) ? arm.a3 / l3 : S(0);
+  const S sign = e.reach == Reach::folded_triangle ? S(-1) : S(1);
+  e.c23[0] = e.c23[1] = sign * (cb3 * cb2 + sb3 * sb2);
+  e.s23[0] = e.s23[1] = sign * (sb3 * cb2 - cb3 * sb2);
+  e.i_beta3 = eq64 ? batch.push(arm.a3, arm.d4 - a2) : batch.push(arm.a3, arm.d4);  // eq. 31
+}
+
 template <class S>
 void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& sh, int branch, const Options<S>& opt,
                   Elbow<S>& e, Atan2Batch<S>& batch) noexcept {
@@ -129,19 +155,7 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
                (l25 >= l_max - opt.reach_tolerance || l25 <= l_tri + opt.reach_tolerance);
   const S l13 = sh.singular ? std::sqrt(x1 * x1 + z1 * z1) : l25;
   if (!e.reachable()) {
-    // eq. 63-64: phi2 - phi3 is beta3 - beta2 (stretched; folded by eq. 64 with its own beta3)
-    // or pi - beta2 + beta3 (folded onto the triangle), so its cos and sin follow from those
-    // of beta2 and beta3 without waiting for any atan2.
-    const S inv13 = l13 > S(0) ? S(1) / l13 : S(0);
-    const S cb2 = l13 > S(0) ? x1 * inv13 : S(1);  // cos, sin of beta2
-    const S sb2 = z1 * inv13;
-    const bool eq64 = e.reach == Reach::folded_eq64;
-    const S l3 = eq64 ? l_fold : l35;
-    const S cb3 = l3 > S(0) ? (eq64 ? arm.d4 - a2 : arm.d4) / l3 : S(1), sb3 = l3 > S(0) ? arm.a3 / l3 : S(0);
-    const S sign = e.reach == Reach::folded_triangle ? S(-1) : S(1);
-    e.c23[0] = e.c23[1] = sign * (cb3 * cb2 + sb3 * sb2);
-    e.s23[0] = e.s23[1] = sign * (sb3 * cb2 - cb3 * sb2);
-    e.i_beta3 = eq64 ? batch.push(arm.a3, arm.d4 - a2) : batch.push(arm.a3, arm.d4);  // eq. 31
+    approximateElbow(arm, x1, z1, l13, l35, l_fold, e, batch);
     return;
   }
   // eq. 29 in half-angle form (tan(a/2) from the triangle's side differences): the same
@@ -190,16 +204,10 @@ void elbowAlgebra(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& s
 }
 
 template <class S>
-void elbowAngles(Elbow<S>& e, const Atan2Batch<S>& batch) noexcept {
-  const S beta2 = batch[e.i_beta2];
+__attribute__((noinline, cold)) void approximateElbowAngles(Elbow<S>& e, S beta2, const Atan2Batch<S>& batch) noexcept {
   switch (e.reach) {
-    case Reach::exact: {
-      const S alpha2 = S(2) * batch[e.i_alpha2];
-      e.phi2[0] = kPi<S> - alpha2 - beta2;  // eq. 30
-      e.phi2[1] = kPi<S> + alpha2 - beta2;
-      for (int k = 0; k < 2; ++k) e.phi3[k] = e.phi2[k] - batch[e.i_phi23[k]];
+    case Reach::exact:
       return;
-    }
     case Reach::stretched:  // eq. 63: stretched towards the wrist point
       e.phi2[0] = e.phi2[1] = kPi<S> - beta2;
       e.phi3[0] = e.phi3[1] = kPi<S> - batch[e.i_beta3];
@@ -215,6 +223,16 @@ void elbowAngles(Elbow<S>& e, const Atan2Batch<S>& batch) noexcept {
   }
 }
 
+template <class S>
+void elbowAngles(Elbow<S>& e, const Atan2Batch<S>& batch) noexcept {
+  const S beta2 = batch[e.i_beta2];
+  if (e.reach != Reach::exact) return approximateElbowAngles(e, beta2, batch);
+  const S alpha2 = S(2) * batch[e.i_alpha2];
+  e.phi2[0] = kPi<S> - alpha2 - beta2;  // eq. 30
+  e.phi2[1] = kPi<S> + alpha2 - beta2;
+  for (int k = 0; k < 2; ++k) e.phi3[k] = e.phi2[k] - batch[e.i_phi23[k]];
+}
+
 // ---- subgroup 3 (eq. 34-48, 57-59) for one shoulder/elbow pair --------------------------
 // The flipped wrist follows from Rot(x,phi4+pi) Rot(y,phi5) Rot(x,phi6+pi) = Rot(x,phi4) Rot(y,-phi5) Rot(x,phi6).
 
@@ -223,7 +241,7 @@ struct Wrist {
   S m6x, m6y, m6z, n6x, n6y, n6z, o6x;
   S sin5;  // |sin phi5|
   bool singular;
-  S phi4 = S(0), phi5 = S(0), phi6 = S(0);  // noflip
+  S phi4, phi5, phi6;  // noflip (solveWrists sets all three)
   std::int8_t i_phi4 = -1, i_phi5 = -1, i_phi6 = -1;  // batch lanes
 };
 
@@ -234,17 +252,26 @@ constexpr int variantNumber(Variant v) noexcept {
   return v == Variant::implicit_1 || v == Variant::explicit_1 ? 1 : v == Variant::implicit_2 || v == Variant::explicit_2 ? 2 : 3;
 }
 
+// 3R6 by eq. 34-35, as matrix products: the implicit variants, which a microcontroller build
+// compiles for size (they are the paper's slower variants; the explicit ones are the default).
 template <class S>
-void wristMatrix(const Goal<S>& g, S phi1, S c1, S s1, S phi2, S phi3, S c23, S s23, const Options<S>& opt,
+IK6R_COMPACT_FN void implicitWristMatrix(const Goal<S>& g, const Shoulder<S>& sh, int s, const Elbow<S>& el, int e,
+                                         Wrist<S>& w) noexcept {
+  const Mat3<S> r03 = product(product(rotZ(sh.phi1[s]), rotY(el.phi2[e])), rotY(-el.phi3[e]));
+  const Mat3<S> r36 = product(transpose(r03), g.R());
+  w.m6x = r36.m[0][0]; w.m6y = r36.m[1][0]; w.m6z = r36.m[2][0];
+  w.n6x = r36.m[0][1]; w.n6y = r36.m[1][1]; w.n6z = r36.m[2][1];
+  w.o6x = r36.m[0][2];
+  w.sin5 = std::sqrt(w.m6y * w.m6y + w.m6z * w.m6z);  // eq. 39
+}
+
+// 3R6 of shoulder branch s and elbow e (their angles, cos and sin as the subgroups left them).
+template <class S>
+void wristMatrix(const Goal<S>& g, const Shoulder<S>& sh, int s, const Elbow<S>& el, int e, const Options<S>& opt,
                  Wrist<S>& w) noexcept {
-  if (isImplicit(opt.variant)) {
-    // eq. 34-35 as matrix products.
-    const Mat3<S> r03 = rotZ(phi1) * rotY(phi2) * rotY(-phi3);
-    const Mat3<S> r36 = transpose(r03) * g.R;
-    w.m6x = r36.m[0][0]; w.m6y = r36.m[1][0]; w.m6z = r36.m[2][0];
-    w.n6x = r36.m[0][1]; w.n6y = r36.m[1][1]; w.n6z = r36.m[2][1];
-    w.o6x = r36.m[0][2];
-  } else {
+  if (isImplicit(opt.variant)) return implicitWristMatrix(g, sh, s, el, e, w);
+  const S c1 = sh.c1[s], s1 = sh.s1[s], c23 = el.c23[e], s23 = el.s23[e];
+  {
     // eq. 36 (+ eq. 57 and the matching z entry of the n column).
     const S um = g.m.x * c1 + g.m.y * s1;
     const S un = g.n.x * c1 + g.n.y * s1;
@@ -277,13 +304,11 @@ bool nearWrist(const Wrist<S>& w) noexcept {
 // tolerance), and the wrist, now singular, holds phi4 (eq. 59). inverse_lanes.cpp and the
 // batch kernel leave such a pose to this path.
 template <class S>
-void settleCombined(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& sh, int s, Elbow<S>& el, int e,
-                    const Options<S>& opt, Wrist<S>& w) noexcept {
-  if (!el.singular || sh.singular || w.sin5 <= opt.wrist_threshold ||
-      !(w.m6y * w.m6y <= opt.wrist_threshold * opt.wrist_threshold))
-    return;
+__attribute__((noinline, cold)) void settleCombinedAt(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& sh, int s,
+                                                      Elbow<S>& el, int e, const Options<S>& opt, Wrist<S>& w) noexcept {
   // m6 turned by Rot(y, -d) loses its z component.
-  const S d = w.m6x >= S(0) ? std::atan2(-w.m6z, w.m6x) : std::atan2(w.m6z, -w.m6x);
+  const bool front = w.m6x >= S(0);
+  const S d = std::atan2(front ? -w.m6z : w.m6z, front ? w.m6x : -w.m6x);
   const S l35 = std::sqrt(arm.d4 * arm.d4 + arm.a3 * arm.a3), l_max = arm.a2 + l35;
   const S slack = opt.reach_tolerance + S(8) * std::numeric_limits<S>::epsilon() * l_max;
   if (!(std::fabs(d) <= S(2) * std::sqrt(S(2) * l_max * slack / (arm.a2 * l35)))) return;  // a real phi5
@@ -299,7 +324,16 @@ void settleCombined(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>&
   el.phi3[e] = phi2 - phi23;
   el.c23[e] = c23;
   el.s23[e] = s23;
-  wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], phi2, el.phi3[e], c23, s23, opt, w);
+  wristMatrix(g, sh, s, el, e, opt, w);
+}
+// The test, before the rare settling itself (out of line and on a microcontroller compiled for size).
+template <class S>
+__attribute__((noinline)) void settleCombined(const BasicArm<S>& arm, const Goal<S>& g, const Shoulder<S>& sh, int s, Elbow<S>& el,
+                                              int e, const Options<S>& opt, Wrist<S>& w) noexcept {
+  if (!el.singular || sh.singular || w.sin5 <= opt.wrist_threshold ||
+      !(w.m6y * w.m6y <= opt.wrist_threshold * opt.wrist_threshold))
+    return;
+  settleCombinedAt(arm, g, sh, s, el, e, opt, w);
 }
 
 // phi6 that completes a given phi4, phi5 exactly: Rot(x,phi6) = Rot(y,phi5) Rot(x,-phi4) 3R6.
@@ -308,17 +342,29 @@ std::int8_t pushPhi6For(const Wrist<S>& w, S c4, S s4, S c5, S sn5, Atan2Batch<S
   return batch.push(-sn5 * w.n6x + c5 * (c4 * w.n6z - s4 * w.n6y), c4 * w.n6y + s4 * w.n6z);
 }
 
+// Section 6.4.3: axes 4 and 6 coincide; hold phi4, phi6 takes the rest (eq. 59).
+template <class S>
+__attribute__((noinline, cold)) void holdWrist(S phi4_current, Wrist<S>& w, Atan2Batch<S>& batch) noexcept {
+  w.singular = true;
+  w.phi4 = phi4_current;
+  const bool up = w.m6x >= S(0);
+  w.phi5 = up ? S(0) : kPi<S>;
+  w.i_phi6 = pushPhi6For(w, std::cos(phi4_current), std::sin(phi4_current), up ? S(1) : S(-1), S(0), batch);
+}
+
+// Near the singularity phi4 and phi6 are each ill-conditioned but their sum is not: take phi6
+// from phi4 so the pair reproduces the orientation to rounding (|sin phi5| < 1e-3: rare).
+template <class S>
+__attribute__((noinline, cold)) std::int8_t pushNearPhi6(const Wrist<S>& w, Atan2Batch<S>& batch) noexcept {
+  return pushPhi6For(w, w.m6z / w.sin5, -w.m6y / w.sin5, w.m6x, w.sin5, batch);
+}
+
 // First wrist pass: everything that needs no angle of this subgroup. Variant 1 needs phi5
 // before phi4 and phi6 (it divides by sin phi5), so it takes a second pass.
 template <class S>
 void wristAlgebra(S phi4_current, const Options<S>& opt, Wrist<S>& w, Atan2Batch<S>& batch) noexcept {
   if (w.sin5 <= opt.wrist_threshold) {
-    // Section 6.4.3: axes 4 and 6 coincide; hold phi4, phi6 takes the rest (eq. 59).
-    w.singular = true;
-    w.phi4 = phi4_current;
-    const bool up = w.m6x >= S(0);
-    w.phi5 = up ? S(0) : kPi<S>;
-    w.i_phi6 = pushPhi6For(w, std::cos(phi4_current), std::sin(phi4_current), up ? S(1) : S(-1), S(0), batch);
+    holdWrist(phi4_current, w, batch);
     return;
   }
   w.singular = false;
@@ -333,9 +379,7 @@ void wristAlgebra(S phi4_current, const Options<S>& opt, Wrist<S>& w, Atan2Batch
   else
     w.phi5 = std::acos(std::clamp(w.m6x, S(-1), S(1)));  // eq. 48
   if (opt.robust_wrist && nearWrist(w))
-    // Near the singularity phi4 and phi6 are each ill-conditioned but their sum is not: take
-    // phi6 from phi4 so the pair reproduces the orientation to rounding.
-    w.i_phi6 = pushPhi6For(w, w.m6z / w.sin5, -w.m6y / w.sin5, w.m6x, w.sin5, batch);
+    w.i_phi6 = pushNearPhi6(w, batch);
   else
     w.i_phi6 = batch.push(-w.n6x, -w.o6x);  // eq. 47
 }
@@ -354,7 +398,7 @@ void wristAlgebra1(const Options<S>& opt, Wrist<S>& w, Atan2Batch<S>& batch) noe
   const S sn5 = std::sin(w.phi5);
   w.i_phi4 = batch.push(-w.m6y / sn5, w.m6z / sn5);
   if (opt.robust_wrist && nearWrist(w))
-    w.i_phi6 = pushPhi6For(w, w.m6z / w.sin5, -w.m6y / w.sin5, w.m6x, w.sin5, batch);
+    w.i_phi6 = pushNearPhi6(w, batch);
   else
     w.i_phi6 = batch.push(-w.n6x / sn5, -w.o6x / sn5);
 }
@@ -384,30 +428,31 @@ void solveWrists(Wrist<S>* w, int n, S phi4_current, const Options<S>& opt, Atan
 
 // ---- slots ------------------------------------------------------------------------------
 
-// Both wrist slots (noflip, flip) of one shoulder/elbow pair; they share joints 1-3.
+// Both wrist slots (noflip, flip) of one shoulder/elbow pair; they share joints 1-3, which
+// the search has picked (q13, their limit bits in `shared`).
 template <class S>
 void fillPair(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt, const Goal<S>& g,
-              const Shoulder<S>& sh, int s, const Elbow<S>& el, int e, const Wrist<S>& wr, Slot<S>& noflip,
-              Slot<S>& flip) noexcept {
-  const S phi[6] = {sh.phi1[s], el.phi2[e], el.phi3[e], wr.phi4, wr.phi5, wr.phi6};
-  const S phi_flip[3] = {wr.phi4 + kPi<S>, -wr.phi5, wr.phi6 + kPi<S>};
-  unsigned shared = 0, mask = 0, mask_flip = 0;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    if (!pickJoint(arm, i, phi[i], current[k], opt, noflip.q[k])) shared |= 1u << i;
-    flip.q[k] = noflip.q[k];
+              const Shoulder<S>& sh, const Elbow<S>& el, const Wrist<S>& wr, const S (&q13)[3], unsigned shared,
+              Slot<S> (&slot)[2]) noexcept {
+  const S phi[3] = {wr.phi4, wr.phi5, wr.phi6}, phi_flip[3] = {wr.phi4 + kPi<S>, -wr.phi5, wr.phi6 + kPi<S>};
+  const std::uint16_t flags =
+      pairFlags(opt, g.shoulder_distance, el.distance, wr.sin5, sh.singular, el.singular, wr.singular, el.reachable(), el.past_fold);
+  unsigned outside[2] = {shared, shared};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const unsigned o =
+        pickJointPair(arm, static_cast<int>(k + 3), phi[k], phi_flip[k], current[k + 3], opt, slot[0].q[k + 3], slot[1].q[k + 3]);
+    outside[0] |= (o & 1u) << (k + 3);
+    outside[1] |= (o >> 1) << (k + 3);
   }
-  for (int i = 3; i < 6; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    if (!pickJoint(arm, i, phi[i], current[k], opt, noflip.q[k])) mask |= 1u << i;
-    if (!pickJoint(arm, i, phi_flip[i - 3], current[k], opt, flip.q[k])) mask_flip |= 1u << i;
+  for (int f = 0; f < 2; ++f) {
+    Slot<S>& out = slot[f];
+    const unsigned mask = outside[f];
+    for (std::size_t k = 0; k < 3; ++k) out.q[k] = q13[k];
+    out.limit_mask = static_cast<std::uint8_t>(mask);
+    out.flags = flags;
+    out.distance = SingularityDistance<S>{g.shoulder_distance, el.distance, wr.sin5};
+    out.status = slotStatus(opt, el.reachable(), mask);
   }
-  noflip.limit_mask = static_cast<std::uint8_t>(shared | mask);
-  flip.limit_mask = static_cast<std::uint8_t>(shared | mask_flip);
-  noflip.flags = flip.flags = pairFlags(opt, g.shoulder_distance, el.distance, wr.sin5, sh.singular, el.singular, wr.singular, el.reachable(), el.past_fold);
-  noflip.distance = flip.distance = SingularityDistance<S>{g.shoulder_distance, el.distance, wr.sin5};
-  noflip.status = slotStatus(opt, el.reachable(), noflip.limit_mask);
-  flip.status = slotStatus(opt, el.reachable(), flip.limit_mask);
 }
 
 // ref + (dir * (phi - off) - ref) wrapped to (-pi, pi], for 8 lanes; false when a lane is more
@@ -466,7 +511,7 @@ template <class S>
 void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>& opt, const Goal<S>& g,
              const Shoulder<S>& sh, const Elbow<S> (&el)[2], const Wrist<S> (&wr)[4], Solutions<S>& out) noexcept {
   const S pi = kPi<S>, two_pi = S(2) * kPi<S>;
-  unsigned mask[8] = {};
+  std::uint8_t mask[8] = {};  // limit bits of the 8 slots (bytes: zeroed by two stores, not a memset call)
   for (int j = 0; j < 6; ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
     // The 8 model angles of joint j, in slot order (flip: phi4 + pi, -phi5, phi6 + pi).
@@ -494,11 +539,32 @@ void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>&
     if (opt.check_limits && !continuous) {
       const S lo = arm.lower[jj] - Tolerances<S>::limit, hi = arm.upper[jj] + Tolerances<S>::limit;
       const bool narrow = hi - lo < two_pi;
+#ifdef IK6R_SOLVER_COMPACT
+      // Two slots (a wrist and its flip) at a time, pickJoint's choice for those not settled:
+      // a microcontroller then holds one conversion, the one nearest() uses.
+      for (int k = 0; k < 8; k += 2) {
+        S& qa = out.slot[static_cast<std::size_t>(k)].q[jj];
+        S& qb = out.slot[static_cast<std::size_t>(k + 1)].q[jj];
+        const bool settled_a = narrow && qa >= lo && qa <= hi, settled_b = narrow && qb >= lo && qb <= hi;
+        if (settled_a && settled_b) continue;
+        S a, b;
+        const unsigned outside = pickJointPair(arm, j, phi[k], phi[k + 1], cur, opt, a, b);
+        if (!settled_a) {
+          qa = a;
+          mask[k] = static_cast<std::uint8_t>(mask[k] | (outside & 1u) << j);
+        }
+        if (!settled_b) {
+          qb = b;
+          mask[k + 1] = static_cast<std::uint8_t>(mask[k + 1] | (outside >> 1) << j);
+        }
+      }
+#else
       for (int k = 0; k < 8; ++k) {
         S& q = out.slot[static_cast<std::size_t>(k)].q[jj];
         if (narrow && q >= lo && q <= hi) continue;
-        if (!pickJoint(arm, j, phi[k], cur, opt, q)) mask[k] |= 1u << j;
+        if (!pickJoint(arm, j, phi[k], cur, opt, q)) mask[k] = static_cast<std::uint8_t>(mask[k] | 1u << j);
       }
+#endif
     }
   }
   for (int s = 0; s < 2; ++s)
@@ -508,19 +574,12 @@ void fillAll(const BasicArm<S>& arm, const Joints<S>& current, const Options<S>&
       for (int w = 0; w < 2; ++w) {
         const int k = slotIndex(s, e, w);
         Slot<S>& slot = out.slot[static_cast<std::size_t>(k)];
-        slot.limit_mask = static_cast<std::uint8_t>(mask[k]);
+        slot.limit_mask = mask[k];
         slot.flags = flags;
         slot.distance = SingularityDistance<S>{g.shoulder_distance, el[s].distance, wr[2 * s + e].sin5};
         slot.status = slotStatus(opt, el[s].reachable(), slot.limit_mask);
       }
     }
-}
-
-template <class S>
-bool finiteJoints(const Joints<S>& q) noexcept {
-  for (S v : q)
-    if (!std::isfinite(v)) return false;
-  return true;
 }
 
 // The best slot seen so far: exact before approximate before joint-limited, then the least
@@ -568,16 +627,21 @@ S subgroupDistance(const Joints<S>& q, const Joints<S>& current, int first, int 
 // the limits, or when both are alike and it is nearer (eq. 49). The tests combine bitwise: on
 // random poses each choice is a coin toss, and a select costs less than a mispredicted branch.
 template <class S>
-int secondFirst(bool first_in, bool second_in, S first_d, S second_d) noexcept {
+IK6R_COMPACT_CALL int secondFirst(bool first_in, bool second_in, S first_d, S second_d) noexcept {
+#ifdef IK6R_SOLVER_COMPACT
+  return second_in != first_in ? second_in : second_d < first_d;  // fewer instructions without SIMD selects
+#else
   return (second_in & !first_in) | ((second_in == first_in) & (second_d < first_d));
+#endif
 }
 
-// The wrist's order: the better status first, then the nearer over joints 4-6.
+// The wrist's order: the better status first, then the nearer over joints 4-6. (The statuses
+// nearly always tie, so the branch is predictable; the distances are summed only then.)
 template <class S>
 int flipFirst(const Slot<S>& noflip, const Slot<S>& flip, const Joints<S>& current) noexcept {
   const int r_noflip = rank(noflip.status), r_flip = rank(flip.status);
-  return (r_flip < r_noflip) |
-         ((r_flip == r_noflip) & (subgroupDistance(flip.q, current, 3, 5) < subgroupDistance(noflip.q, current, 3, 5)));
+  if (r_flip != r_noflip) return r_flip < r_noflip;
+  return subgroupDistance(flip.q, current, 3, 5) < subgroupDistance(noflip.q, current, 3, 5);
 }
 
 // The lane path exists for float and double where the build has SIMD (never for the extended
@@ -634,28 +698,34 @@ Nearest<S> nearestInSubgroupOrder(const Solutions<S>& all, const Joints<S>& curr
 
 namespace {
 
+// A refused seed or pose: every slot carries the reason.
+template <class S>
+__attribute__((noinline, cold)) void rejectAll(Status why, Solutions<S>& out) noexcept {
+  for (auto& s : out.slot) {
+    s.q = Joints<S>{};
+    s.status = why;
+    s.flags = 0;
+    s.limit_mask = 0;
+    s.distance = SingularityDistance<S>{};
+  }
+  out.status = why;
+  out.workspace_margin = S(0);
+}
+template <class S>
+__attribute__((noinline, cold)) Nearest<S> rejected(Status why) noexcept {
+  Nearest<S> n{};
+  n.status = n.solution.status = why;
+  return n;
+}
+
 // inverse() into `out`: both paths below write every field; the early returns write them here.
 template <class S>
 __attribute__((always_inline)) inline void inverseInto(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
                                            const Options<S>& opt, Solutions<S>& out) noexcept {
-  const auto reject = [&out](Status why) {
-    for (auto& s : out.slot) {
-      s.q = Joints<S>{};
-      s.status = why;
-      s.flags = 0;
-      s.limit_mask = 0;
-      s.distance = SingularityDistance<S>{};
-    }
-    out.status = why;
-    out.workspace_margin = S(0);
-  };
-  if (!finiteJoints(current)) {
-    reject(Status::invalid_seed);
-    return;
-  }
-  Goal<S> g;
-  if (!prepareGoal(arm, pose, g)) {
-    reject(Status::invalid_pose);
+  Status why;
+  const Goal<S> g = goalFor(arm, pose, current, why);
+  if (why != Status::ok) {
+    rejectAll(why, out);
     return;
   }
   if constexpr (kLanes<S>)
@@ -674,12 +744,10 @@ __attribute__((always_inline)) inline void inverseInto(const BasicArm<S>& arm, c
   // Subgroup 3 for the four shoulder/elbow pairs, again as one batch.
   const S phi4_current = arm.toModel(3, current[3]);
   Wrist<S> wr[4];
-  for (int s = 0; s < 2; ++s)
-    for (int e = 0; e < 2; ++e)
-      wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], el[s].phi2[e], el[s].phi3[e], el[s].c23[e], el[s].s23[e], opt,
-                  wr[2 * s + e]);
-  for (int s = 0; s < 2; ++s)
-    for (int e = 0; e < 2; ++e) settleCombined(arm, g, sh, s, el[s], e, opt, wr[2 * s + e]);
+  IK6R_COMPACT_LOOP
+  for (int p = 0; p < 4; ++p) wristMatrix(g, sh, p >> 1, el[p >> 1], p & 1, opt, wr[p]);
+  IK6R_COMPACT_LOOP
+  for (int p = 0; p < 4; ++p) settleCombined(arm, g, sh, p >> 1, el[p >> 1], p & 1, opt, wr[p]);
   solveWrists(wr, 4, phi4_current, opt, b1);  // b1's results are all taken
   fillAll(arm, current, opt, g, sh, el, wr, out);
   out.status = Status::unreachable;
@@ -731,14 +799,9 @@ namespace {
 template <class S>
 __attribute__((always_inline)) inline Nearest<S> nearestPortable(const BasicArm<S>& arm, const Pose<S>& pose, const Joints<S>& current,
                                                      const Options<S>& opt) noexcept {
-  const auto rejected = [](Status why) {
-    Nearest<S> n{};
-    n.status = n.solution.status = why;
-    return n;
-  };
-  if (!finiteJoints(current)) return rejected(Status::invalid_seed);
-  Goal<S> g;
-  if (!prepareGoal(arm, pose, g)) return rejected(Status::invalid_pose);
+  Status why;
+  const Goal<S> g = goalFor(arm, pose, current, why);
+  if (why != Status::ok) return rejected<S>(why);
   if constexpr (kLanes<S>) {
     Solutions<S> all{Unfilled{}};
     if (opt.simd && inverseLanes(arm, g, current, opt, all)) return nearestInSubgroupOrder(all, current, opt);
@@ -751,20 +814,16 @@ __attribute__((always_inline)) inline Nearest<S> nearestPortable(const BasicArm<
   batch.run();
   shoulderAngles(sh, i_phi1, batch);
 
-  int shoulder_order[2] = {0, 1};
-  {
-    S qf, qb;
-    const bool f_in = pickJoint(arm, 0, sh.phi1[0], current[0], opt, qf);
-    const bool b_in = pickJoint(arm, 0, sh.phi1[1], current[0], opt, qb);
-    if (secondFirst(f_in, b_in, std::fabs(qf - current[0]), std::fabs(qb - current[0]))) {
-      shoulder_order[0] = 1;
-      shoulder_order[1] = 0;
-    }
-  }
+  // Joint 1 of both shoulders: the shoulder order, and the slots' joint 1 and its limit bit.
+  S q1[2];
+  const unsigned outside1 = pickJointPair(arm, 0, sh.phi1[0], sh.phi1[1], current[0], opt, q1[0], q1[1]);
+  const unsigned out1[2] = {outside1 & 1u, outside1 >> 1};
+  const int back_first = secondFirst(out1[0] == 0, out1[1] == 0, std::fabs(q1[0] - current[0]), std::fabs(q1[1] - current[0]));
   const S phi4_current = arm.toModel(3, current[3]);
   BestSoFar<S> pick{current};
 
-  for (int s : shoulder_order) {
+  for (int i = 0; i < 2; ++i) {
+    const int s = i == 0 ? back_first : 1 - back_first;
     Elbow<S> e_s;
     batch.clear();
     elbowAlgebra(arm, g, sh, s, opt, e_s, batch);
@@ -773,38 +832,40 @@ __attribute__((always_inline)) inline Nearest<S> nearestPortable(const BasicArm<
     if (e_s.singular)  // before the elbow order, which then sees the settled angles
       for (int e = 0; e < 2; ++e) {
         Wrist<S> w;
-        wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], e_s.phi2[e], e_s.phi3[e], e_s.c23[e], e_s.s23[e], opt, w);
+        wristMatrix(g, sh, s, e_s, e, opt, w);
         settleCombined(arm, g, sh, s, e_s, e, opt, w);
       }
-    // Elbow order by eq. 49 over joints 2-3 (within limits first); an unreachable shoulder
-    // offers only its approximation.
-    int elbow_order[2] = {0, 1};
+    // Joints 1-3 of both elbows (an unreachable shoulder offers its approximation only): the
+    // elbow order by eq. 49 over joints 2-3, within limits first, and the slots' joints 1-3.
     const int elbow_count = e_s.reachable() ? 2 : 1;
-    if (e_s.reachable()) {
-      S d[2];
-      bool in[2];
-      for (int e = 0; e < 2; ++e) {
-        S q2, q3;
-        const bool in2 = pickJoint(arm, 1, e_s.phi2[e], current[1], opt, q2);
-        const bool in3 = pickJoint(arm, 2, e_s.phi3[e], current[2], opt, q3);
-        d[e] = std::fabs(q2 - current[1]) + std::fabs(q3 - current[2]);
-        in[e] = in2 && in3;
-      }
-      if (secondFirst(in[0], in[1], d[0], d[1])) {
-        elbow_order[0] = 1;
-        elbow_order[1] = 0;
-      }
+    S q13[2][3];
+    const unsigned outside2 = pickJointPair(arm, 1, e_s.phi2[0], e_s.phi2[1], current[1], opt, q13[0][1], q13[1][1]);
+    const unsigned outside3 = pickJointPair(arm, 2, e_s.phi3[0], e_s.phi3[1], current[2], opt, q13[0][2], q13[1][2]);
+    unsigned out13[2];
+    for (int e = 0; e < 2; ++e) {
+      q13[e][0] = q1[s];
+      out13[e] = out1[s] | ((outside2 >> e) & 1u) << 1 | ((outside3 >> e) & 1u) << 2;
     }
+    const int down_first =
+        e_s.reachable() && secondFirst((out13[0] & 6u) == 0, (out13[1] & 6u) == 0,
+                                       std::fabs(q13[0][1] - current[1]) + std::fabs(q13[0][2] - current[2]),
+                                       std::fabs(q13[1][1] - current[1]) + std::fabs(q13[1][2] - current[2]));
     for (int k = 0; k < elbow_count; ++k) {
-      const int e = elbow_order[k];
+      const int e = k == 0 ? down_first : 1 - down_first;
       Wrist<S> w;
-      wristMatrix(g, sh.phi1[s], sh.c1[s], sh.s1[s], e_s.phi2[e], e_s.phi3[e], e_s.c23[e], e_s.s23[e], opt, w);
+      w.phi4 = phi4_current;  // solveWrists sets it on every path; GCC's flow analysis cannot see that
+      wristMatrix(g, sh, s, e_s, e, opt, w);
       solveWrists(&w, 1, phi4_current, opt, batch);  // the elbow's results are taken
       Slot<S> slot[2] = {Slot<S>(Unfilled{}), Slot<S>(Unfilled{})};  // fillPair writes every field
-      fillPair(arm, current, opt, g, sh, s, e_s, e, w, slot[0], slot[1]);
+      fillPair(arm, current, opt, g, sh, e_s, w, q13[e], out13[e], slot);
       const int w0 = flipFirst(slot[0], slot[1], current);
-      if (pick.consider(slot[w0], slotIndex(s, e, w0))) return pick.result(Status::ok);
-      if (pick.consider(slot[1 - w0], slotIndex(s, e, 1 - w0))) return pick.result(Status::ok);
+      for (int f = 0; f < 2; ++f) {
+        const Slot<S>& candidate = slot[f == 0 ? w0 : 1 - w0];
+        const int index = slotIndex(s, e, f == 0 ? w0 : 1 - w0);
+        // The first exact slot ends the search, whatever its distance (BestSoFar would take it).
+        if (candidate.status == Status::ok) return Nearest<S>{candidate, index, Status::ok};
+        pick.consider(candidate, index);
+      }
     }
   }
   return pick.result(opt.approximate ? Status::approximate : Status::unreachable);
@@ -837,17 +898,10 @@ template Nearest<float> nearest(const BasicArm<float>&, const Pose<float>&, cons
 template Nearest<double> nearest(const BasicArm<double>&, const Pose<double>&, const Joints<double>&, const Options<double>&) noexcept;
 template <class S>
 Nearest<S> nearest(const Solutions<S>& solutions, const Joints<S>& current, const Options<S>& opt) noexcept {
-  if (!finiteJoints(current)) {
-    Nearest<S> n{};
-    n.status = n.solution.status = Status::invalid_seed;
-    return n;
-  }
+  if (!finiteJoints(current)) return rejected<S>(Status::invalid_seed);
   // A pose inverse() refused: every slot carries the reason, as nearest() would return it.
-  if (solutions.status == Status::invalid_pose || solutions.status == Status::invalid_seed) {
-    Nearest<S> n{};
-    n.status = n.solution.status = solutions.status;
-    return n;
-  }
+  if (solutions.status == Status::invalid_pose || solutions.status == Status::invalid_seed)
+    return rejected<S>(solutions.status);
   return nearestInSubgroupOrder(solutions, current, opt);
 }
 

@@ -103,7 +103,6 @@ bool poseAccepted(const Pose<double>& pose) noexcept {
 // prepareGoal for a pose that poseAccepted takes.
 void prepareGoalSpFpu(const BasicArm<double>& arm, const Pose<double>& pose, Goal<double>& g) noexcept {
   const Pose<double> t06 = plainTool(arm.tool) ? pose : pose * inverse(arm.tool);
-  g.R = t06.R;
   g.m = t06.R.col(0);
   g.n = t06.R.col(1);
   g.o = t06.R.col(2);
@@ -342,8 +341,9 @@ void wristMatrixD(const Goal<double>& g, const ShoulderD& sh, const ShoulderRows
       r03[i][1] = a[i][1];
       r03[i][2] = a[i][0] * neg(s3) + a[i][2] * c3;
     }
+    const Mat3<double> r06 = g.R();
     auto r36 = [&](int i, int j) {
-      return r03[0][i] * g.R.m[0][j] + r03[1][i] * g.R.m[1][j] + r03[2][i] * g.R.m[2][j];
+      return r03[0][i] * r06.m[0][j] + r03[1][i] * r06.m[1][j] + r03[2][i] * r06.m[2][j];
     };
     w.m6x = r36(0, 0);
     w.m6y = r36(1, 0);

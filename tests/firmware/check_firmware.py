@@ -23,6 +23,7 @@ SOLUTION = re.compile(r"^SOLUTION (.*)$", re.M)
 TABLE4 = re.compile(r"^TABLE4 (.*)$", re.M)
 KERNEL = re.compile(r"^KERNEL (\S+ \S+)", re.M)
 DOUBLE_PATHS = ("double", "dbl-sp")  # the scalars the host twin must match to 1e-15
+SOLVER_TEXT_TARGET = 9316  # bytes of float solver text (FK, inverse, nearest), firmware/README.md
 
 
 def fields(text):
@@ -223,7 +224,10 @@ def check_cost(args, check):
                   f"  bss {sizes.get((owner, 'bss'), 0):6}")
         solver_text = sizes.get(("solver", "text"), 0)
         if "float" in image:
-            # The 12 KiB target is the float build, the one the M7's single-precision FPU runs.
+            # The ceiling is the float build's, the one the M7's single-precision FPU runs; the
+            # target (firmware/README.md) is the 9,316 bytes it had before dbl-sp and the polynomial.
+            print(f"  float solver text {solver_text} bytes -> target {SOLVER_TEXT_TARGET}:"
+                  f" {'MET' if solver_text <= SOLVER_TEXT_TARGET else 'MISSED'}")
             check.expect(0 < solver_text <= args.max_solver_text,
                          f"{image}: solver text {solver_text} bytes <= {args.max_solver_text}")
         else:

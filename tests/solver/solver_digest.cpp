@@ -66,7 +66,7 @@ void run(const char* scalar) {
     seeds.push_back(seed);
   }
   for (bool limits : {false, true}) {
-    Digest simd, portable, batch, near, near_batch;
+    Digest simd, portable, batch, near, near_portable, near_batch;
     Options<S> o;
     o.check_limits = limits;
     Options<S> p = o;
@@ -89,6 +89,7 @@ void run(const char* scalar) {
         simd.all(inverse(arms[static_cast<std::size_t>(a)], ap[i], as[i], o));
         portable.all(inverse(arms[static_cast<std::size_t>(a)], ap[i], as[i], p));
         near.slot(nearest(arms[static_cast<std::size_t>(a)], ap[i], as[i], o).solution);
+        near_portable.slot(nearest(arms[static_cast<std::size_t>(a)], ap[i], as[i], p).solution);  // the pruned search
       }
     }
     const char* l = limits ? "limits" : "no-limits";
@@ -96,6 +97,7 @@ void run(const char* scalar) {
     std::printf("%s %s inverse-portable %016llx\n", scalar, l, static_cast<unsigned long long>(portable.h));
     std::printf("%s %s inverse-batch %016llx\n", scalar, l, static_cast<unsigned long long>(batch.h));
     std::printf("%s %s nearest %016llx\n", scalar, l, static_cast<unsigned long long>(near.h));
+    std::printf("%s %s nearest-portable %016llx\n", scalar, l, static_cast<unsigned long long>(near_portable.h));
     std::printf("%s %s nearest-batch %016llx\n", scalar, l, static_cast<unsigned long long>(near_batch.h));
   }
 }

@@ -41,11 +41,13 @@ enum SlotFlag : std::uint16_t {
   kOutsideFoldLimit = 1u << 7,  // inside the triangle bound but past the fold limit of eq. 62
 };
 
+// Zero when value-initialised (SingularityDistance<S>{}, and in every Slot built but the
+// Unfilled one, whose distances inverse() and nearest() write without zeroing them first).
 template <class S>
 struct SingularityDistance {
-  S shoulder{};  // m: wrist point to axis 1
-  S elbow{};     // m: how far |p25| is from the stretched or folded bound (< 0 outside)
-  S wrist{};     // |sin phi5|
+  S shoulder;  // m: wrist point to axis 1
+  S elbow;     // m: how far |p25| is from the stretched or folded bound (< 0 outside)
+  S wrist;     // |sin phi5|
 };
 
 template <class S>

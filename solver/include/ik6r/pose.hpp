@@ -53,10 +53,9 @@ inline bool isRotation(const Mat3<S>& R, S tol) noexcept {
   // R^T R is symmetric: its 6 distinct entries against the identity. A NaN or an infinity
   // anywhere makes some entry NaN or infinite, and the comparison false.
   const Vec3<S> c0 = R.col(0), c1 = R.col(1), c2 = R.col(2);
-  const S e[6] = {dot(c0, c0) - S(1), dot(c1, c1) - S(1), dot(c2, c2) - S(1), dot(c0, c1), dot(c0, c2), dot(c1, c2)};
-  bool ok = true;
-  for (S v : e) ok = ok && std::fabs(v) <= tol;
-  return ok && dot(c0, cross(c1, c2)) > S(0);
+  return std::fabs(dot(c0, c0) - S(1)) <= tol && std::fabs(dot(c1, c1) - S(1)) <= tol && std::fabs(dot(c2, c2) - S(1)) <= tol &&
+         std::fabs(dot(c0, c1)) <= tol && std::fabs(dot(c0, c2)) <= tol && std::fabs(dot(c1, c2)) <= tol &&
+         dot(c0, cross(c1, c2)) > S(0);
 }
 
 // Rotation forms at the interfaces, one owner: a unit quaternion (x, y, z, w) and roll-pitch-yaw
