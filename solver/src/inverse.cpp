@@ -384,10 +384,15 @@ void wristAlgebra(S phi4_current, const Options<S>& opt, Wrist<S>& w, Atan2Batch
     w.i_phi6 = batch.push(-w.n6x, -w.o6x);  // eq. 47
 }
 
-// Variant 1, second pass: eq. 43-44 with sin phi5 from the angle of eq. 42.
+// Variant 1, second pass: eq. 43-44 with sin phi5 from the angle of eq. 42. A held wrist has
+// all its angles now: its phi6 is in this first batch, whose places the second pass reuses.
 template <class S>
 void takePhi5(Wrist<S>& w, const Atan2Batch<S>& first) noexcept {
-  if (w.singular) return;
+  if (w.singular) {
+    w.phi6 = first[w.i_phi6];
+    w.i_phi6 = -1;
+    return;
+  }
   w.phi5 = first[w.i_phi5];
   w.i_phi5 = -1;
 }
@@ -407,7 +412,7 @@ template <class S>
 void wristAngles(Wrist<S>& w, const Atan2Batch<S>& batch) noexcept {
   if (w.i_phi4 >= 0) w.phi4 = batch[w.i_phi4];
   if (w.i_phi5 >= 0) w.phi5 = batch[w.i_phi5];
-  w.phi6 = batch[w.i_phi6];
+  if (w.i_phi6 >= 0) w.phi6 = batch[w.i_phi6];
 }
 
 // Angles of n wrists whose matrices are set, in one batch (two for variant 1, which needs

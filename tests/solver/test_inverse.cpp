@@ -160,6 +160,29 @@ TEST(Singular, WristExactAndNearby) {
   }
 }
 
+// Every variant holds the wrist the same way: variant 1 solves its wrists in two batches, and
+// a held wrist's phi6, pushed into the first, must be taken before the second reuses its place.
+// On both double paths (sp_fpu: the one for a single-precision FPU).
+TEST(Singular, HeldWristInEveryVariantReproducesThePose) {
+  const Arm arm = paperArm<double>();
+  for (const bool sp_fpu : {false, true})
+    for (const Variant v : kVariants)
+      for (const double q5 : {0.0, kPi<double>})
+        for (const double q4 : {0.7, -2.1}) {
+          const Joints<double> q{0.3, 1.4, 1.2, q4, q5, -0.5};
+          Options<double> o = noLimits();
+          o.variant = v;
+          o.sp_fpu = sp_fpu;
+          const Pose<double> pose = forward(arm, q);
+          SCOPED_TRACE(std::string(to_string(v)) + (sp_fpu ? " sp_fpu" : "") + " q4 " + std::to_string(q4) +
+                       " q5 " + std::to_string(q5));
+          EXPECT_EQ(expectValidSlotsExact(arm, pose, inverse(arm, pose, q, o)), 8);
+          const Nearest<double> best = nearest(arm, pose, q, o);
+          ASSERT_EQ(best.status, Status::ok);
+          EXPECT_LE(residual(arm, best.solution.q, pose).rotation, kResidual);
+        }
+}
+
 TEST(Singular, WristAtPhi5EqualsPiUsesTheDifference) {
   const Arm arm = paperArm<double>();
   const Joints<double> q{0.3, 1.4, 1.2, 0.7, kPi<double>, -0.5};
