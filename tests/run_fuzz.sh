@@ -21,4 +21,6 @@ fi
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 cp "$src"/corpus/* "$corpus"/
-"$fuzzer" -max_total_time="$seconds" -max_len=4096 -rss_limit_mb=2048 -print_final_stats=1 "$corpus"
+# A finding exits 1: libFuzzer's own default, 77, is what ctest reads as "skipped".
+"$fuzzer" -max_total_time="$seconds" -max_len=4096 -rss_limit_mb=2048 -print_final_stats=1 \
+  -error_exitcode=1 -timeout_exitcode=1 "$corpus"

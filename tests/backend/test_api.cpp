@@ -179,6 +179,15 @@ TEST(AllowOnly, NamesTheUnknownKeyAtAnyDepth) {
     EXPECT_EQ(e.field(), "a");
     EXPECT_STREQ(e.what(), "unknown field (this object takes none)");
   }
+  // An empty name is still named (as JSON spells it), at the top and below it.
+  for (const auto& [field, named] : {std::pair<std::string, std::string>{"", "\"\""}, {"pose", "pose.\"\""}}) {
+    try {
+      allowOnly(Json::parse(R"({"":true})"), field, {"position"});
+      ADD_FAILURE();
+    } catch (const ApiError& e) {
+      EXPECT_EQ(e.field(), named);
+    }
+  }
 }
 
 TEST(ParseIkOptions, KnowsTheVariants) {

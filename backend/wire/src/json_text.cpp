@@ -39,7 +39,9 @@ void allowOnly(const Json& obj, const std::string& field, std::initializer_list<
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
     std::string list;
     for (const std::string_view k : known) list.append(list.empty() ? "" : ", ").append(k);
-    throw ApiError(field.empty() ? key : field + "." + key,
+    // An empty name is named as JSON spells it, so that the error still says which field.
+    const std::string name = key.empty() ? std::string("\"\"") : key;
+    throw ApiError(field.empty() ? name : field + "." + name,
                    list.empty() ? "unknown field (this object takes none)" : "unknown field; known here: " + list);
   }
 }
