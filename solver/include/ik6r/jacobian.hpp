@@ -27,8 +27,10 @@ Jacobian<S> jacobian(const BasicArm<S>& arm, const Joints<S>& q) noexcept {
   const JointFrames<S> f = forwardFrames(arm, q);
   const Vec3<S> tip = f.frame[6].p;
   Vec3<S> axes[6];
-  for (int i = 0; i < 6; ++i)
-    axes[i] = S(kJointAxes[static_cast<std::size_t>(i)].sign) * f.frame[i].R.col(kJointAxes[static_cast<std::size_t>(i)].column);
+  for (int i = 0; i < 6; ++i) {
+    const FrameAxis& a = kJointAxes[static_cast<std::size_t>(i)];
+    axes[i] = S(a.sign) * f.frame[i].R.col(a.column);
+  }
   const Vec3<S> origins[6] = {f.frame[1].p, f.frame[2].p, f.frame[3].p, f.frame[5].p, f.frame[5].p, f.frame[5].p};
   Jacobian<S> j;
   for (int i = 0; i < 6; ++i) {

@@ -84,7 +84,8 @@ inline constexpr LinkStateWords kLinkStateWords[] = {
 
 inline const LinkStateWords& wordsOf(LinkState s) noexcept {
   const auto i = static_cast<std::size_t>(s);
-  return i < std::size(kLinkStateWords) ? kLinkStateWords[i] : kLinkStateWords[2];  // unknown: lost
+  const auto lost = static_cast<std::size_t>(LinkState::lost);  // what a value outside the enum reads as
+  return kLinkStateWords[i < std::size(kLinkStateWords) ? i : lost];
 }
 inline const char* to_string(LinkState s) noexcept { return wordsOf(s).name; }
 inline const char* reasonCode(LinkState s) noexcept { return wordsOf(s).reason; }
