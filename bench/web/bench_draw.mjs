@@ -11,28 +11,11 @@ import fs from 'node:fs';
 import os from 'node:os';
 import { run, startServer, launchBrowser, armAndGoLive, grabGizmo } from '../../tests/e2e/lib/harness.mjs';
 import { openAt } from '../../tests/e2e/lib/viewports.mjs';
+import { processCpuMs } from './proc_cpu.mjs';
 
 const [W, H] = (process.env.IK6R_BENCH_VP || '1280x800').split('x').map(Number);
 const MS = Number(process.env.IK6R_BENCH_MS || 2000);
 
-// CPU time (ms) so far of this machine's chromium processes, by --type (gpu-process, renderer,
-// browser): per frame it says where a frame's work goes, and unlike frames per second it
-// hardly depends on what else the machine runs. Empty where /proc cannot be read.
-function chromiumCpuMs() {
-  const byType = {};
-  let dirs = [];
-  try { dirs = fs.readdirSync('/proc').filter((d) => /^\d+$/.test(d)); } catch { return byType; }
-  for (const d of dirs) {
-    try {
-      const stat = fs.readFileSync(`/proc/${d}/stat`, 'utf8');
-      if (!/chrom/.test(stat.slice(stat.indexOf('(') + 1, stat.lastIndexOf(')')))) continue;
-      const type = (fs.readFileSync(`/proc/${d}/cmdline`, 'utf8').match(/--type=([a-z-]+)/) || [null, 'browser'])[1];
-      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-      byType[type] = (byType[type] || 0) + (Number(f[11]) + Number(f[12])) * 10;  // USER_HZ 100
-    } catch { /* the process ended */ }
-  }
-  return byType;
-}
 
 run('bench draw cost', async () => {
   const urls = process.env.IK6R_BENCH_URLS ? process.env.IK6R_BENCH_URLS.split(',') : [(await startServer()).url];
@@ -50,7 +33,7 @@ run('bench draw cost', async () => {
     const res = [];
     for (const scale of [1, 0.5]) {
       for (const name of parts) {
-        const c0 = chromiumCpuMs();
+        const c0 = processCpuMs();
         const r = await page.evaluate(async ({ ms, name, scale }) => {
           const v = window.ik6r.view;
           const figures = [v.solid.group, v.measured.group, ...v.ghosts.map((g) => g.group)];
@@ -87,7 +70,7 @@ run('bench draw cost', async () => {
           v.dragging = dragging;
           return out;
         }, { ms: MS, name, scale });
-        const c1 = chromiumCpuMs();
+        const c1 = processCpuMs();
         const per = (t) => (c1[t] !== undefined ? ((c1[t] - (c0[t] || 0)) / r.n).toFixed(1) : '—');
         res.push({ name, scale, ...r, gpu: per('gpu-process'), renderer: per('renderer') });
       }

@@ -2,18 +2,23 @@
 // load. Prints a table: frames drawn per second while dragging the gizmo live (and the
 // animation-frame rate the browser gave), input -> ghost on screen (p50/p95), the target
 // stream's send intervals (p50/p95/max, and the longest gap against the server's 150 ms stale
-// hold), renders while the gizmo is held still, and the floor of this machine: an empty
+// hold), renders while the gizmo is held still, the CPU each process spent per frame drawn
+// during the drag (chromium's renderer, GPU and browser processes, this bench's own node process
+// that drives the pointer, the server and mock board), and the floor of this machine: an empty
 // three.js scene and one that changes every frame, drawn in the same browser at the view's size.
-//   node bench/web/bench_live.mjs   (IK6R_BENCH_DRAG_MS=4000, IK6R_BENCH_VP=1280x800, IK6R_BENCH_MOVE_HZ=0 or 60,
+//   node bench/web/bench_live.mjs   (IK6R_BENCH_DRAG_MS=4000, IK6R_BENCH_VP=1280x800,
+//   IK6R_BENCH_MOVE_HZ=60 (0: each move waits until the page took the one before),
+//   IK6R_BENCH_DRIVER=cdp or playwright (how the moves are sent, below),
 //   IK6R_BENCH_PROFILE=1 prints the main thread's self time by function; IK6R_E2E_URL=... runs
 //   against a server already up, e.g. one serving an older web/ to compare)
 import os from 'node:os';
 import { run, startServer, launchBrowser, armAndGoLive, grabGizmo, STEP_MS } from '../../tests/e2e/lib/harness.mjs';
 import { openAt } from '../../tests/e2e/lib/viewports.mjs';
 import { percentile } from '../../web/js/history.js';
+import { processCpuMs, cpuPerFrame } from './proc_cpu.mjs';
 
 const DRAG_MS = Number(process.env.IK6R_BENCH_DRAG_MS || 4000);
-const MOVE_HZ = Number(process.env.IK6R_BENCH_MOVE_HZ ?? 0);
+const MOVE_HZ = Number(process.env.IK6R_BENCH_MOVE_HZ ?? 60);
 const [W, H] = (process.env.IK6R_BENCH_VP || '1280x800').split('x').map(Number);
 const f1 = (v) => (Number.isFinite(v) ? v.toFixed(1) : '—');
 
@@ -51,9 +56,20 @@ run('bench live control', async () => {
     window.__resizes = 0;
     r.setSize = (...a) => { window.__resizes += 1; return set(...a); };
   });
+  // The input driver. By default each move is one CDP Input.dispatchMouseEvent on a session of
+  // its own (the left button held, as the drag's mouse.down left it). IK6R_BENCH_DRIVER=
+  // playwright sends page.mouse.move instead, whose bookkeeping cost this node process about
+  // 2.7 ms of CPU a move and chromium's renderer and browser processes more, on the same two
+  // cores as the page: about a fifth of the machine at 60 moves/s, a cost of the bench and not
+  // of a user's mouse (bench/README.md, the page under live control).
+  const driver = process.env.IK6R_BENCH_DRIVER === 'playwright' ? null : await context.newCDPSession(page);
+  const move = driver
+    ? (x, y) => driver.send('Input.dispatchMouseEvent', { type: 'mouseMoved', x, y, button: 'left', buttons: 1 })
+    : (x, y) => page.mouse.move(x, y);
   const cdp = process.env.IK6R_BENCH_PROFILE ? await context.newCDPSession(page) : null;
   if (cdp) { await cdp.send('Profiler.enable'); await cdp.send('Profiler.start'); }
   const t0 = await page.evaluate(() => performance.now());
+  const cpu0 = processCpuMs();
   const wall0 = Date.now();
   let k = 0;
   const path = () => { const a = (k++ / 40) * 2 * Math.PI; return [at.x + 40 * Math.cos(a) - 40, at.y + 40 * Math.sin(a)]; };
@@ -66,15 +82,16 @@ run('bench live control', async () => {
     await new Promise((resolve) => {
       const timer = setInterval(() => {
         if (Date.now() - wall0 >= DRAG_MS) { clearInterval(timer); resolve(); return; }
-        pending.push(page.mouse.move(...path()));
+        pending.push(move(...path()));
       }, 1000 / MOVE_HZ);
     });
     await Promise.all(pending);
   } else {
     // 0: each CDP move waits until the page handled the one before (the fastest the page takes them).
-    while (Date.now() - wall0 < DRAG_MS) await page.mouse.move(...path());
+    while (Date.now() - wall0 < DRAG_MS) await move(...path());
   }
   const moves = k;
+  const cpu1 = processCpuMs();
   const d = await page.evaluate((start) => {
     const now = performance.now();
     const s = window.ik6r.stats;
@@ -167,11 +184,13 @@ run('bench live control', async () => {
   }, { ...view, ms: 3000 });
   await floorPage.close();
 
+  const cpu = cpuPerFrame(cpu0, cpu1, d.renders);
   const rows = [
-    ['machine', `${os.cpus().length} cpus, load ${os.loadavg()[0].toFixed(2)}, view ${view.w}x${view.h}, pointer moves ${MOVE_HZ > 0 ? `${MOVE_HZ} Hz` : 'flood'}`],
+    ['machine', `${os.cpus().length} cpus, load ${os.loadavg()[0].toFixed(2)}, view ${view.w}x${view.h}, pointer moves ${MOVE_HZ > 0 ? `${MOVE_HZ} Hz` : 'flood'} by ${driver ? 'CDP' : 'playwright'}`],
     ['pointer moves sent /s', f1(moves / d.secs)],
     ['live drag: frames drawn /s', f1(d.renders / d.secs)],
     ['live drag: animation frames /s (browser)', f1(d.raf / d.secs)],
+    [`live drag: CPU ms per frame drawn: ${cpu.labels}`, `${cpu.values}; total ${f1(cpu.total)}`],
     ['input -> ghost on screen p50 / p95 ms', `${f1(percentile(d.lat, 50))} / ${f1(percentile(d.lat, 95))} (n ${d.lat.length})`],
     ['live sends /s', f1(d.sends / d.secs)],
     ['view canvas resized during the drag; resolution at its end', `${d.resizes}; ${d.scale}`],

@@ -1161,6 +1161,11 @@ function streamTick() {
 }
 
 let lastPlot = 0;
+// The plot is drawn only while some of it is on screen (the panel scrolls; a phone folds it).
+let plotOnScreen = true;
+if (typeof IntersectionObserver === 'function') {
+  new IntersectionObserver((entries) => { plotOnScreen = entries[entries.length - 1].isIntersecting; }).observe($('plot'));
+}
 function tick() {
   const now = performance.now();
   if (now - lastPlot > 100) {
@@ -1170,7 +1175,7 @@ function tick() {
     refreshJogState();
     renderStatus();
     setText($('rtt'), page.rttMs === null ? '—' : formatMs(page.rttMs / 1000));
-    if (page.arm) drawJointPlot($('plot'), history, now / 1000, PLOT_WINDOW_S, page.units.angle);
+    if (page.arm && plotOnScreen) drawJointPlot($('plot'), history, now / 1000, PLOT_WINDOW_S, page.units.angle);
   }
 }
 
