@@ -1125,6 +1125,7 @@ function frame() {
     if (page.panelsDirty) { page.panelsDirty = false; renderSolutionTable(); renderWarnings(); refreshJointValues(); }
   }
   if (!page.panelsDirty) page.drawnSeq = page.shownSeq;
+  if (view) view.settle(now);
   // Only what changed is drawn: a gizmo held still, a still arm, no new reply: no frame.
   if (!view || !view.dirty) { stats.skippedFrames += 1; return; }
   view.render();

@@ -14,6 +14,10 @@ performance.mark('ik6r:three-evaluated');
 const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 8, 1, false);
 const UNIT_SPHERE = new THREE.SphereGeometry(1, 10, 6);
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
+// A frame drawn more than MOTION_PAUSE_MS after the one before starts a new motion; REST_MS
+// without a frame is a view at rest (drawn again at full resolution).
+const MOTION_PAUSE_MS = 200;
+const REST_MS = 250;
 
 // Links as cylinders between consecutive points, joints as spheres; all share unit geometry,
 // placed by one instance matrix each, so a figure is one draw call for its links and one for
@@ -247,10 +251,12 @@ export class ArmView {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(pixelRatio);
     this.basePixelRatio = pixelRatio;
-    // Adaptive resolution during a drag (render()): 1, 0.75 or 0.5 of basePixelRatio.
+    // Adaptive resolution while the view keeps changing (noteDragFrame): 1, 0.75 or 0.5 of
+    // basePixelRatio.
     this.dragScale = 1;
     this.dragFrames = new Float64Array(8);
     this.dragFrameCount = 0;
+    this.restScale = 1;  // the scale the last motion ended at
     this.lastRenderAt = -Infinity;
     this.renderer.setClearColor(0x1b1f24);
     container.appendChild(this.renderer.domElement);
@@ -472,9 +478,8 @@ export class ArmView {
     this.gizmo.addEventListener('dragging-changed', (e) => {
       this.dragging = e.value;
       this.dragFrameCount = 0;
-      // Released: the full resolution again; the next drag starts where this one ended (a
-      // slow machine stays slow), without 8 slow frames to find out again.
-      if (!e.value) { this.nextDragScale = this.dragScale; this.setDragScale(1); } else this.setDragScale(this.nextDragScale || 1);
+      // Released: the full resolution again (settle); grabbed: the scale the last motion ended at.
+      if (!e.value) { this.restScale = this.dragScale; this.setDragScale(1); } else this.setDragScale(this.restScale);
       this.orbit.enabled = !e.value;
     });
     this.gizmo.addEventListener('change', () => { this.dirty = true; });
@@ -791,9 +796,13 @@ export class ArmView {
   }
 
   // Where drawing is slow (a software renderer: SwiftShader on a shared 2-core machine drew this
-  // scene at about 24 fps, bound by the pixels it fills, 45 fps at half the resolution), a drag
-  // that cannot keep 50 fps draws at a lower resolution until it ends: each 8 frames whose
-  // median interval is over 20 ms take the next step down (0.75, 0.5). A GPU never steps down.
+  // scene at about 24 fps, bound by the pixels it fills, 45 fps at half the resolution), a view
+  // that keeps changing (a gizmo, slider or orbit drag, a jog, an arm moved by another client)
+  // and cannot keep 50 fps draws at a lower resolution until it comes to rest: each 8 frames in
+  // a row whose median interval is over 20 ms take the next step down (0.75, 0.5). At rest
+  // (settle) it draws once more at the full resolution; the next motion starts at the scale the
+  // last one ended at (a slow machine stays slow), without 8 slow frames to find out again.
+  // A GPU never steps down.
   setDragScale(k) {
     if (k === this.dragScale) return;
     this.dragScale = k;
@@ -804,11 +813,21 @@ export class ArmView {
   noteDragFrame(now) {
     const dt = now - this.lastRenderAt;
     this.lastRenderAt = now;
-    if (!this.dragging || dt > 200) return;  // a pause in the drag is not a slow frame
+    // A frame after a pause starts a new run: a pause is not a slow frame.
+    if (dt > MOTION_PAUSE_MS) { this.dragFrameCount = 0; return; }
+    if (this.dragFrameCount === 0 && this.restScale < this.dragScale) this.setDragScale(this.restScale);
     this.dragFrames[this.dragFrameCount++ % 8] = dt;
     if (this.dragFrameCount < 8 || this.dragFrameCount % 8 !== 0 || this.dragScale <= 0.5) return;
     const sorted = Array.from(this.dragFrames).sort((a, b) => a - b);
     if ((sorted[3] + sorted[4]) / 2 > 20) this.setDragScale(this.dragScale - 0.25);
+  }
+
+  // Called on every animation frame: once nothing has been drawn for REST_MS (and no gizmo
+  // handle is held), the view is drawn again at its full resolution.
+  settle(now) {
+    if (this.dragScale === 1 || this.dragging || now - this.lastRenderAt < REST_MS) return;
+    this.restScale = this.dragScale;
+    this.setDragScale(1);
   }
 
   render() {
