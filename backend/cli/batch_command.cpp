@@ -10,10 +10,11 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
-#include "commands.hpp"
 #include "ik6r/batch.hpp"
 #include "ik6r/batch_pool.hpp"
 #include "ik6r/wire/pose_convert.hpp"
@@ -43,6 +44,29 @@ void csvRow(std::FILE* out, const Nearest<S>& n) {
   std::fprintf(out, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", to_string(n.status), static_cast<double>(n.solution.q[0]),
                static_cast<double>(n.solution.q[1]), static_cast<double>(n.solution.q[2]), static_cast<double>(n.solution.q[3]),
                static_cast<double>(n.solution.q[4]), static_cast<double>(n.solution.q[5]));
+}
+
+// A CSV output: stdout, or a file of its own that a return before the end closes.
+struct CloseUnlessStdout {
+  void operator()(std::FILE* f) const noexcept {
+    if (f != stdout) std::fclose(f);
+  }
+};
+using CsvOutput = std::unique_ptr<std::FILE, CloseUnlessStdout>;
+
+// `path` ("-" or none: stdout) opened for the CSV rows.
+Result<CsvOutput> openCsvOutput(const std::optional<std::string>& path) {
+  if (!path || *path == "-") return CsvOutput(stdout);
+  CsvOutput out(std::fopen(path->c_str(), "w"));
+  if (!out) return runFailure("cannot open output '" + *path + "'");
+  return Result<CsvOutput>(std::move(out));
+}
+
+// Closes the output at the end of a run, so that a write that failed is reported.
+Result<> closeCsvOutput(CsvOutput out, const std::optional<std::string>& path) {
+  std::FILE* f = out.release();
+  if (f != stdout && std::fclose(f) != 0) return runFailure("cannot write output '" + *path + "'");
+  return Done{};
 }
 
 struct Counts {
@@ -97,22 +121,22 @@ std::string parseCsvRow(std::string& line, std::size_t row, bool& header, Pose<d
   return server::checkRotation(pose.R).message;
 }
 
-int runCsv(const ArmDescription& d, const Options<double>& opt, const BatchArgs& a, BatchPool& pool) {
-  if (a.all) throw BatchInputError("--all: needs an .npy output (N x 8 x 6 joints and N x 8 status)");
-  if (a.seeds) throw BatchInputError("--seeds: only with an .npy input (a CSV row carries its own seed)");
+// The CSV input is read with iostreams, which do not throw (no exceptions() mask is set): a
+// file that cannot be opened is a Failure here, a row that cannot be read a line on stderr.
+Result<int> runCsv(const ArmDescription& d, const Options<double>& opt, const BatchArgs& a, BatchPool& pool) {
+  if (a.all) return usageError("--all: needs an .npy output (N x 8 x 6 joints and N x 8 status)");
+  if (a.seeds) return usageError("--seeds: only with an .npy input (a CSV row carries its own seed)");
   std::ifstream fin;
   std::istream* in = &std::cin;
   if (a.input != "-") {
     fin.open(a.input);
-    if (!fin) throw std::runtime_error("cannot open input '" + a.input + "'");
+    if (!fin) return runFailure("cannot open input '" + a.input + "'");
     in = &fin;
   }
-  std::FILE* out = stdout;
-  if (a.output && *a.output != "-") {
-    out = std::fopen(a.output->c_str(), "w");
-    if (!out) throw std::runtime_error("cannot open output '" + *a.output + "'");
-  }
-  std::fputs("status,q1,q2,q3,q4,q5,q6\n", out);
+  Result<CsvOutput> opened = openCsvOutput(a.output);
+  if (!opened) return opened.failure();
+  CsvOutput out = std::move(*opened);
+  std::fputs("status,q1,q2,q3,q4,q5,q6\n", out.get());
   // A chunk of rows: the good ones go to the solver together, every row comes out in order.
   const std::size_t chunk = a.chunk;
   std::vector<Pose<double>> poses;
@@ -152,18 +176,18 @@ int runCsv(const ArmDescription& d, const Options<double>& opt, const BatchArgs&
       const std::size_t row = c.rows - errors.size() + r + 1;
       if (!errors[r].empty()) {
         std::fprintf(stderr, "%sik6r batch: row %zu: %s\n", progress.lineStart(), row, errors[r].c_str());
-        std::fputs("error,,,,,,\n", out);
+        std::fputs("error,,,,,,\n", out.get());
         ++c.bad;
         continue;
       }
       const Nearest<double>& n = best[k++];
       if (n.status != Status::ok) ++c.unsolved;
-      csvRow(out, n);
+      csvRow(out.get(), n);
     }
     progress.update(c.rows);
   }
   progress.finish();
-  if (out != stdout && std::fclose(out) != 0) throw std::runtime_error("cannot write output '" + *a.output + "'");
+  if (const Result<> closed = closeCsvOutput(std::move(out), a.output); !closed) return closed.failure();
   std::fprintf(stderr, "ik6r batch: %zu rows, %zu bad, %zu without an exact solution\n", c.rows, c.bad, c.unsolved);
   return c.bad ? kExitUsage : 0;
 }
@@ -171,7 +195,7 @@ int runCsv(const ArmDescription& d, const Options<double>& opt, const BatchArgs&
 // ---- .npy in ------------------------------------------------------------------------------
 
 template <class S>
-int runNpy(const ArmDescription& d, const Options<double>& opt_double, const BatchArgs& a, BatchPool& pool, NpyReader& in) {
+Result<int> runNpy(const ArmDescription& d, const Options<double>& opt_double, const BatchArgs& a, BatchPool& pool, NpyReader& in) {
   const NpyHeader& h = in.header();
   const std::size_t n = in.rows();
   const std::size_t cols = h.shape[1] * h.shape[2];  // 12 or 16
@@ -179,25 +203,34 @@ int runNpy(const ArmDescription& d, const Options<double>& opt_double, const Bat
   Options<S> opt;
   opt.variant = opt_double.variant;
   opt.check_limits = opt_double.check_limits;
-  std::unique_ptr<NpyReader> seed_in;
+  std::optional<NpyReader> seed_in;
   if (a.seeds) {
-    seed_in = std::make_unique<NpyReader>(*a.seeds);
+    Result<NpyReader> opened = NpyReader::open(*a.seeds);
+    if (!opened) return opened.failure();
+    seed_in.emplace(std::move(*opened));
     const NpyHeader& sh = seed_in->header();
     if (sh.shape.size() != 2 || sh.shape[1] != 6 || sh.shape[0] != n || sh.descr != h.descr)
-      throw BatchInputError(*a.seeds + ": expected seeds of shape (" + std::to_string(n) + ", 6) and dtype " + h.descr +
-                            ", got " + sh.shapeText() + " " + sh.descr);
+      return usageError(*a.seeds + ": expected seeds of shape (" + std::to_string(n) + ", 6) and dtype " + h.descr +
+                        ", got " + sh.shapeText() + " " + sh.descr);
   }
   const bool npy_out = a.output && endsWith(*a.output, ".npy");
-  if (a.all && !npy_out) throw BatchInputError("--all: needs an .npy output (N x 8 x 6 joints and N x 8 status)");
-  std::unique_ptr<NpyWriter> q_out, status_out;
-  std::FILE* csv = nullptr;
+  if (a.all && !npy_out) return usageError("--all: needs an .npy output (N x 8 x 6 joints and N x 8 status)");
+  std::optional<NpyWriter> q_out, status_out;
+  CsvOutput csv;
   if (npy_out) {
-    q_out = std::make_unique<NpyWriter>(*a.output, h.descr, a.all ? std::vector<std::size_t>{n, 8, 6} : std::vector<std::size_t>{n, 6});
-    status_out = std::make_unique<NpyWriter>(statusPath(a), "|u1", a.all ? std::vector<std::size_t>{n, 8} : std::vector<std::size_t>{n});
+    Result<NpyWriter> q_file =
+        NpyWriter::create(*a.output, h.descr, a.all ? std::vector<std::size_t>{n, 8, 6} : std::vector<std::size_t>{n, 6});
+    if (!q_file) return q_file.failure();
+    q_out.emplace(std::move(*q_file));
+    Result<NpyWriter> status_file =
+        NpyWriter::create(statusPath(a), "|u1", a.all ? std::vector<std::size_t>{n, 8} : std::vector<std::size_t>{n});
+    if (!status_file) return status_file.failure();
+    status_out.emplace(std::move(*status_file));
   } else {
-    csv = a.output && *a.output != "-" ? std::fopen(a.output->c_str(), "w") : stdout;
-    if (!csv) throw std::runtime_error("cannot open output '" + *a.output + "'");
-    std::fputs("status,q1,q2,q3,q4,q5,q6\n", csv);
+    Result<CsvOutput> opened = openCsvOutput(a.output);
+    if (!opened) return opened.failure();
+    csv = std::move(*opened);
+    std::fputs("status,q1,q2,q3,q4,q5,q6\n", csv.get());
   }
   const std::size_t chunk = a.chunk;
   std::vector<S> rows(chunk * cols), seed_rows(seed_in ? chunk * 6 : 0);
@@ -212,9 +245,9 @@ int runNpy(const ArmDescription& d, const Options<double>& opt_double, const Bat
   Progress progress("ik6r batch", n);
   for (std::size_t done = 0; done < n;) {
     const std::size_t m = n - done < chunk ? n - done : chunk;
-    in.read(rows.data(), m);
+    if (const Result<> read = in.read(rows.data(), m); !read) return read.failure();
     if (seed_in) {
-      seed_in->read(seed_rows.data(), m);
+      if (const Result<> read = seed_in->read(seed_rows.data(), m); !read) return read.failure();
       for (std::size_t i = 0; i < m; ++i)
         for (std::size_t j = 0; j < 6; ++j) seeds[i][j] = seed_rows[6 * i + j];
     }
@@ -261,16 +294,16 @@ int runNpy(const ArmDescription& d, const Options<double>& opt_double, const Bat
       if (!exact) ++c.unsolved;
     }
     if (npy_out) {
-      q_out->write(q.data(), m);
+      if (const Result<> written = q_out->write(q.data(), m); !written) return written.failure();
       static_assert(sizeof(Status) == 1, "status is written as uint8");
-      status_out->write(status.data(), m);
+      if (const Result<> written = status_out->write(status.data(), m); !written) return written.failure();
     } else {
       for (std::size_t i = 0; i < m; ++i) {
         if (refused[i]) {
-          std::fputs("error,,,,,,\n", csv);
+          std::fputs("error,,,,,,\n", csv.get());
           continue;
         }
-        csvRow(csv, best[i]);
+        csvRow(csv.get(), best[i]);
       }
     }
     done += m;
@@ -279,10 +312,10 @@ int runNpy(const ArmDescription& d, const Options<double>& opt_double, const Bat
   }
   progress.finish();
   if (npy_out) {
-    q_out->close();
-    status_out->close();
-  } else if (csv != stdout && std::fclose(csv) != 0) {
-    throw std::runtime_error("cannot write output '" + *a.output + "'");
+    if (const Result<> closed = q_out->close(); !closed) return closed.failure();
+    if (const Result<> closed = status_out->close(); !closed) return closed.failure();
+  } else if (const Result<> closed = closeCsvOutput(std::move(csv), a.output); !closed) {
+    return closed.failure();
   }
   std::fprintf(stderr, "ik6r batch: %zu rows, %zu bad, %zu without an exact solution\n", c.rows, c.bad, c.unsolved);
   return c.bad ? kExitUsage : 0;
@@ -290,31 +323,20 @@ int runNpy(const ArmDescription& d, const Options<double>& opt_double, const Bat
 
 }  // namespace
 
-int runBatchWith(const ArmDescription& d, const Options<double>& opt, const BatchArgs& a) {
-  if (a.chunk == 0) throw BatchInputError("--chunk: must be at least 1");
+Result<int> runBatchWith(const ArmDescription& d, const Options<double>& opt, const BatchArgs& a) {
+  if (a.chunk == 0) return usageError("--chunk: must be at least 1");
   BatchPool pool(a.threads);
   if (!endsWith(a.input, ".npy")) return runCsv(d, opt, a, pool);
-  std::unique_ptr<NpyReader> in;
-  try {
-    in = std::make_unique<NpyReader>(a.input);
-  } catch (const std::runtime_error& e) {
-    throw BatchInputError(e.what());
-  }
+  // An input or seed file that cannot be read is bad input (exit code 2, npy.hpp); an output
+  // that cannot be written an I/O failure (exit code 1).
+  Result<NpyReader> in = NpyReader::open(a.input);
+  if (!in) return in.failure();
   const NpyHeader& h = in->header();
   if (h.shape.size() != 3 || (h.shape[1] != 3 && h.shape[1] != 4) || h.shape[2] != 4)
-    throw BatchInputError(a.input + ": expected poses of shape (N, 3, 4) or (N, 4, 4), got " + h.shapeText());
-  try {
-    if (h.descr == "<f8") return runNpy<double>(d, opt, a, pool, *in);
-    if (h.descr == "<f4") return runNpy<float>(d, opt, a, pool, *in);
-  } catch (const BatchInputError&) {
-    throw;
-  } catch (const std::runtime_error& e) {
-    // A short or unreadable input is bad input; output failures stay I/O failures.
-    const std::string what = e.what();
-    if (what.rfind(a.input + ":", 0) == 0 || (a.seeds && what.rfind(*a.seeds + ":", 0) == 0)) throw BatchInputError(what);
-    throw;
-  }
-  throw BatchInputError(a.input + ": dtype " + h.descr + " is not supported (float64 '<f8' or float32 '<f4')");
+    return usageError(a.input + ": expected poses of shape (N, 3, 4) or (N, 4, 4), got " + h.shapeText());
+  if (h.descr == "<f8") return runNpy<double>(d, opt, a, pool, *in);
+  if (h.descr == "<f4") return runNpy<float>(d, opt, a, pool, *in);
+  return usageError(a.input + ": dtype " + h.descr + " is not supported (float64 '<f8' or float32 '<f4')");
 }
 
 }  // namespace ik6r::cli

@@ -11,18 +11,13 @@
 // A progress bar goes to stderr for a run over a second, and only when stderr is a terminal.
 #include <cstddef>
 #include <optional>
-#include <stdexcept>
 #include <string>
 
 #include "ik6r/arm_description.hpp"
 #include "ik6r/inverse.hpp"
+#include "result.hpp"
 
 namespace ik6r::cli {
-
-// Bad usage or input: the caller reports it as one stderr line with exit code 2.
-struct BatchInputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 struct BatchArgs {
   std::string input;                  // path, or "-" for CSV on stdin
@@ -34,8 +29,8 @@ struct BatchArgs {
   std::size_t chunk = 65536;          // poses a chunk
 };
 
-// Runs the command; returns the exit code (0, or 2 when some rows were bad), throws
-// BatchInputError for bad usage or input and std::runtime_error for I/O failures.
-int runBatchWith(const ArmDescription& arm, const Options<double>& options, const BatchArgs& args);
+// Runs the command; returns the exit code (0, or 2 when some rows were bad: each one a line on
+// stderr), or the Failure of bad usage or input (exit code 2) or of an I/O failure (1).
+Result<int> runBatchWith(const ArmDescription& arm, const Options<double>& options, const BatchArgs& args);
 
 }  // namespace ik6r::cli

@@ -1,6 +1,7 @@
 // ik6r: the command-line tool. Solver commands work offline; `remote` talks to a server.
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <string>
 
 #include "commands.hpp"
@@ -9,6 +10,8 @@
 #endif
 
 namespace {
+
+namespace cli = ik6r::cli;
 
 constexpr const char* kUsage =
     "usage: ik6r <command> [options]\n"
@@ -43,32 +46,60 @@ constexpr const char* kUsage =
     "  --variant implicit-1|implicit-2|implicit-3|explicit-1|explicit-2|explicit-3\n"
     "exit codes: 0 ok, 1 failure, 2 bad usage or input, 3 no exact IK solution\n";
 
+#ifndef IK6R_HAVE_REMOTE
+cli::Result<int> noRemote(int, char**) { return cli::runFailure("this build has no HTTP client (cpp-httplib was not found)"); }
+#endif
+
+struct Command {
+  const char* name;
+  cli::Result<int> (*run)(int argc, char** argv);
+};
+
+constexpr Command kCommands[] = {
+    {"fk", cli::runFk},
+    {"ik", cli::runIk},
+    {"batch", cli::runBatch},
+    {"paper-table", cli::runPaperTable},
+    {"arm", cli::runArm},
+    {"reachability", cli::runReachability},
+#ifdef IK6R_HAVE_REMOTE
+    {"remote", cli::runRemote},
+#else
+    {"remote", noRemote},
+#endif
+};
+
+// Runs a command to its exit code; its Failure, if any, is the one line on stderr.
+int run(const Command& c, int argc, char** argv) {
+  try {
+    const cli::Result<int> r = c.run(argc, argv);
+    if (r) return *r;
+    std::fprintf(stderr, "ik6r %s: %s\n", c.name, r.failure().message.c_str());
+    return r.failure().exit_code;
+  } catch (const std::exception& e) {
+    // Not an error path: every error a command can meet is a Failure it returns. This is the
+    // last resort for what the standard library or a dependency throws beyond those (memory
+    // that runs out, a worker thread that cannot start, nlohmann's dump of text that is not
+    // UTF-8), so that it still ends as one line and exit code 1, not an abort.
+    std::fprintf(stderr, "ik6r %s: %s\n", c.name, e.what());
+    return cli::kExitFailure;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2 || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "help")) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
-    return argc < 2 ? ik6r::cli::kExitUsage : ik6r::cli::kExitOk;
+    return argc < 2 ? cli::kExitUsage : cli::kExitOk;
   }
   if (!std::strcmp(argv[1], "--version")) {
     std::puts("ik6r 0.1.0");
     return 0;
   }
   const std::string cmd = argv[1];
-  if (cmd == "fk") return ik6r::cli::runFk(argc - 1, argv + 1);
-  if (cmd == "ik") return ik6r::cli::runIk(argc - 1, argv + 1);
-  if (cmd == "batch") return ik6r::cli::runBatch(argc - 1, argv + 1);
-  if (cmd == "paper-table") return ik6r::cli::runPaperTable(argc - 1, argv + 1);
-  if (cmd == "arm") return ik6r::cli::runArm(argc - 1, argv + 1);
-  if (cmd == "reachability") return ik6r::cli::runReachability(argc - 1, argv + 1);
-#ifdef IK6R_HAVE_REMOTE
-  if (cmd == "remote") return runRemote(argc - 1, argv + 1);
-#else
-  if (cmd == "remote") {
-    std::fputs("ik6r remote: this build has no HTTP client (cpp-httplib was not found)\n", stderr);
-    return ik6r::cli::kExitFailure;
-  }
-#endif
+  for (const Command& c : kCommands)
+    if (cmd == c.name) return run(c, argc - 1, argv + 1);
   std::fprintf(stderr, "ik6r: unknown command '%s' (try ik6r --help)\n", cmd.c_str());
-  return ik6r::cli::kExitUsage;
+  return cli::kExitUsage;
 }

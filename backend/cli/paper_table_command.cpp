@@ -69,37 +69,33 @@ void paperFloor(const ArmDescription& d, std::size_t n, std::uint64_t seed, cons
 
 }  // namespace
 
-int runPaperTable(int argc, char** argv) {
-  return guarded("paper-table", [&] {
-    Args args(argc, argv);
-    const ArmDescription d = loadArm(args);
-    std::size_t n = 100000;
-    std::uint64_t seed = 1;
-    if (auto v = args.value("--samples")) {
-      const double x = parseNumber(*v, "--samples");
-      if (x < 1 || x > 1e8 || x != std::floor(x)) throw UsageError("--samples: must be an integer 1..1e8");
-      n = static_cast<std::size_t>(x);
-    }
-    if (auto v = args.value("--seed")) {
-      const double x = parseNumber(*v, "--seed");
-      if (x < 0 || x != std::floor(x) || x > 9e15) throw UsageError("--seed: must be a non-negative integer");
-      seed = static_cast<std::uint64_t>(x);
-    }
-    const bool only_double = args.flag("--double-only");
-    const bool strict = args.flag("--strict-paper");
-    const bool floor = args.flag("--floor");
-    if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals()[0] + "'");
-    char buf[512];
-    paper::formatHeader(buf, sizeof buf, n, seed);
-    std::fputs(buf, stdout);
-    paperRun<double>(d, n, seed, "double", strict);
-    if (floor) paperFloor<double, long double>(d, n, seed, "double", "long-double", strict);
-    if (!only_double) {
-      paperRun<float>(d, n, seed, "float", strict);
-      if (floor) paperFloor<float, double>(d, n, seed, "float", "double", strict);
-    }
-    return kExitOk;
-  });
+Result<int> runPaperTable(int argc, char** argv) {
+  Args args(argc, argv);
+  const Result<ArmDescription> arm = loadArm(args);
+  if (!arm) return arm.failure();
+  const ArmDescription& d = *arm;
+  std::size_t n = 100000;
+  std::uint64_t seed = 1;
+  const auto samples = integerValue(args, "--samples", 1, 1e8, "must be an integer 1..1e8");
+  if (!samples) return samples.failure();
+  if (*samples) n = static_cast<std::size_t>(**samples);
+  const auto seed_value = integerValue(args, "--seed", 0, 9e15, "must be a non-negative integer");
+  if (!seed_value) return seed_value.failure();
+  if (*seed_value) seed = static_cast<std::uint64_t>(**seed_value);
+  const bool only_double = args.flag("--double-only");
+  const bool strict = args.flag("--strict-paper");
+  const bool floor = args.flag("--floor");
+  if (const Result<> rest = args.noneLeft(); !rest) return rest.failure();
+  char buf[512];
+  paper::formatHeader(buf, sizeof buf, n, seed);
+  std::fputs(buf, stdout);
+  paperRun<double>(d, n, seed, "double", strict);
+  if (floor) paperFloor<double, long double>(d, n, seed, "double", "long-double", strict);
+  if (!only_double) {
+    paperRun<float>(d, n, seed, "float", strict);
+    if (floor) paperFloor<float, double>(d, n, seed, "float", "double", strict);
+  }
+  return kExitOk;
 }
 
 }  // namespace ik6r::cli

@@ -12,7 +12,7 @@
 
 namespace ik6r::cli {
 
-int runReachabilityWith(const ArmDescription& d, const ReachabilityArgs& a) {
+Result<int> runReachabilityWith(const ArmDescription& d, const ReachabilityArgs& a) {
   BatchPool pool(a.threads);
   ReachabilityOptions o;
   o.voxel = a.voxel;
@@ -29,7 +29,8 @@ int runReachabilityWith(const ArmDescription& d, const ReachabilityArgs& a) {
     });
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  NpyWriter out(a.output, "<f4", {map.size(), 5});
+  Result<NpyWriter> out = NpyWriter::create(a.output, "<f4", {map.size(), 5});
+  if (!out) return out.failure();
   std::vector<float> rows(5 * 4096);
   std::size_t reachable = 0;
   for (std::size_t i = 0; i < map.size(); i += 4096) {
@@ -44,9 +45,9 @@ int runReachabilityWith(const ArmDescription& d, const ReachabilityArgs& a) {
       r[4] = map.manipulability[i + k];
       reachable += map.fraction[i + k] > 0 ? 1 : 0;
     }
-    out.write(rows.data(), m);
+    if (const Result<> written = out->write(rows.data(), m); !written) return written.failure();
   }
-  out.close();
+  if (const Result<> closed = out->close(); !closed) return closed.failure();
   std::fprintf(stderr,
                "ik6r reachability: %s, %d x %d x %d voxels of %.3g m (%zu), %d orientations, %zu voxels reachable, "
                "%zu of %zu poses solved (the rest out of reach), %.2f s on %u thread(s) (batch path %s)\n",

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "ik6r/arm_description.hpp"
+#include "result.hpp"
 
 namespace ik6r::cli {
 
@@ -18,7 +19,7 @@ struct ReachabilityArgs {
   bool check_limits = true;
 };
 
-// Returns the exit code; throws std::runtime_error for I/O failures.
-int runReachabilityWith(const ArmDescription& arm, const ReachabilityArgs& args);
+// Returns the exit code, or the Failure of an output that cannot be written (exit code 1).
+Result<int> runReachabilityWith(const ArmDescription& arm, const ReachabilityArgs& args);
 
 }  // namespace ik6r::cli

@@ -6,19 +6,23 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "commands.hpp"
+#include "result.hpp"
 
 namespace {
 
 using Json = nlohmann::json;
+using ik6r::cli::Done;
+using ik6r::cli::Failure;
 using ik6r::cli::kExitFailure;
 using ik6r::cli::kExitNoSolution;
 using ik6r::cli::kExitOk;
 using ik6r::cli::kExitUsage;
+using ik6r::cli::Result;
 
 constexpr const char* kUsage =
     "usage: ik6r remote <call> --url http://HOST:PORT [--token T] [--client NAME] [--timeout S]\n"
@@ -35,9 +39,11 @@ constexpr const char* kUsage =
     "as the holder (move, estop --reset, release) give it with --lease L or IK6R_LEASE.\n"
     "Units are SI (m, rad). The reply is printed as JSON on stdout.\n";
 
-int usage(const std::string& message) {
-  std::fprintf(stderr, "ik6r remote: %s\n%s", message.c_str(), kUsage);
-  return kExitUsage;
+// A usage error: its line, then the usage text (main prints the message and a newline).
+Failure usage(const std::string& message) {
+  std::string text = message + "\n" + kUsage;
+  text.pop_back();
+  return ik6r::cli::usageError(text);
 }
 
 bool parseNumber(const char* s, double& out) {
@@ -53,96 +59,78 @@ struct Args {
   bool arm = false, reset = false;
 };
 
-// Reads `n` numbers after argv[i] into out; false with a message on failure.
-bool numbers(int argc, char** argv, int& i, std::size_t n, std::vector<double>& out, std::string& error) {
+// Reads the `n` numbers after argv[i] (the flag), leaving i at the last.
+Result<std::vector<double>> numbers(int argc, char** argv, int& i, std::size_t n) {
   const std::string flag = argv[i];
-  out.clear();
+  std::vector<double> out;
   for (std::size_t k = 0; k < n; ++k) {
-    if (i + 1 >= argc) {
-      error = flag + " needs " + std::to_string(n) + " numbers";
-      return false;
-    }
+    if (i + 1 >= argc) return usage(flag + " needs " + std::to_string(n) + " numbers");
     double v;
-    if (!parseNumber(argv[++i], v)) {
-      error = flag + ": '" + argv[i] + "' is not a finite number";
-      return false;
-    }
+    if (!parseNumber(argv[++i], v)) return usage(flag + ": '" + argv[i] + "' is not a finite number");
     out.push_back(v);
   }
-  return true;
+  return out;
 }
 
-bool parseArgs(int argc, char** argv, Args& a, std::string& error) {
-  if (argc < 2) {
-    error = "missing call";
-    return false;
-  }
+Result<Args> parseArgs(int argc, char** argv) {
+  if (argc < 2) return usage("missing call");
+  Args a;
   a.call = argv[1];
   for (int i = 2; i < argc; ++i) {
     const std::string f = argv[i];
-    auto text = [&](std::string& out) {
-      if (i + 1 >= argc) {
-        error = f + " needs a value";
-        return false;
-      }
+    // The value after the flag, into `out`.
+    auto text = [&](std::string& out) -> Result<> {
+      if (i + 1 >= argc) return usage(f + " needs a value");
       out = argv[++i];
-      return true;
+      return Done{};
     };
-    bool ok = true;
-    if (f == "--url") ok = text(a.url);
-    else if (f == "--token") ok = text(a.token);
-    else if (f == "--client") ok = text(a.client);
-    else if (f == "--lease") ok = text(a.lease);
-    else if (f == "--variant") ok = text(a.variant);
+    // The numbers after the flag, into `out`.
+    auto numbersInto = [&](std::size_t n, std::vector<double>& out) -> Result<> {
+      Result<std::vector<double>> v = numbers(argc, argv, i, n);
+      if (!v) return v.failure();
+      out = std::move(*v);
+      return Done{};
+    };
+    Result<> read = Done{};
+    if (f == "--url") read = text(a.url);
+    else if (f == "--token") read = text(a.token);
+    else if (f == "--client") read = text(a.client);
+    else if (f == "--lease") read = text(a.lease);
+    else if (f == "--variant") read = text(a.variant);
     else if (f == "--timeout") {
       std::string t;
-      ok = text(t) && parseNumber(t.c_str(), a.timeout_s) && a.timeout_s > 0 && a.timeout_s <= 3600;
-      if (!ok && error.empty()) error = "--timeout needs seconds (0..3600]";
-    } else if (f == "--position") ok = numbers(argc, argv, i, 3, a.position, error);
-    else if (f == "--quaternion") ok = numbers(argc, argv, i, 4, a.quaternion, error);
-    else if (f == "--rpy") ok = numbers(argc, argv, i, 3, a.rpy, error);
-    else if (f == "--matrix") ok = numbers(argc, argv, i, 9, a.matrix, error);
-    else if (f == "--seed") ok = numbers(argc, argv, i, 6, a.seed, error);
-    else if (f == "--joints") ok = numbers(argc, argv, i, 6, a.joints, error);
+      read = text(t);
+      if (read && !(parseNumber(t.c_str(), a.timeout_s) && a.timeout_s > 0 && a.timeout_s <= 3600))
+        read = usage("--timeout needs seconds (0..3600]");
+    } else if (f == "--position") read = numbersInto(3, a.position);
+    else if (f == "--quaternion") read = numbersInto(4, a.quaternion);
+    else if (f == "--rpy") read = numbersInto(3, a.rpy);
+    else if (f == "--matrix") read = numbersInto(9, a.matrix);
+    else if (f == "--seed") read = numbersInto(6, a.seed);
+    else if (f == "--joints") read = numbersInto(6, a.joints);
     else if (f == "--arm") a.arm = true;
     else if (f == "--reset") a.reset = true;
     else if (!f.empty() && (f[0] != '-' || (f.size() > 1 && (std::isdigit(static_cast<unsigned char>(f[1])) || f[1] == '.')))) {
       double v;
-      if (!parseNumber(f.c_str(), v)) {
-        error = "'" + f + "' is not a finite number";
-        return false;
-      }
+      if (!parseNumber(f.c_str(), v)) return usage("'" + f + "' is not a finite number");
       a.positional.push_back(v);
     } else {
-      error = "unknown option " + f;
-      return false;
+      return usage("unknown option " + f);
     }
-    if (!ok) return false;
+    if (!read) return read.failure();
   }
-  if (a.url.empty()) {
-    error = "--url is required (e.g. --url http://127.0.0.1:8080)";
-    return false;
-  }
-  if (a.url.rfind("http://", 0) != 0) {
-    error = "--url must start with http:// (this client speaks plain HTTP)";
-    return false;
-  }
+  if (a.url.empty()) return usage("--url is required (e.g. --url http://127.0.0.1:8080)");
+  if (a.url.rfind("http://", 0) != 0) return usage("--url must start with http:// (this client speaks plain HTTP)");
   while (!a.url.empty() && a.url.back() == '/') a.url.pop_back();
-  return true;
+  return a;
 }
 
 // The pose from --position and exactly one orientation form, as the wire's Pose JSON.
-bool poseJson(const Args& a, Json& pose, std::string& error) {
-  if (a.position.empty()) {
-    error = "--position X Y Z is required";
-    return false;
-  }
+Result<Json> poseJson(const Args& a) {
+  if (a.position.empty()) return usage("--position X Y Z is required");
   const int forms = int(!a.quaternion.empty()) + int(!a.rpy.empty()) + int(!a.matrix.empty());
-  if (forms != 1) {
-    error = "give exactly one of --quaternion, --rpy, --matrix";
-    return false;
-  }
-  pose = {{"position", {{"x", a.position[0]}, {"y", a.position[1]}, {"z", a.position[2]}}}};
+  if (forms != 1) return usage("give exactly one of --quaternion, --rpy, --matrix");
+  Json pose = {{"position", {{"x", a.position[0]}, {"y", a.position[1]}, {"z", a.position[2]}}}};
   if (!a.quaternion.empty())
     pose["orientation"] = {{"x", a.quaternion[0]}, {"y", a.quaternion[1]}, {"z", a.quaternion[2]}, {"w", a.quaternion[3]}};
   else if (!a.rpy.empty())
@@ -150,8 +138,14 @@ bool poseJson(const Args& a, Json& pose, std::string& error) {
   else
     pose["matrix"] = {{a.matrix[0], a.matrix[1], a.matrix[2]}, {a.matrix[3], a.matrix[4], a.matrix[5]},
                       {a.matrix[6], a.matrix[7], a.matrix[8]}};
-  return true;
+  return pose;
 }
+
+// A server's answer: its HTTP status and the parsed body (null if it was not JSON).
+struct Reply {
+  int status = 0;
+  Json body;
+};
 
 class Remote {
  public:
@@ -170,19 +164,16 @@ class Remote {
     if (!lease.empty()) headers_.emplace("X-Ik6r-Lease", lease);
   }
 
-  // HTTP status (0 if no reply) and the parsed body (null if it was not JSON).
-  int call(const char* method, const std::string& path, const Json* body, Json& reply) {
+  // The reply, or the Failure (exit code 1) of a server that did not answer.
+  Result<Reply> call(const char* method, const std::string& path, const Json* body) {
     httplib::Result res = std::string(method) == "GET"
                               ? client_.Get(path.c_str(), headers_)
                               : client_.Post(path.c_str(), headers_, body ? body->dump() : std::string(),
                                              body ? "application/json" : "text/plain");
-    if (!res) {
-      std::fprintf(stderr, "ik6r remote: %s %s: %s\n", method, path.c_str(), httplib::to_string(res.error()).c_str());
-      return 0;
-    }
-    reply = Json::parse(res->body, nullptr, false);
-    if (reply.is_discarded()) reply = nullptr;
-    return res->status;
+    if (!res) return ik6r::cli::runFailure(std::string(method) + " " + path + ": " + httplib::to_string(res.error()));
+    Reply reply{res->status, Json::parse(res->body, nullptr, false)};
+    if (reply.body.is_discarded()) reply.body = nullptr;
+    return reply;
   }
 
  private:
@@ -190,82 +181,83 @@ class Remote {
   httplib::Headers headers_;
 };
 
-int report(int status, const Json& reply, int ok_status = 200) {
-  if (status == 0) return kExitFailure;
-  std::printf("%s\n", reply.is_null() ? "null" : reply.dump(2).c_str());
-  if (status != ok_status) {
-    std::fprintf(stderr, "ik6r remote: HTTP %d\n", status);
-    return status == 400 ? kExitUsage : kExitFailure;
-  }
+// The reply on stdout; the call's exit code, or the Failure of a status other than `ok_status`
+// (exit code 2 for a 400, else 1).
+Result<int> report(const Result<Reply>& reply, int ok_status = 200) {
+  if (!reply) return reply.failure();
+  std::printf("%s\n", reply->body.is_null() ? "null" : reply->body.dump(2).c_str());
+  if (reply->status != ok_status)
+    return Failure{reply->status == 400 ? kExitUsage : kExitFailure, "HTTP " + std::to_string(reply->status)};
   return kExitOk;
 }
 
 }  // namespace
 
-int runRemote(int argc, char** argv) {
+Result<int> ik6r::cli::runRemote(int argc, char** argv) {
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
     std::fputs(kUsage, stdout);
     return kExitOk;
   }
-  Args a;
-  std::string error;
-  if (!parseArgs(argc, argv, a, error)) return usage(error);
+  Result<Args> parsed = parseArgs(argc, argv);
+  if (!parsed) return parsed.failure();
+  Args& a = *parsed;
   if (a.lease.empty())
     if (const char* env = std::getenv("IK6R_LEASE"); env != nullptr) a.lease = env;
   Remote remote(a);
-  Json reply;
   // Takes control (or confirms it under the lease given) and keeps the lease for the calls
   // that follow; a new lease is printed, so the next command can act as the same holder.
   auto takeControl = [&]() {
-    const int status = remote.call("POST", "/api/v1/control/request", nullptr, reply);
-    if (status != 200) return status;
-    const std::string lease = reply.value("lease", std::string());
+    Result<Reply> reply = remote.call("POST", "/api/v1/control/request", nullptr);
+    if (!reply || reply->status != 200) return reply;
+    const std::string lease = reply->body.value("lease", std::string());
     if (!lease.empty() && lease != a.lease)
       std::fprintf(stderr, "ik6r remote: control lease %s (give --lease %s or IK6R_LEASE to later calls)\n",
                    lease.c_str(), lease.c_str());
     remote.setLease(lease);
-    return status;
+    return reply;
   };
+  auto succeeded = [](const Result<Reply>& reply) { return reply && reply->status == 200; };
 
   if (a.call == "ik") {
-    Json body;
-    if (!poseJson(a, body["pose"], error)) return usage(error);
+    Result<Json> pose = poseJson(a);
+    if (!pose) return pose.failure();
+    Json body = {{"pose", std::move(*pose)}};
     if (!a.seed.empty()) body["seed"] = {{"position", a.seed}};
     if (!a.variant.empty()) body["options"] = {{"variant", a.variant}};
-    const int status = remote.call("POST", "/api/v1/ik", &body, reply);
-    const int rc = report(status, reply);
-    if (rc == kExitOk && reply.value("/error_code/name"_json_pointer, std::string()) != "SUCCESS") return kExitNoSolution;
+    const Result<Reply> reply = remote.call("POST", "/api/v1/ik", &body);
+    const Result<int> rc = report(reply);
+    if (rc && reply->body.value("/error_code/name"_json_pointer, std::string()) != "SUCCESS")
+      return kExitNoSolution;
     return rc;
   }
   if (a.call == "fk") {
     std::vector<double> q = a.joints.empty() ? a.positional : a.joints;
     if (q.size() != 6) return usage("fk needs 6 joint values (rad)");
     const Json body = {{"joint_state", {{"position", q}}}};
-    return report(remote.call("POST", "/api/v1/fk", &body, reply), reply);
+    return report(remote.call("POST", "/api/v1/fk", &body));
   }
-  if (a.call == "state") return report(remote.call("GET", "/api/v1/state", nullptr, reply), reply);
+  if (a.call == "state") return report(remote.call("GET", "/api/v1/state", nullptr));
   if (a.call == "estop") {
-    if (!a.reset) return report(remote.call("POST", "/api/v1/estop", nullptr, reply), reply);
-    if (const int status = takeControl(); status != 200) return report(status, reply);
-    return report(remote.call("POST", "/api/v1/estop/reset", nullptr, reply), reply);
+    if (!a.reset) return report(remote.call("POST", "/api/v1/estop", nullptr));
+    if (const Result<Reply> control = takeControl(); !succeeded(control)) return report(control);
+    return report(remote.call("POST", "/api/v1/estop/reset", nullptr));
   }
-  if (a.call == "release") return report(remote.call("POST", "/api/v1/control/release", nullptr, reply), reply);
+  if (a.call == "release") return report(remote.call("POST", "/api/v1/control/release", nullptr));
   if (a.call == "move") {
     Json body;
     if (!a.joints.empty()) {
       if (!a.position.empty()) return usage("give --joints or a pose, not both");
       body["joint_state"] = {{"position", a.joints}};
     } else {
-      if (!poseJson(a, body["pose"], error)) return usage(error);
+      Result<Json> pose = poseJson(a);
+      if (!pose) return pose.failure();
+      body["pose"] = std::move(*pose);
       if (!a.seed.empty()) body["seed"] = {{"position", a.seed}};
     }
-    int status = takeControl();
-    if (status != 200) return report(status, reply);
-    if (a.arm) {
-      status = remote.call("POST", "/api/v1/arm", nullptr, reply);
-      if (status != 200) return report(status, reply);
-    }
-    return report(remote.call("POST", "/api/v1/move", &body, reply), reply, 202);
+    if (const Result<Reply> control = takeControl(); !succeeded(control)) return report(control);
+    if (a.arm)
+      if (const Result<Reply> armed = remote.call("POST", "/api/v1/arm", nullptr); !succeeded(armed)) return report(armed);
+    return report(remote.call("POST", "/api/v1/move", &body), 202);
   }
   return usage("unknown call '" + a.call + "' (ik, fk, state, move, estop, release)");
 }
