@@ -397,6 +397,207 @@ class PaperTable(unittest.TestCase):
         self.assertEqual(run("paper-table", "--seed", "-1")[0], 2)
 
 
+POSE = ["--position", "0.5", "0.1", "0.5", "--rpy", "0", "1.2", "0"]
+Q6 = ["0", "1.2", "1.5", "0", "0.4", "0"]
+
+
+class ErrorLines(unittest.TestCase):
+    """Each error path ends with its exit code and exactly one stderr line that says why."""
+
+    def assertFails(self, args, rc, line, stdin=None):
+        got_rc, out, err = run(*args, stdin=stdin)
+        self.assertEqual((got_rc, err), (rc, line + "\n"), args)
+        return out
+
+    def test_fk_and_ik_arguments(self):
+        cases = [
+            (["fk", "1", "2"], "ik6r fk: joints: expected 6 joint values, got 2"),
+            (["fk", "1", "2", "3", "4", "5", "x"], "ik6r fk: joint[5]: 'x' is not a number"),
+            (["fk", "1", "2", "3", "4", "5", "1e999"], "ik6r fk: joint[5]: '1e999' is not a number"),
+            (["fk", "1", "2", "3", "4", "5", "inf"], "ik6r fk: joint[5]: 'inf' is not finite"),
+            (["fk", "--bogus", *Q6], "ik6r fk: unknown option '--bogus'"),
+            (["fk", *Q6, "--arm"], "ik6r fk: --arm needs 1 value(s)"),
+            (["fk", "--from-urdf", "a.urdf", "--arm", "b", *Q6], "ik6r fk: --from-urdf: give either --arm or --from-urdf"),
+            (["ik", "--rpy", "0", "0", "0"], "ik6r ik: --position X Y Z is required"),
+            (["ik", "--position", "1", "2"], "ik6r ik: --position needs 3 value(s)"),
+            (["ik", "--position", "0.5", "a", "0.5", "--rpy", "0", "0", "0"], "ik6r ik: --position[1]: 'a' is not a number"),
+            (["ik", "--position", "0.5", "0", "0.5", "--rpy", "0", "nan", "0"], "ik6r ik: --rpy[1]: 'nan' is not finite"),
+            (["ik", *POSE, "--seed", "0", "x", "0", "0", "0", "0"], "ik6r ik: --seed[1]: 'x' is not a number"),
+            (["ik", *POSE, "--variant", "implicit-4"],
+             "ik6r ik: --variant: unknown variant 'implicit-4' (implicit-1..3, explicit-1..3)"),
+            (["ik", *POSE, "extra"], "ik6r ik: unexpected argument 'extra'"),
+        ]
+        for args, line in cases:
+            self.assertFails(args, 2, line)
+        # The pose checks' own words are the wire layer's; the CLI names the option.
+        for form, args in (("--quaternion", ["--quaternion", "0", "0", "0", "2"]),
+                           ("--matrix", ["--matrix", "1", "0", "0", "0", "1", "0", "0", "0", "-1"]),
+                           ("--position", ["--rpy", "0", "0", "0"])):
+            position = ["--position", "2000" if form == "--position" else "0.5", "0", "0.5"]
+            rc, _, err = run("ik", *position, *args)
+            self.assertEqual(rc, 2, form)
+            self.assertTrue(err.startswith("ik6r ik: %s: " % form), err)
+            self.assertEqual(err.count("\n"), 1, err)
+
+    def test_batch_options(self):
+        with tempfile.TemporaryDirectory() as d:
+            good = os.path.join(d, "good.csv")
+            with open(good, "w") as f:
+                f.write("1,0,0,0.5,0,1,0,0.1,0,0,1,0.5\n")
+            threads = "ik6r batch: --threads: must be an integer 0..1024 (0: every core)"
+            cases = [
+                (["batch"], "ik6r batch: --input FILE is required ('-' for CSV on stdin)"),
+                (["batch", "--input", good, "--threads", "-1"], threads),
+                (["batch", "--input", good, "--threads", "1.5"], threads),
+                (["batch", "--input", good, "--threads", "1025"], threads),
+                (["batch", "--input", good, "--threads", "x"], "ik6r batch: --threads: 'x' is not a number"),
+                (["batch", "--input", good, "--chunk", "0"], "ik6r batch: --chunk: must be an integer 1..1e7"),
+                (["batch", "--input", good, "--variant", "nope"],
+                 "ik6r batch: --variant: unknown variant 'nope' (implicit-1..3, explicit-1..3)"),
+                (["batch", "--input", good, "extra"], "ik6r batch: unexpected argument 'extra'"),
+                (["batch", "--input", good, "--all"], "ik6r batch: --all: needs an .npy output (N x 8 x 6 joints and N x 8 status)"),
+                (["batch", "--input", good, "--seeds", "s.npy"],
+                 "ik6r batch: --seeds: only with an .npy input (a CSV row carries its own seed)"),
+            ]
+            for args, line in cases:
+                self.assertFails(args, 2, line)
+            # A file that cannot be opened is a runtime failure (exit 1), not bad usage.
+            missing = os.path.join(d, "missing.csv")
+            self.assertFails(["batch", "--input", missing], 1, "ik6r batch: cannot open input '%s'" % missing)
+            nowhere = os.path.join(d, "no", "out.csv")
+            self.assertFails(["batch", "--input", good, "--output", nowhere], 1, "ik6r batch: cannot open output '%s'" % nowhere)
+
+    def test_malformed_csv_rows_one_line_each_then_the_summary(self):
+        rows = ["r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz",  # a header row: skipped
+                "1,0,0,0.5,0,1,0,0.1,0,0,1,0.5",
+                "1,2,3",
+                "1,0,0,0.5,0,1,0,0.1,0,0,1,abc",
+                "1,0,0,0.5,0,1,0,0.1,0,0,1,inf",
+                "",
+                "1;0;0;0.5 0\t1,0,0,0.1,0,0,1,0.5\r"]
+        rc, out, err = run("batch", "--input", "-", stdin="\n".join(rows) + "\n")
+        self.assertEqual(rc, 2)
+        self.assertEqual(err.split("\n"), [
+            "ik6r batch: row 3: expected 12 numbers (or 18 with seed joints), got 3",
+            "ik6r batch: row 4: 'abc' is not a number",
+            "ik6r batch: row 5: 'inf' is not finite",
+            "ik6r batch: row 6: empty row",
+            "ik6r batch: row 7: expected 12 numbers (or 18 with seed joints), got 13",
+            "ik6r batch: 7 rows, 5 bad, 0 without an exact solution",
+            ""])
+        lines = out.split("\n")
+        self.assertEqual(lines[0], "status,q1,q2,q3,q4,q5,q6")
+        self.assertTrue(lines[1].startswith("ok,"), lines[1])
+        self.assertEqual(lines[2:], ["error,,,,,,"] * 5 + [""])
+
+    def test_npy_files_that_cannot_be_read_or_written(self):
+        with tempfile.TemporaryDirectory() as d:
+            src = os.path.join(d, "p.npy")
+            write_npy(src, "<f8", (2, 3, 4), [1, 0, 0, 0.5, 0, 1, 0, 0.1, 0, 0, 1, 0.5] * 2)
+            seeds = os.path.join(d, "missing_seeds.npy")
+            self.assertFails(["batch", "--input", src, "--seeds", seeds, "--output", os.path.join(d, "q.npy")], 2,
+                             "ik6r batch: %s: cannot open: No such file or directory" % seeds)
+            short = os.path.join(d, "short.npy")
+            write_npy(short, "<f8", (2, 3, 4), [0.0] * 20)
+            self.assertFails(["batch", "--input", short, "--output", os.path.join(d, "q.npy")], 2,
+                             "ik6r batch: %s: the file is shorter than its header says" % short)
+            nowhere = os.path.join(d, "no", "q.npy")
+            self.assertFails(["batch", "--input", src, "--output", nowhere], 1,
+                             "ik6r batch: %s: cannot open for writing: No such file or directory" % nowhere)
+            status = os.path.join(d, "no", "st.npy")
+            self.assertFails(["batch", "--input", src, "--output", os.path.join(d, "q.npy"), "--status", status], 1,
+                             "ik6r batch: %s: cannot open for writing: No such file or directory" % status)
+
+    def test_reachability_paper_table_and_arm(self):
+        with tempfile.TemporaryDirectory() as d:
+            nowhere = os.path.join(d, "no", "m.npy")
+            # The map is computed, then its file cannot be written: exit 1 and that one line.
+            self.assertFails(["reachability", "--output", nowhere, "--voxel", "0.3", "--orientations", "4"], 1,
+                             "ik6r reachability: %s: cannot open for writing: No such file or directory" % nowhere)
+        cases = [
+            (["reachability", "--output", "m.npy", "--voxel", "x"], "ik6r reachability: --voxel: 'x' is not a number"),
+            (["reachability", "--output", "m.npy", "--threads", "q"], "ik6r reachability: --threads: 'q' is not a number"),
+            (["reachability", "--output", "m.npy", "--threads", "2000"],
+             "ik6r reachability: --threads: must be an integer 0..1024 (0: every core)"),
+            (["paper-table", "--samples", "x"], "ik6r paper-table: --samples: 'x' is not a number"),
+            (["paper-table", "--samples", "1.5"], "ik6r paper-table: --samples: must be an integer 1..1e8"),
+            (["paper-table", "--seed", "0.5"], "ik6r paper-table: --seed: must be a non-negative integer"),
+            (["paper-table", "--samples", "10", "extra"], "ik6r paper-table: unexpected argument 'extra'"),
+            (["arm", "extra"], "ik6r arm: unexpected argument 'extra'"),
+            (["arm", "--from-urdf"], "ik6r arm: --from-urdf needs 1 value(s)"),
+        ]
+        for args, line in cases:
+            self.assertFails(args, 2, line)
+
+
+class Remote(unittest.TestCase):
+    """`ik6r remote`'s own errors, and a server's replies, without a real server."""
+
+    def setUp(self):
+        rc, out, _ = run("remote", "--help")
+        if rc != 0:
+            self.skipTest("this ik6r has no HTTP client")
+        self.usage = out
+
+    def test_usage_errors_are_the_line_then_the_usage(self):
+        cases = [
+            (["remote"], "missing call"),
+            (["remote", "state"], "--url is required (e.g. --url http://127.0.0.1:8080)"),
+            (["remote", "state", "--url", "https://x"], "--url must start with http:// (this client speaks plain HTTP)"),
+            (["remote", "state", "--url", "http://x", "--timeout", "0"], "--timeout needs seconds (0..3600]"),
+            (["remote", "state", "--url", "http://x", "--bogus"], "unknown option --bogus"),
+            (["remote", "ik", "--url", "http://x", "--position", "1", "2", "w"], "--position: 'w' is not a finite number"),
+            (["remote", "ik", "--url", "http://x", "--position", "1", "2"], "--position needs 3 numbers"),
+            (["remote", "ik", "--url", "http://x", "--position", "1", "2", "3"], "give exactly one of --quaternion, --rpy, --matrix"),
+            (["remote", "fk", "1", "2", "--url", "http://x"], "fk needs 6 joint values (rad)"),
+            (["remote", "frob", "--url", "http://x"], "unknown call 'frob' (ik, fk, state, move, estop, release)"),
+        ]
+        for args, line in cases:
+            rc, out, err = run(*args)
+            self.assertEqual((rc, out, err), (2, "", "ik6r remote: %s\n%s" % (line, self.usage)), args)
+
+    def test_server_replies_and_no_server(self):
+        import http.server
+        import threading
+
+        class Stub(http.server.BaseHTTPRequestHandler):
+            def log_message(self, *args):
+                pass
+
+            def do_GET(self):
+                status, body = {"/api/v1/state": (500, b"not json")}.get(self.path, (404, b"{}"))
+                self.send_response(status)
+                self.send_header("Content-Length", str(len(body)))
+                self.end_headers()
+                self.wfile.write(body)
+
+            def do_POST(self):
+                self.rfile.read(int(self.headers.get("Content-Length") or 0))
+                status, body = {"/api/v1/fk": (400, b'{"error":{"field":"joint_state"}}'),
+                                "/api/v1/estop": (200, b'{"estop":true}')}.get(self.path, (404, b"{}"))
+                self.send_response(status)
+                self.send_header("Content-Length", str(len(body)))
+                self.end_headers()
+                self.wfile.write(body)
+
+        server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Stub)
+        threading.Thread(target=server.serve_forever, daemon=True).start()
+        url = "http://127.0.0.1:%d" % server.server_address[1]
+        try:
+            self.assertEqual(run("remote", "estop", "--url", url), (0, '{\n  "estop": true\n}\n', ""))
+            # An HTTP error: the reply on stdout, then one line; a 400 is bad input (exit 2).
+            self.assertEqual(run("remote", "state", "--url", url), (1, "null\n", "ik6r remote: HTTP 500\n"))
+            self.assertEqual(run("remote", "fk", *Q6, "--url", url),
+                             (2, '{\n  "error": {\n    "field": "joint_state"\n  }\n}\n', "ik6r remote: HTTP 400\n"))
+        finally:
+            server.shutdown()
+            server.server_close()
+        rc, out, err = run("remote", "state", "--url", url)
+        self.assertEqual((rc, out), (1, ""))
+        self.assertTrue(err.startswith("ik6r remote: GET /api/v1/state: "), err)
+        self.assertEqual(err.count("\n"), 1, err)
+
+
 class General(unittest.TestCase):
     def test_usage_and_unknown_command(self):
         self.assertEqual(run()[0], 2)
