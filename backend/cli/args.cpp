@@ -70,7 +70,8 @@ Result<ArmDescription> loadArm(Args& args) {
   if (!*from_urdf && (!ends.base.empty() || !ends.tip.empty()) && !urdf_named)
     return usageError("--base/--tip: only for an arm given as a URDF");
   // The file-loading edge: the arm and URDF loaders throw a standard exception naming the file
-  // and the field; it becomes this command's usage error here, and nothing past this throws.
+  // and the field (the configuration edge's idiom); here it becomes the command's usage error.
+  // They are the only calls on a command's path that throw for bad input.
   try {
     if (*from_urdf) return urdf::loadUrdfFile(**from_urdf, ends);
     return urdf::loadArm(arm->value_or("paper"), ends);

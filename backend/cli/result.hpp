@@ -37,8 +37,8 @@ struct Done {};
 template <class T = Done>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::in_place_index<0>, std::move(value)) {}   // NOLINT: implicit, for `return value;`
-  Result(Failure f) : v_(std::in_place_index<1>, std::move(f)) {}     // NOLINT: implicit, for `return failure;`
+  Result(T value) : v_(std::in_place_index<0>, std::move(value)) {}  // NOLINT: implicit, for `return value;`
+  Result(Failure f) : v_(std::in_place_index<1>, std::move(f)) {}  // NOLINT: implicit, for `return failure;`
   bool ok() const noexcept { return v_.index() == 0; }
   explicit operator bool() const noexcept { return ok(); }
   // Only on an ok() result.
