@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -122,6 +123,16 @@ Result<Args> parseArgs(int argc, char** argv) {
   if (a.url.empty()) return usage("--url is required (e.g. --url http://127.0.0.1:8080)");
   if (a.url.rfind("http://", 0) != 0) return usage("--url must start with http:// (this client speaks plain HTTP)");
   while (!a.url.empty() && a.url.back() == '/') a.url.pop_back();
+  // http://HOST[:PORT] and nothing after it: httplib reads the port with stoi, which throws
+  // on one out of int's range, and a path here would be sent as part of the host.
+  const std::string authority = a.url.size() > 7 ? a.url.substr(7) : std::string();
+  if (authority.empty() || authority.find('/') != std::string::npos) return usage("--url must be http://HOST:PORT (no path)");
+  const std::size_t colon = authority.rfind(':');
+  if (colon != std::string::npos && authority.find(']', colon) == std::string::npos) {
+    const std::string port = authority.substr(colon + 1);
+    const bool digits = !port.empty() && port.size() <= 5 && std::all_of(port.begin(), port.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+    if (!digits || std::stoi(port) < 1 || std::stoi(port) > 65535) return usage("--url port '" + port + "' is not a number from 1 to 65535");
+  }
   return a;
 }
 
