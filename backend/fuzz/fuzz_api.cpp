@@ -71,11 +71,7 @@ void checkReply(const RestReply& r) {
   }
   if (!r.body.is_object()) fail("reply is not a JSON object");
   (void)serialiseStrictly(r.body);
-  try {
-    requireFinite(r.body);
-  } catch (const std::exception&) {
-    fail("reply with a non-finite number");
-  }
+  if (!allFinite(r.body)) fail("reply with a non-finite number");
   if (r.status == 400) {
     const auto e = r.body.find("error");
     if (e == r.body.end() || !e->contains("field") || !(*e)["field"].is_string() || (*e)["field"].get<std::string>().empty())
@@ -105,11 +101,9 @@ void throughWebSocket(World& w, WsSessionState& session, std::string_view text) 
   if (r.target) checkFrames(w.ws.solveTarget(session, *r.target, now));
   // The ApiError path of the parsers, serialised strictly (nlohmann's default throws on a
   // byte that is not UTF-8): an error message that quotes a client's bytes is found here.
-  try {
-    (void)parseRequest(text);
-  } catch (const ApiError& e) {
-    if (e.field().empty()) fail("ApiError without a field");
-    Json reply = errorJson(e.field(), e.what());
+  if (const Parsed<Json> parsed = parseRequest(text); !parsed) {
+    if (parsed.error().field.empty()) fail("ApiError without a field");
+    Json reply = errorJson(parsed.error());
     reply["op"] = "error";
     (void)serialiseStrictly(reply);
   }

@@ -1,6 +1,7 @@
 #include "ik6r/wire/api.hpp"
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -17,31 +18,15 @@ const ArmDescription& paper() {
   return a;
 }
 
+// "field: message" of the ApiError a parser returned, or "" for a value.
+template <class T> std::string errorOf(const Parsed<T>& r) { return r ? "" : r.error().field + ": " + r.error().message; }
+
 // The field an ApiError names for `text` parsed as a pose / joint state.
-std::string poseError(const std::string& text) {
-  try {
-    parsePose(Json::parse(text), "pose");
-  } catch (const ApiError& e) {
-    return e.field() + ": " + e.what();
-  }
-  return "";
-}
+std::string poseError(const std::string& text) { return errorOf(parsePose(Json::parse(text), "pose")); }
 std::string jointsError(const std::string& text) {
-  try {
-    parseJointState(Json::parse(text), "joint_state", paper());
-  } catch (const ApiError& e) {
-    return e.field() + ": " + e.what();
-  }
-  return "";
+  return errorOf(parseJointState(Json::parse(text), "joint_state", paper()));
 }
-std::string requestError(const std::string& text) {
-  try {
-    parseRequest(text);
-  } catch (const ApiError& e) {
-    return e.field() + ": " + e.what();
-  }
-  return "";
-}
+std::string requestError(const std::string& text) { return errorOf(parseRequest(text)); }
 
 constexpr const char* kPosition = R"("position":{"x":0.6,"y":0.1,"z":0.4})";
 
@@ -61,15 +46,13 @@ TEST(ParseRequest, RefusesWhatIsNotAFiniteJsonObject) {
 TEST(ParseRequest, ErrorsAboutClientBytesAlwaysSerialise) {
   for (const std::string& text : {std::string("\xc3\xa9"), std::string("{\"a\":\"\xff\"}"), std::string("\xe9"),
                                  std::string("{\"\xc3\xa9\": tru\xc3"), std::string("{\"a\": \"\xed\xa0\x80\"}")}) {
-    try {
-      parseRequest(text);
-      ADD_FAILURE() << "accepted " << printable(text);
-    } catch (const ApiError& e) {
-      EXPECT_EQ(e.field(), "body");
-      EXPECT_EQ(firstInvalidUtf8(e.what()), std::string_view::npos) << printable(e.what());
-      Json reply = errorJson(e.field(), e.what());
-      EXPECT_NO_THROW(reply.dump()) << printable(e.what());
-    }
+    const Parsed<Json> r = parseRequest(text);
+    ASSERT_FALSE(r) << "accepted " << printable(text);
+    const ApiError& e = r.error();
+    EXPECT_EQ(e.field, "body");
+    EXPECT_EQ(firstInvalidUtf8(e.message), std::string_view::npos) << printable(e.message);
+    Json reply = errorJson(e);
+    EXPECT_NO_THROW(reply.dump()) << printable(e.message);
   }
   EXPECT_NE(requestError("{\"a\":\"\xff\"}").find("not UTF-8: byte 6 (\\xff)"), std::string::npos);
   EXPECT_EQ(requestError("{\"name\":\"\xc3\xa9\xe2\x82\xac\xf0\x9f\xa4\x96\"}"), "");  // é, €, an emoji
@@ -92,21 +75,16 @@ TEST(Utf8, FindsTheFirstBadByte) {
 // INT64_MAX seq poisoned the session's later targets.
 TEST(ParseInteger, RefusesWhatItWouldWrapOrTruncate) {
   auto error = [](const char* text, std::int64_t lo, std::int64_t hi) {
-    try {
-      (void)parseInteger(Json::parse(text), "branch", lo, hi);
-    } catch (const ApiError& e) {
-      return e.field() + ": " + e.what();
-    }
-    return std::string();
+    return errorOf(parseInteger(Json::parse(text), "branch", lo, hi));
   };
-  EXPECT_EQ(parseInteger(Json::parse("7"), "branch", 0, 7), 7);
-  EXPECT_EQ(parseInteger(Json::parse("-3"), "x", -5, 5), -3);
+  EXPECT_EQ(parseInteger(Json::parse("7"), "branch", 0, 7).value(), 7);
+  EXPECT_EQ(parseInteger(Json::parse("-3"), "x", -5, 5).value(), -3);
   EXPECT_EQ(error("4294967299", 0, 7), "branch: 4294967299 is outside an integer 0..7");
   EXPECT_EQ(error("18446744073709551615", 0, 7), "branch: 18446744073709551615 is outside an integer 0..7");
   EXPECT_EQ(error("-1", 0, 7), "branch: -1 is outside an integer 0..7");
   EXPECT_EQ(error("2.5", 0, 7), "branch: must be an integer 0..7, not a fraction");
   EXPECT_EQ(error("\"3\"", 0, 7), "branch: must be an integer 0..7, not string");
-  EXPECT_EQ(parseInteger(Json::parse("9007199254740991"), "seq", 0, kMaxSeq), kMaxSeq);
+  EXPECT_EQ(parseInteger(Json::parse("9007199254740991"), "seq", 0, kMaxSeq).value(), kMaxSeq);
   EXPECT_NE(error("9223372036854775807", 0, kMaxSeq), "");
 }
 
@@ -115,12 +93,19 @@ TEST(ParseRequest, RefusesAKeyGivenTwice) {
   EXPECT_EQ(requestError(R"({"pose":{"position":{"x":1,"x":2}}})"), "x: key given twice in one object");
   // The same key in two different objects is fine.
   EXPECT_EQ(requestError(R"({"a":{"x":1},"b":{"x":2},"c":[{"x":1},{"x":1}]})"), "");
+  // The first key given twice is named; a syntax error or an overflow anywhere comes first.
+  EXPECT_EQ(requestError(R"({"a":{"b":1,"b":2},"c":1,"c":2})"), "b: key given twice in one object");
+  EXPECT_EQ(requestError(R"({"a":1,"a":2,)").substr(0, 19), "body: invalid JSON:");
+  EXPECT_EQ(requestError(R"({"a":1,"a":2,"b":1e999})").substr(0, 26), "body: number out of range:");
+  // And the tree is the one Json::parse builds.
+  const std::string text = R"({"a":[1,-2,3.5,"s",null,true,{"b":[[],{}]}],"c":{"d":18446744073709551615}})";
+  EXPECT_EQ(parseRequest(text).value(), Json::parse(text));
 }
 
 TEST(ParsePose, AcceptsEachOrientationForm) {
-  const Pose<double> q = parsePose(Json::parse(std::string("{") + kPosition + R"(,"orientation":{"x":0,"y":0.7071068,"z":0,"w":0.7071068}})"), "pose");
-  const Pose<double> r = parsePose(Json::parse(std::string("{") + kPosition + R"(,"rpy":{"roll":0,"pitch":1.5707963267948966,"yaw":0}})"), "pose");
-  const Pose<double> m = parsePose(Json::parse(std::string("{") + kPosition + R"(,"matrix":[[0,0,1],[0,1,0],[-1,0,0]]})"), "pose");
+  const Pose<double> q = parsePose(Json::parse(std::string("{") + kPosition + R"(,"orientation":{"x":0,"y":0.7071068,"z":0,"w":0.7071068}})"), "pose").value();
+  const Pose<double> r = parsePose(Json::parse(std::string("{") + kPosition + R"(,"rpy":{"roll":0,"pitch":1.5707963267948966,"yaw":0}})"), "pose").value();
+  const Pose<double> m = parsePose(Json::parse(std::string("{") + kPosition + R"(,"matrix":[[0,0,1],[0,1,0],[-1,0,0]]})"), "pose").value();
   EXPECT_DOUBLE_EQ(q.p.x, 0.6);
   EXPECT_LT(poseError(q, r).rotation, 1e-6);
   EXPECT_LT(poseError(q, m).rotation, 1e-6);
@@ -150,7 +135,7 @@ TEST(ParseJointState, ChecksCountNamesAndValues) {
   EXPECT_NE(jointsError(R"({"name":["joint1","joint1","joint3","joint4","joint5","joint6"],"position":[0,1,1,0,0,0]})").find("given twice"), std::string::npos);
   // Names in another order reorder the values.
   const Joints<double> q = parseJointState(
-      Json::parse(R"({"name":["joint6","joint5","joint4","joint3","joint2","joint1"],"position":[6,5,4,3,2,1]})"), "js", paper());
+      Json::parse(R"({"name":["joint6","joint5","joint4","joint3","joint2","joint1"],"position":[6,5,4,3,2,1]})"), "js", paper()).value();
   EXPECT_EQ(q, (Joints<double>{1, 2, 3, 4, 5, 6}));
 }
 
@@ -166,37 +151,26 @@ TEST(AllowOnly, NamesTheUnknownKeyAtAnyDepth) {
   // sensor_msgs/JointState's other members are taken (and ignored).
   EXPECT_EQ(jointsError(R"({"header":{"frame_id":""},"name":null,"position":[0,1,1,0,0,0],"velocity":[],"effort":[]})"), "");
   const Json o = Json::parse(R"({"variant":"explicit-2","check_limit":false})");
-  try {
-    parseIkOptions(&o, "options");
-    ADD_FAILURE() << "a misspelt option was taken";
-  } catch (const ApiError& e) {
-    EXPECT_EQ(e.field(), "options.check_limit");
-  }
-  try {
-    allowOnly(Json::parse(R"({"a":1})"), "", {});
-    ADD_FAILURE();
-  } catch (const ApiError& e) {
-    EXPECT_EQ(e.field(), "a");
-    EXPECT_STREQ(e.what(), "unknown field (this object takes none)");
-  }
+  const Parsed<Options<double>> misspelt = parseIkOptions(&o, "options");
+  ASSERT_FALSE(misspelt) << "a misspelt option was taken";
+  EXPECT_EQ(misspelt.error().field, "options.check_limit");
+  EXPECT_EQ(errorOf(allowOnly(Json::parse(R"({"a":1})"), "", {})), "a: unknown field (this object takes none)");
+  EXPECT_TRUE(allowOnly(Json::parse(R"({"a":1,"b":2})"), "", {"b", "a"}));
   // An empty name is still named (as JSON spells it), at the top and below it.
   for (const auto& [field, named] : {std::pair<std::string, std::string>{"", "\"\""}, {"pose", "pose.\"\""}}) {
-    try {
-      allowOnly(Json::parse(R"({"":true})"), field, {"position"});
-      ADD_FAILURE();
-    } catch (const ApiError& e) {
-      EXPECT_EQ(e.field(), named);
-    }
+    const Parsed<void> r = allowOnly(Json::parse(R"({"":true})"), field, {"position"});
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().field, named);
   }
 }
 
 TEST(ParseIkOptions, KnowsTheVariants) {
   const Json o = Json::parse(R"({"variant":"implicit-3","check_limits":false})");
-  const Options<double> parsed = parseIkOptions(&o, "options");
+  const Options<double> parsed = parseIkOptions(&o, "options").value();
   EXPECT_EQ(parsed.variant, Variant::implicit_3);
   EXPECT_FALSE(parsed.check_limits);
   const Json bad = Json::parse(R"({"variant":"fast"})");
-  EXPECT_THROW(parseIkOptions(&bad, "options"), ApiError);
+  EXPECT_EQ(errorOf(parseIkOptions(&bad, "options")), "options.variant: unknown variant \"fast\" (implicit-1..3, explicit-1..3)");
 }
 
 TEST(IkReply, MatchesTheSolverSlotForSlot) {
@@ -222,7 +196,7 @@ TEST(IkReply, MatchesTheSolverSlotForSlot) {
       for (std::size_t i = 0; i < 6; ++i)
         EXPECT_EQ(slot["joint_state"]["position"][i].get<double>(), expected.slot[s].q[i]);
     }
-    EXPECT_NO_THROW(requireFinite(j));
+    EXPECT_TRUE(allFinite(j));
   }
 }
 
@@ -255,7 +229,7 @@ TEST(FkReply, PoseFramesAndDistances) {
   EXPECT_EQ(j["frames"].size(), 7u);
   EXPECT_GT(j["manipulability"].get<double>(), 0.0);
   EXPECT_NEAR(j["singularity"]["wrist"].get<double>(), std::fabs(std::sin(paper().arm.toModel(4, q[4]))), 1e-9);
-  const Pose<double> back = parsePose(j["pose"], "pose");
+  const Pose<double> back = parsePose(j["pose"], "pose").value();
   EXPECT_LT(poseError(back, p).rotation, 1e-12);
 }
 
@@ -286,17 +260,20 @@ TEST(RobotJson, TheChainReproducesForwardKinematics) {
         EXPECT_LT(poseError(f, frames.frame[i + 1]).rotation, 1e-12) << preset << " frame " << i + 1;
       }
     }
-    f = f * parsePose(robot["tool"], "tool");
+    f = f * parsePose(robot["tool"], "tool").value();
     const PoseError<double> e = poseError(f, forward(d.arm, q));
     EXPECT_LT(e.position, 1e-9) << preset;
     EXPECT_LT(e.rotation, 1e-9) << preset;
   }
 }
 
-TEST(RequireFinite, CatchesNaNBeforeItBecomesNull) {
+TEST(AllFinite, CatchesNaNBeforeItBecomesNull) {
   Json j = {{"a", {1.0, std::nan("")}}};
-  EXPECT_THROW(requireFinite(j), std::logic_error);
-  EXPECT_NO_THROW(requireFinite(Json{{"a", 1.0}}));
+  EXPECT_FALSE(allFinite(j));
+  EXPECT_FALSE(allFinite(Json{{"b", {{"c", -std::numeric_limits<double>::infinity()}}}}));
+  EXPECT_TRUE(allFinite(Json{{"a", 1.0}, {"s", "NaN"}, {"n", nullptr}}));
+  EXPECT_EQ(nonFiniteReply().field, "reply");
+  EXPECT_EQ(nonFiniteReply().message, "non-finite number in a reply");
 }
 
 }  // namespace
@@ -311,19 +288,25 @@ TEST(IkReplyText, ParsesToTheSameValuesAsTheTreeAndRoundTripsDoubles) {
     if (n % 10 == 0) pose.p = {2.0 + u(rng), u(rng), u(rng)};  // outside: approximate_pose, warnings
     const IkAnswer a = solveIk(paper(), pose, Joints<double>{0, 1.2, 1.5, 0, 0.4, 0}, {});
     const Json extra = {{"op", "ik"}, {"id", "x\"y"}, {"seq", 7}};
-    const Json parsed = Json::parse(ikReplyText(paper(), a, extra));
+    const Json parsed = Json::parse(ikReplyText(paper(), a, extra).value());
     EXPECT_EQ(parsed["op"], "ik");
     EXPECT_EQ(parsed["id"], "x\"y");
     EXPECT_EQ(parsed["seq"], 7);
     for (std::size_t s = 0; s < 8; ++s)
       for (std::size_t i = 0; i < 6; ++i)
         EXPECT_EQ(parsed["solutions"][s]["joint_state"]["position"][i].get<double>(), a.solutions.slot[s].q[i]);
+    // The tree (ikReplyJson) is the same reply, and serialises to the same bytes.
+    const Json tree = ikReplyJson(paper(), a);
+    EXPECT_EQ(Json::parse(ikReplyText(paper(), a).value()), tree);
+    EXPECT_EQ(toWire(Json::parse(ikReplyText(paper(), a).value())), toWire(tree));
   }
 }
 
 TEST(IkReplyText, RefusesNonFiniteExtras) {
   const IkAnswer a = solveIk(paper(), forward(paper().arm, Joints<double>{0, 1.2, 1.5, 0, 0.4, 0}), {}, {});
-  EXPECT_THROW(ikReplyText(paper(), a, Json{{"solve_us", std::nan("")}}), std::logic_error);
+  EXPECT_FALSE(ikReplyText(paper(), a, Json{{"solve_us", std::nan("")}}));
+  EXPECT_FALSE(ikReplyText(paper(), a, Json{{"extra", {{"deep", {1.0, std::numeric_limits<double>::infinity()}}}}}));
+  EXPECT_TRUE(ikReplyText(paper(), a, Json{{"solve_us", 12.5}}));
 }
 
 }  // namespace
@@ -331,14 +314,7 @@ TEST(IkReplyText, RefusesNonFiniteExtras) {
 namespace {
 
 // The field (and message) an ApiError names for a jog message.
-std::string jogError(const std::string& text) {
-  try {
-    parseJog(Json::parse(text), paper());
-  } catch (const ApiError& e) {
-    return e.field() + ": " + e.what();
-  }
-  return "";
-}
+std::string jogError(const std::string& text) { return errorOf(parseJog(Json::parse(text), paper())); }
 std::string jogField(const std::string& text) {
   const std::string e = jogError(text);
   return e.substr(0, e.find(':'));
@@ -381,15 +357,15 @@ TEST(ParseJog, NamesTheFieldOfEveryMistake) {
 
 TEST(ParseJog, ReadsBothForms) {
   const JogRequest j = parseJog(
-      Json::parse(R"({"joint_delta":{"name":["joint6","joint5","joint4","joint3","joint2","joint1"],"position":[0.05,0,0,0,0,-0.01]}})"), paper());
+      Json::parse(R"({"joint_delta":{"name":["joint6","joint5","joint4","joint3","joint2","joint1"],"position":[0.05,0,0,0,0,-0.01]}})"), paper()).value();
   EXPECT_FALSE(j.cartesian);
   EXPECT_EQ(j.joint_delta, (Joints<double>{-0.01, 0, 0, 0, 0, 0.05}));
-  const JogRequest c = parseJog(Json::parse(R"({"cartesian":{"linear":{"x":0.001,"y":-0.002,"z":0.003},"angular":{"x":0.01,"y":0,"z":0}},"frame":"tool"})"), paper());
+  const JogRequest c = parseJog(Json::parse(R"({"cartesian":{"linear":{"x":0.001,"y":-0.002,"z":0.003},"angular":{"x":0.01,"y":0,"z":0}},"frame":"tool"})"), paper()).value();
   EXPECT_TRUE(c.cartesian);
   EXPECT_EQ(c.frame, JogFrame::tool);
   EXPECT_DOUBLE_EQ(c.linear.y, -0.002);
   EXPECT_DOUBLE_EQ(c.angular.x, 0.01);
-  EXPECT_EQ(parseJog(Json::parse(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0}}})"), paper()).frame, JogFrame::base);
+  EXPECT_EQ(parseJog(Json::parse(R"({"cartesian":{"linear":{"x":0,"y":0,"z":0}}})"), paper())->frame, JogFrame::base);
 }
 
 TEST(ApplyJog, JointFormAddsTheDelta) {

@@ -51,7 +51,7 @@ TEST_F(ServerProcess, IkAndFkEqualTheSolver) {
     for (std::size_t i = 0; i < 6; ++i) q[i] = arm.arm.lower[i] + u(rng) * (arm.arm.upper[i] - arm.arm.lower[i]);
     const Json fk = post(c, n % 2 ? "/fk" : "/api/v1/fk", {{"joint_state", {{"position", q}}}});
     const Pose<double> expected = forward(arm.arm, q);
-    const Pose<double> got = parsePose(fk["pose"], "pose");
+    const Pose<double> got = parsePose(fk["pose"], "pose").value();
     EXPECT_LT(poseError(got, expected).position, 1e-12);
     EXPECT_LT(poseError(got, expected).rotation, 1e-9);
 

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -40,21 +39,25 @@ TEST(JsonWriter, NumbersRoundTripAndTextIsEscaped) {
   EXPECT_EQ(j["g"], Json::object());
 }
 
-TEST(JsonWriter, ANonFiniteNumberThrows) {
+TEST(JsonWriter, ANonFiniteNumberMarksTheText) {
   JsonWriter w;
-  w.beginArray();
-  EXPECT_THROW(w.value(std::numeric_limits<double>::quiet_NaN()), std::logic_error);
-  EXPECT_THROW(w.value(std::numeric_limits<double>::infinity()), std::logic_error);
+  w.beginArray().value(1.5);
+  EXPECT_TRUE(w.allFinite());
+  w.value(std::numeric_limits<double>::quiet_NaN()).value(2.0);
+  EXPECT_FALSE(w.allFinite());  // and stays so
+  w.value(-std::numeric_limits<double>::infinity()).endArray();
+  EXPECT_FALSE(w.allFinite());
+  EXPECT_EQ(w.str(), "[1.5,null,2.0,null]");  // still JSON, never "nan" or "inf"
 }
 
-TEST(JsonTreeWriter, BuildsNestedValuesAndKeepsANonFiniteNumberForRequireFinite) {
+TEST(JsonTreeWriter, BuildsNestedValuesAndKeepsANonFiniteNumberForAllFinite) {
   JsonTreeWriter t;
   t.beginObject().key("list").beginArray().beginObject().key("x").value(1.5).endObject().value("s").endArray();
   t.key("bad").value(std::nan("")).endObject();
   const Json j = t.take();
   EXPECT_EQ(j["list"][0]["x"], 1.5);
   EXPECT_EQ(j["list"][1], "s");
-  EXPECT_THROW(requireFinite(j), std::logic_error);
+  EXPECT_FALSE(allFinite(j));
 }
 
 TEST(ShapeWriters, BothSinksWriteTheSameValue) {
@@ -102,8 +105,9 @@ TEST(ShapeWriters, ASolutionWithANonFiniteJointIsUnreachableWithTheSeed) {
   Slot<double> broken = a.solutions.slot[std::size_t(best)];
   broken.q[2] = std::numeric_limits<double>::infinity();
   broken.distance.wrist = std::nan("");
-  JsonWriter w;  // the streamed writer would throw on a non-finite number: none is written
+  JsonWriter w;  // the streamed writer would mark a non-finite number: none is written
   writeSolution(w, arm, broken, best, kQ);
+  EXPECT_TRUE(w.allFinite());
   const Json j = Json::parse(w.str());
   EXPECT_FALSE(j["valid"]);
   EXPECT_EQ(j["status"], "unreachable");

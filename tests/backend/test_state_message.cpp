@@ -40,7 +40,7 @@ class StateMessageTest : public ::testing::Test {
  protected:
   Json state(const SupervisorSnapshot& s, const StateContext& c = {}, const std::string& client = "ws-a") {
     Json j = stateJson(arm, s, c, client);
-    EXPECT_NO_THROW(requireFinite(j));
+    EXPECT_TRUE(allFinite(j));
     return j;
   }
   ArmDescription arm = paperArmDescription();

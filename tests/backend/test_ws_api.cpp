@@ -70,10 +70,14 @@ TEST_F(WsApiTest, HelloGivesTheJogBoundsParseJogHolds) {
   EXPECT_EQ(bounds, (Json{{"linear_m", kJogMaxLinear}, {"angular_rad", kJogMaxAngular}, {"joint_rad", kJogMaxJointStep}}));
   // A step of exactly the bound is taken; one just over it is refused.
   const double linear = bounds["linear_m"], joint = bounds["joint_rad"];
-  EXPECT_NO_THROW(parseJog(Json{{"cartesian", {{"linear", {{"x", linear}, {"y", 0}, {"z", 0}}}}}}, arm));
-  EXPECT_THROW(parseJog(Json{{"cartesian", {{"linear", {{"x", linear * 1.01}, {"y", 0}, {"z", 0}}}}}}, arm), ApiError);
-  EXPECT_NO_THROW(parseJog(Json{{"joint_delta", {{"position", {joint, 0, 0, 0, 0, 0}}}}}, arm));
-  EXPECT_THROW(parseJog(Json{{"joint_delta", {{"position", {joint * 1.01, 0, 0, 0, 0, 0}}}}}, arm), ApiError);
+  EXPECT_TRUE(parseJog(Json{{"cartesian", {{"linear", {{"x", linear}, {"y", 0}, {"z", 0}}}}}}, arm));
+  const Parsed<JogRequest> over_linear = parseJog(Json{{"cartesian", {{"linear", {{"x", linear * 1.01}, {"y", 0}, {"z", 0}}}}}}, arm);
+  ASSERT_FALSE(over_linear);
+  EXPECT_EQ(over_linear.error().field, "cartesian.linear");
+  EXPECT_TRUE(parseJog(Json{{"joint_delta", {{"position", {joint, 0, 0, 0, 0, 0}}}}}, arm));
+  const Parsed<JogRequest> over_joint = parseJog(Json{{"joint_delta", {{"position", {joint * 1.01, 0, 0, 0, 0, 0}}}}}, arm);
+  ASSERT_FALSE(over_joint);
+  EXPECT_EQ(over_joint.error().field, "joint_delta.position[0]");
 }
 
 TEST_F(WsApiTest, BadMessagesAreErrorsNamingTheField) {

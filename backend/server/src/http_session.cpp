@@ -84,8 +84,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (queue_.size() < shared_.config.pipeline_limit) doRead();
   }
 
-  // The HTTP session's net (as WsSession::guarded): a route that throws is a 500 for this
-  // request, counted and logged, and the server keeps serving. Client input never lands here.
+  // The HTTP session's last-resort net (as WsSession::guarded), for an allocation failure or a
+  // bug, not the error path: a client's bad input and a reply that cannot be sent are answers
+  // the routes return. A route that throws is a 500 for this request, counted and logged, and
+  // the server keeps serving.
   http::message_generator guardedHandle(const http::request<http::string_body>& req) {
     if (slot_.reserved()) closing_ = true;  // one request per reserved slot, then it is free again
     const char* what = "an exception that is not std::exception";
@@ -183,12 +185,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res.set(http::field::content_type, "application/json");
     res.set(http::field::cache_control, "no-store");
     if (!allow.empty()) res.set(http::field::allow, allow);
-    try {
-      requireFinite(body);
-      if (req.method() != http::verb::head) res.body() = toWire(body);
-    } catch (const std::exception& e) {
+    if (!allFinite(body)) {
       res.result(http::status::internal_server_error);
-      res.body() = toWire(errorJson("reply", e.what()));
+      res.body() = toWire(errorJson(nonFiniteReply()));
+    } else if (req.method() != http::verb::head) {
+      res.body() = toWire(body);
     }
     return finish(std::move(res), req);
   }

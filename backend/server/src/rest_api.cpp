@@ -12,7 +12,7 @@ namespace {
 
 constexpr std::string_view kPrefix = "/api/v1";
 
-RestReply bad(const ApiError& e) { return {400, errorJson(e.field(), e.what()), "", ""}; }
+RestReply bad(const ApiError& e) { return {400, errorJson(e), "", ""}; }
 
 RestReply methodNotAllowed(const char* allow) {
   return {405, errorJson("method", std::string("use ") + allow), allow, ""};
@@ -46,8 +46,8 @@ Json withMeshes(Json robot, const std::vector<urdf::MeshVisual>& meshes) {
   return robot;
 }
 
-Json parseBody(std::string_view body) {
-  if (body.empty()) throw ApiError("body", "missing (a JSON object is required)");
+Parsed<Json> parseBody(std::string_view body) {
+  if (body.empty()) return ApiError{"body", "missing (a JSON object is required)"};
   return parseRequest(body);
 }
 
@@ -127,34 +127,46 @@ RestReply RestApi::refusal(const Verdict& v) const {
 }
 
 RestReply RestApi::ik(const RestRequest& r) const {
-  const IkRequest req = parseIkRequest(parseBody(r.body), arm_);
-  const Joints<double> seed = req.seed ? *req.seed : supervisor_.commanded();
-  return {200, Json(), "", ikReplyText(arm_, solveIk(arm_, req.pose, seed, req.options))};
+  const Parsed<Json> body = parseBody(r.body);
+  if (!body) return bad(body.error());
+  const Parsed<IkRequest> req = parseIkRequest(*body, arm_);
+  if (!req) return bad(req.error());
+  const Joints<double> seed = req->seed ? *req->seed : supervisor_.commanded();
+  std::optional<std::string> text = ikReplyText(arm_, solveIk(arm_, req->pose, seed, req->options));
+  if (!text) return {500, errorJson(nonFiniteReply()), "", ""};
+  return {200, Json(), "", std::move(*text)};
 }
 
 RestReply RestApi::fk(const RestRequest& r) const {
-  const Json body = parseBody(r.body);
-  allowOnly(body, "", {"joint_state"});
-  const auto js = body.find("joint_state");
-  if (js == body.end()) throw ApiError("joint_state", "missing");
-  return {200, fkReplyJson(arm_, parseJointState(*js, "joint_state", arm_)), "", ""};
+  const Parsed<Json> body = parseBody(r.body);
+  if (!body) return bad(body.error());
+  if (const Parsed<void> known = allowOnly(*body, "", {"joint_state"}); !known) return bad(known.error());
+  const auto js = body->find("joint_state");
+  if (js == body->end()) return bad({"joint_state", "missing"});
+  const Parsed<Joints<double>> q = parseJointState(*js, "joint_state", arm_);
+  if (!q) return bad(q.error());
+  return {200, fkReplyJson(arm_, *q), "", ""};
 }
 
 RestReply RestApi::move(const RestRequest& r) const {
-  const Json body = parseBody(r.body);
+  const Parsed<Json> body = parseBody(r.body);
+  if (!body) return bad(body.error());
   const std::string client = actingClient(r);
   // Refuse early (409/423) before parsing further: the caller learns the real obstacle.
   if (Verdict v = supervisor_.mayCommand(client); !v.ok()) return refusal(v);
-  const bool has_joints = body.contains("joint_state"), has_pose = body.contains("pose");
-  if (has_joints == has_pose) throw ApiError("body", "give exactly one of joint_state, pose");
+  const bool has_joints = body->contains("joint_state"), has_pose = body->contains("pose");
+  if (has_joints == has_pose) return bad({"body", "give exactly one of joint_state, pose"});
   Joints<double> target{};
   if (has_joints) {
-    allowOnly(body, "", {"joint_state"});
-    target = parseJointState(body["joint_state"], "joint_state", arm_);
+    if (const Parsed<void> known = allowOnly(*body, "", {"joint_state"}); !known) return bad(known.error());
+    const Parsed<Joints<double>> q = parseJointState((*body)["joint_state"], "joint_state", arm_);
+    if (!q) return bad(q.error());
+    target = *q;
   } else {
-    const IkRequest req = parseIkRequest(body, arm_);
-    const Joints<double> seed = req.seed ? *req.seed : supervisor_.commanded();
-    const IkAnswer a = solveIk(arm_, req.pose, seed, req.options);
+    const Parsed<IkRequest> req = parseIkRequest(*body, arm_);
+    if (!req) return bad(req.error());
+    const Joints<double> seed = req->seed ? *req->seed : supervisor_.commanded();
+    const IkAnswer a = solveIk(arm_, req->pose, seed, req->options);
     if (!usable(a)) {
       Json reply = ikReplyJson(arm_, a);
       return {422, {{"error_code", reply["error_code"]}, {"ik", std::move(reply)}}, "", ""};
@@ -177,49 +189,49 @@ RestReply RestApi::handle(const RestRequest& r) const {
   if (path == "/ik") path = "/api/v1/ik";
   if (path == "/fk") path = "/api/v1/fk";
   const std::string_view route = path.substr(kPrefix.size());
-  try {
-    if (route == "/info") return {200, info_, "", ""};
-    if (route == "/robot") return {200, robot_, "", ""};
-    if (route == "/robot.urdf") return {200, {}, "", robot_urdf_, "application/xml"};
-    if (route == "/reachability") {
-      if (!reachability_) return {404, errorJson("path", "no reachability map in this server"), "", ""};
-      TextAnswer a = reachability_();
-      return {a.status, {}, "", std::move(a.body)};
+  if (route == "/info") return {200, info_, "", ""};
+  if (route == "/robot") return {200, robot_, "", ""};
+  if (route == "/robot.urdf") return {200, {}, "", robot_urdf_, "application/xml"};
+  if (route == "/reachability") {
+    if (!reachability_) return {404, errorJson("path", "no reachability map in this server"), "", ""};
+    TextAnswer a = reachability_();
+    return {a.status, {}, "", std::move(a.body)};
+  }
+  if (route == "/openapi.json") return {200, openapi_, "", ""};
+  if (route == "/state") return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), actingClient(r)), "", ""};
+  if (route == "/ik") return ik(r);
+  if (route == "/fk") return fk(r);
+  if (route == "/move") return move(r);
+  if (route == "/estop") {
+    supervisor_.estop(r.client, "REST /estop");
+    return {200, {{"estop", true}}, "", ""};
+  }
+  if (route == "/estop/reset") {
+    if (Verdict v = supervisor_.resetEstop(actingClient(r)); !v.ok()) return refusal(v);
+    return {200, {{"estop", false}}, "", ""};
+  }
+  if (route == "/arm") {
+    if (Verdict v = supervisor_.arm(actingClient(r)); !v.ok()) return refusal(v);
+    return {200, {{"armed", true}}, "", ""};
+  }
+  if (route == "/reboot") {
+    if (!r.body.empty()) {
+      const Parsed<Json> body = parseBody(r.body);
+      if (!body) return bad(body.error());
+      if (const Parsed<void> empty = allowOnly(*body, "", {}); !empty) return bad(empty.error());
     }
-    if (route == "/openapi.json") return {200, openapi_, "", ""};
-    if (route == "/state") return {200, stateJson(arm_, supervisor_.snapshot(), state_context_(), actingClient(r)), "", ""};
-    if (route == "/ik") return ik(r);
-    if (route == "/fk") return fk(r);
-    if (route == "/move") return move(r);
-    if (route == "/estop") {
-      supervisor_.estop(r.client, "REST /estop");
-      return {200, {{"estop", true}}, "", ""};
-    }
-    if (route == "/estop/reset") {
-      if (Verdict v = supervisor_.resetEstop(actingClient(r)); !v.ok()) return refusal(v);
-      return {200, {{"estop", false}}, "", ""};
-    }
-    if (route == "/arm") {
-      if (Verdict v = supervisor_.arm(actingClient(r)); !v.ok()) return refusal(v);
-      return {200, {{"armed", true}}, "", ""};
-    }
-    if (route == "/reboot") {
-      if (!r.body.empty()) allowOnly(parseBody(r.body), "", {});
-      if (Verdict v = supervisor_.rebootMotors(actingClient(r)); !v.ok()) return refusal(v);
-      return {200, {{"rebooted", true}}, "", ""};
-    }
-    if (route == "/disarm") {
-      supervisor_.disarm(r.client);
-      return {200, {{"armed", false}}, "", ""};
-    }
-    if (route == "/control/request") return requestControl(r);
-    if (route == "/control/release") {
-      const std::string client = actingClient(r);
-      supervisor_.releaseControl(client);
-      return {200, controlJson(client), "", ""};
-    }
-  } catch (const ApiError& e) {
-    return bad(e);
+    if (Verdict v = supervisor_.rebootMotors(actingClient(r)); !v.ok()) return refusal(v);
+    return {200, {{"rebooted", true}}, "", ""};
+  }
+  if (route == "/disarm") {
+    supervisor_.disarm(r.client);
+    return {200, {{"armed", false}}, "", ""};
+  }
+  if (route == "/control/request") return requestControl(r);
+  if (route == "/control/release") {
+    const std::string client = actingClient(r);
+    supervisor_.releaseControl(client);
+    return {200, controlJson(client), "", ""};
   }
   return {404, errorJson("path", "no such route"), "", ""};
 }

@@ -92,10 +92,11 @@ class WsSession final : public WsPeer, public std::enable_shared_from_this<WsSes
     if (!closing_) doRead();
   }
 
-  // The session's net: whatever a handler throws (a client's input is answered long before
-  // this; what lands here is a server fault) is counted and logged, the client gets an error
-  // frame that cannot itself fail to serialise, and the session keeps reading. The arm is
-  // unaffected: nothing here touched the supervisor half-way (its calls take one lock each).
+  // The session's last-resort net, for an allocation failure or a bug, not the error path (a
+  // client's bad input and a reply that cannot be sent are frames WsApi returns): whatever a
+  // handler throws is counted and logged, the client gets an error frame that cannot itself
+  // fail to serialise, and the session keeps reading. The arm is unaffected: nothing here
+  // touched the supervisor half-way (its calls take one lock each).
   template <class F>
   void guarded(const char* where, F&& f) noexcept {
     try {

@@ -14,15 +14,14 @@ using namespace wire_detail;
 namespace {
 
 // cartesian.linear or .angular: an {x, y, z} no longer than `limit` ("step of 0.02 m is over...").
-Vec3<double> jogVector(const Json& cart, const char* key, const std::string& field, double limit, const char* what,
-                       const char* unit) {
-  const Json& v = cart[key];
-  requireXyz(v, field);
-  const Vec3<double> r{numberMember(v, "x", field), numberMember(v, "y", field), numberMember(v, "z", field)};
-  const double n = std::sqrt(dot(r, r));
+Parsed<Vec3<double>> jogVector(const Json& cart, const char* key, const std::string& field, double limit,
+                               const char* what, const char* unit) {
+  const Parsed<Vec3<double>> r = xyzObject(cart[key], field);
+  if (!r) return r;
+  const double n = std::sqrt(dot(*r, *r));
   if (n > limit)
-    throw ApiError(field, std::string(what) + " of " + fmt(n) + " " + unit + " is over the jog limit of " + fmt(limit) + " " +
-                              unit + " per message");
+    return ApiError{field, std::string(what) + " of " + fmt(n) + " " + unit + " is over the jog limit of " + fmt(limit) +
+                               " " + unit + " per message"};
   return r;
 }
 
@@ -41,39 +40,49 @@ Mat3<double> rotationVector(const Vec3<double>& w) noexcept {
 
 }  // namespace
 
-JogRequest parseJog(const Json& msg, const ArmDescription& arm) {
+Parsed<JogRequest> parseJog(const Json& msg, const ArmDescription& arm) {
   JogRequest jog;
   const auto jd = msg.find("joint_delta"), cart = msg.find("cartesian"), frame = msg.find("frame");
   const bool has_joint = jd != msg.end() && !jd->is_null(), has_cart = cart != msg.end() && !cart->is_null();
-  if (has_joint && has_cart) throw ApiError("cartesian", "give exactly one of joint_delta and cartesian, not both");
-  if (!has_joint && !has_cart) throw ApiError("joint_delta", "missing (or give cartesian)");
+  if (has_joint && has_cart) return ApiError{"cartesian", "give exactly one of joint_delta and cartesian, not both"};
+  if (!has_joint && !has_cart) return ApiError{"joint_delta", "missing (or give cartesian)"};
   const bool has_frame = frame != msg.end() && !frame->is_null();
   if (has_joint) {
-    if (has_frame) throw ApiError("frame", "only with cartesian (a joint_delta has no frame)");
-    jog.joint_delta = parseJointState(*jd, "joint_delta", arm);
+    if (has_frame) return ApiError{"frame", "only with cartesian (a joint_delta has no frame)"};
+    const Parsed<Joints<double>> delta = parseJointState(*jd, "joint_delta", arm);
+    if (!delta) return delta.error();
+    jog.joint_delta = *delta;
     // Checked in the order given, so that the field names the value the client sent.
     const Json& pos = (*jd)["position"];
     for (std::size_t i = 0; i < 6; ++i) {
       const double d = pos[i].get<double>();
       if (std::fabs(d) > kJogMaxJointStep)
-        throw ApiError("joint_delta.position[" + std::to_string(i) + "]",
-                       "step " + fmt(d) + " rad is over the jog limit of " + fmt(kJogMaxJointStep) + " rad per message");
+        return ApiError{"joint_delta.position[" + std::to_string(i) + "]",
+                        "step " + fmt(d) + " rad is over the jog limit of " + fmt(kJogMaxJointStep) + " rad per message"};
     }
     return jog;
   }
   jog.cartesian = true;
-  requireObject(*cart, "cartesian");
-  allowOnly(*cart, "cartesian", {"linear", "angular"});
+  if (const Parsed<void> object = requireObject(*cart, "cartesian"); !object) return object.error();
+  if (const Parsed<void> known = allowOnly(*cart, "cartesian", {"linear", "angular"}); !known) return known.error();
   const bool has_linear = cart->contains("linear") && !(*cart)["linear"].is_null();
   const bool has_angular = cart->contains("angular") && !(*cart)["angular"].is_null();
-  if (!has_linear && !has_angular) throw ApiError("cartesian.linear", "missing (give linear, angular or both)");
-  if (has_linear) jog.linear = jogVector(*cart, "linear", "cartesian.linear", kJogMaxLinear, "step", "m");
-  if (has_angular) jog.angular = jogVector(*cart, "angular", "cartesian.angular", kJogMaxAngular, "turn", "rad");
+  if (!has_linear && !has_angular) return ApiError{"cartesian.linear", "missing (give linear, angular or both)"};
+  if (has_linear) {
+    const Parsed<Vec3<double>> linear = jogVector(*cart, "linear", "cartesian.linear", kJogMaxLinear, "step", "m");
+    if (!linear) return linear.error();
+    jog.linear = *linear;
+  }
+  if (has_angular) {
+    const Parsed<Vec3<double>> angular = jogVector(*cart, "angular", "cartesian.angular", kJogMaxAngular, "turn", "rad");
+    if (!angular) return angular.error();
+    jog.angular = *angular;
+  }
   if (has_frame) {
-    if (!frame->is_string()) throw ApiError("frame", "must be \"base\" or \"tool\"");
+    if (!frame->is_string()) return ApiError{"frame", "must be \"base\" or \"tool\""};
     const auto& f = frame->get_ref<const std::string&>();
     if (f == "tool") jog.frame = JogFrame::tool;
-    else if (f != "base") throw ApiError("frame", "must be \"base\" or \"tool\", not \"" + f + "\"");
+    else if (f != "base") return ApiError{"frame", "must be \"base\" or \"tool\", not \"" + f + "\""};
   }
   return jog;
 }

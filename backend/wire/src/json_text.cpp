@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "ik6r/wire/shape_writers.hpp"
+#include "readers.hpp"
 
 namespace ik6r::server {
 namespace {
@@ -31,24 +33,115 @@ int maxNesting(std::string_view text) noexcept {
   return deepest;
 }
 
+// nlohmann's SAX interface: builds the tree as Json::parse does, notes the first key given
+// twice in one object (nlohmann keeps the last of two equal keys without a word; a client that
+// sends {"live": false, ..., "live": true} must hear that, not get either value silently), and
+// keeps the parser's own error, whose message Json::parse would only give by throwing it. It
+// reads on after a key given twice, so that a syntax error anywhere still comes first.
+class RequestReader {
+ public:
+  bool null() { return put(nullptr); }
+  bool boolean(bool v) { return put(v); }
+  bool number_integer(Json::number_integer_t v) { return put(v); }
+  bool number_unsigned(Json::number_unsigned_t v) { return put(v); }
+  bool number_float(Json::number_float_t v, const std::string&) { return put(v); }
+  bool string(std::string& v) { return put(std::move(v)); }
+  bool binary(Json::binary_t& v) { return put(std::move(v)); }  // not in JSON text
+  bool start_object(std::size_t) {
+    open_.push_back(&place(Json::object()));
+    keys_.emplace_back();
+    return true;
+  }
+  bool key(std::string& k) {
+    if (duplicate_.empty()) {
+      auto& keys = keys_.back();  // one set of keys per open object
+      if (std::find(keys.begin(), keys.end(), k) != keys.end()) duplicate_ = k;
+      else keys.push_back(k);
+    }
+    key_ = std::move(k);
+    return true;
+  }
+  bool end_object() {
+    open_.pop_back();
+    keys_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) {
+    open_.push_back(&place(Json::array()));
+    return true;
+  }
+  bool end_array() {
+    open_.pop_back();
+    return true;
+  }
+  template <class Exception> bool parse_error(std::size_t, const std::string&, const Exception& e) {
+    constexpr bool overflow = std::is_base_of_v<Json::out_of_range, Exception>;
+    error_ = ApiError{"body", (overflow ? "number out of range: " : "invalid JSON: ") + printable(e.what())};
+    return false;
+  }
+
+  // After the parse: the parser's error, else the key given twice, else the tree.
+  Parsed<Json> result() && {
+    if (error_) return *error_;
+    if (!duplicate_.empty()) return ApiError{duplicate_, "key given twice in one object"};
+    return std::move(root_);
+  }
+
+ private:
+  // Where the next value goes (as JsonTreeWriter::place): the root, the end of the open array,
+  // or the open object's key. A container's own address does not move when a child is added.
+  Json& place(Json v) {
+    if (open_.empty()) return root_ = std::move(v);
+    Json& top = *open_.back();
+    if (top.is_array()) {
+      top.push_back(std::move(v));
+      return top.back();
+    }
+    return top[key_] = std::move(v);
+  }
+  template <class V> bool put(V&& v) {
+    place(Json(std::forward<V>(v)));
+    return true;
+  }
+
+  Json root_;
+  std::vector<Json*> open_;
+  std::vector<std::vector<std::string>> keys_;
+  std::string key_;
+  std::string duplicate_;
+  std::optional<ApiError> error_;
+};
+
 }  // namespace
 
-void allowOnly(const Json& obj, const std::string& field, std::initializer_list<std::string_view> known) {
+namespace wire_detail {
+
+Parsed<void> allowOnlyKeys(const Json& obj, const std::string& field, const std::string_view* known, std::size_t count) {
+  const std::string_view* const end = known + count;
   for (const auto& item : obj.items()) {
     const std::string& key = item.key();
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    if (std::find(known, end, key) != end) continue;
     std::string list;
-    for (const std::string_view k : known) list.append(list.empty() ? "" : ", ").append(k);
+    for (const std::string_view* k = known; k != end; ++k) list.append(list.empty() ? "" : ", ").append(*k);
     // An empty name is named as JSON spells it, so that the error still says which field.
     const std::string name = key.empty() ? std::string("\"\"") : key;
-    throw ApiError(field.empty() ? name : field + "." + name,
-                   list.empty() ? "unknown field (this object takes none)" : "unknown field; known here: " + list);
+    return ApiError{field.empty() ? name : field + "." + name,
+                    list.empty() ? "unknown field (this object takes none)" : "unknown field; known here: " + list};
   }
+  return {};
+}
+
+}  // namespace wire_detail
+
+Parsed<void> allowOnly(const Json& obj, const std::string& field, std::initializer_list<std::string_view> known) {
+  return wire_detail::allowOnlyKeys(obj, field, known.begin(), known.size());
 }
 
 Json errorJson(const std::string& field, const std::string& message) {
   return {{"error", {{"field", field}, {"message", message}}}};
 }
+
+Json errorJson(const ApiError& e) { return errorJson(e.field, e.message); }
 
 Json errorCodeJson(ErrorCode code, const std::string& message) {
   return treeOf([&](auto& w) { writeErrorCode(w, code.val, code.name, message); });
@@ -108,68 +201,41 @@ std::string printable(std::string_view text) {
 
 std::string toWire(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
-Json parseRequest(std::string_view text) {
+Parsed<Json> parseRequest(std::string_view text) {
   if (const std::size_t bad = firstInvalidUtf8(text); bad != std::string_view::npos)
-    throw ApiError("body", "not UTF-8: byte " + std::to_string(bad) + " (" + printable(text.substr(bad, 1)) +
-                               ") breaks the encoding");
+    return ApiError{"body", "not UTF-8: byte " + std::to_string(bad) + " (" + printable(text.substr(bad, 1)) +
+                                ") breaks the encoding"};
   if (maxNesting(text) > kMaxJsonDepth)
-    throw ApiError("body", "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
-  // nlohmann keeps the last of two equal keys without a word; a client that sends
-  // {"live": false, ..., "live": true} must hear that, not get either value silently. The
-  // callback sees each key as it is read; one set of keys per open object.
-  std::vector<std::vector<std::string>> open_objects;
-  std::string duplicate;
-  const Json::parser_callback_t no_duplicates = [&](int, Json::parse_event_t event, Json& parsed) {
-    if (!duplicate.empty()) return false;
-    switch (event) {
-      case Json::parse_event_t::object_start: open_objects.emplace_back(); break;
-      case Json::parse_event_t::object_end:
-        if (!open_objects.empty()) open_objects.pop_back();
-        break;
-      case Json::parse_event_t::key: {
-        if (open_objects.empty() || !parsed.is_string()) break;
-        auto& keys = open_objects.back();
-        const auto& k = parsed.get_ref<const std::string&>();
-        if (std::find(keys.begin(), keys.end(), k) != keys.end()) duplicate = k;
-        else keys.push_back(k);
-        break;
-      }
-      default: break;
-    }
-    return true;
-  };
-  Json j;
-  try {
-    j = Json::parse(text.begin(), text.end(), no_duplicates);
-  } catch (const Json::out_of_range& e) {
-    throw ApiError("body", "number out of range: " + printable(e.what()));
-  } catch (const Json::exception& e) {
-    throw ApiError("body", "invalid JSON: " + printable(e.what()));
-  }
-  if (!duplicate.empty()) throw ApiError(duplicate, "key given twice in one object");
-  if (!j.is_object()) throw ApiError("body", std::string("must be a JSON object, not ") + j.type_name());
+    return ApiError{"body", "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels"};
+  RequestReader reader;
+  (void)Json::sax_parse(text.begin(), text.end(), &reader);
+  Parsed<Json> j = std::move(reader).result();
+  if (j && !j->is_object()) return ApiError{"body", std::string("must be a JSON object, not ") + j->type_name()};
   return j;
 }
 
-std::int64_t parseInteger(const Json& j, const std::string& field, std::int64_t lo, std::int64_t hi) {
+Parsed<std::int64_t> parseInteger(const Json& j, const std::string& field, std::int64_t lo, std::int64_t hi) {
   const std::string range = "an integer " + std::to_string(lo) + ".." + std::to_string(hi);
-  if (!j.is_number_integer()) throw ApiError(field, "must be " + range + ", not " + (j.is_number() ? "a fraction" : j.type_name()));
+  if (!j.is_number_integer())
+    return ApiError{field, "must be " + range + ", not " + (j.is_number() ? "a fraction" : j.type_name())};
   if (j.is_number_unsigned()) {
     const std::uint64_t u = j.get<std::uint64_t>();
-    if (hi < 0 || u > static_cast<std::uint64_t>(hi)) throw ApiError(field, std::to_string(u) + " is outside " + range);
+    if (hi < 0 || u > static_cast<std::uint64_t>(hi)) return ApiError{field, std::to_string(u) + " is outside " + range};
     return static_cast<std::int64_t>(u);
   }
   const std::int64_t v = j.get<std::int64_t>();
-  if (v < lo || v > hi) throw ApiError(field, std::to_string(v) + " is outside " + range);
+  if (v < lo || v > hi) return ApiError{field, std::to_string(v) + " is outside " + range};
   return v;
 }
 
-void requireFinite(const Json& j) {
-  if (j.is_number_float()) {
-    if (!std::isfinite(j.get<double>())) throw std::logic_error("non-finite number in a reply");
-  } else if (j.is_structured()) {
-    for (const auto& v : j) requireFinite(v);
-  }
+bool allFinite(const Json& j) noexcept {
+  if (j.is_number_float()) return std::isfinite(j.get<double>());
+  if (j.is_structured())
+    for (const auto& v : j)
+      if (!allFinite(v)) return false;
+  return true;
 }
+
+ApiError nonFiniteReply() { return {"reply", "non-finite number in a reply"}; }
 
 }  // namespace ik6r::server

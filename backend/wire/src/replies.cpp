@@ -29,11 +29,14 @@ Json jointStateJson(const ArmDescription& arm, const Joints<double>& q) {
   return treeOf([&](auto& w) { writeJointState(w, arm, q); });
 }
 
-std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json& extra) {
-  JsonWriter w;
+namespace {
+
+// The /ik reply's members, inside an object the caller opened (and closes, after any members
+// of its own), on either sink: the streamed text and the tree are one writer.
+template <class W> void writeIkReplyMembers(W& w, const ArmDescription& arm, const IkAnswer& a) {
   const bool ok = usable(a);
   const bool has_best = a.best.index >= 0 && finiteJoints(a.best.solution.q);
-  w.beginObject().key("error_code");
+  w.key("error_code");
   if (ok) writeErrorCode(w, kSuccess.val, kSuccess.name, "");
   else
     writeErrorCode(w, kNoIkSolution.val, kNoIkSolution.name,
@@ -57,16 +60,31 @@ std::string ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json
     w.key("approximate_pose");
     writePose(w, forward(arm.arm, a.best.solution.q));
   }
+}
+
+}  // namespace
+
+std::optional<std::string> ikReplyText(const ArmDescription& arm, const IkAnswer& a, const Json& extra) {
+  JsonWriter w;
+  w.beginObject();
+  writeIkReplyMembers(w, arm, a);
   if (extra.is_object())
     for (const auto& [k, v] : extra.items()) {
-      requireFinite(v);
+      if (!allFinite(v)) return std::nullopt;
       w.key(k).raw(toWire(v));
     }
   w.endObject();
+  if (!w.allFinite()) return std::nullopt;
   return w.take();
 }
 
-Json ikReplyJson(const ArmDescription& arm, const IkAnswer& a) { return Json::parse(ikReplyText(arm, a)); }
+Json ikReplyJson(const ArmDescription& arm, const IkAnswer& a) {
+  return treeOf([&](auto& w) {
+    w.beginObject();
+    writeIkReplyMembers(w, arm, a);
+    w.endObject();
+  });
+}
 
 Json measuredArmWarnings(const ArmDescription& arm, const Joints<double>& measured) {
   return treeOf([&](auto& w) {

@@ -44,7 +44,8 @@ class WsApi {
 
   // The `hello` the server speaks first.
   std::string hello(const WsSessionState& s, const Json& robot, double state_rate_hz) const;
-  // One text frame. Throws only what is not a client's fault (the session's net catches it).
+  // One text frame: every answer, a client's mistakes included, is in the reply. Only what is
+  // no client's fault (an allocation failure, a bug) throws, into the session's net.
   WsReply handle(WsSessionState& s, std::string_view text, Clock::time_point received) const;
   // A coalesced `target` (from WsReply::target), solved when the session gets to it.
   WsReply solveTarget(WsSessionState& s, const Json& msg, Clock::time_point received) const;
@@ -53,9 +54,10 @@ class WsApi {
 
  private:
   void dispatch(WsSessionState& s, WsReply& out, Json msg, Clock::time_point received) const;
-  void joints(WsSessionState& s, WsReply& out, const Json& msg, const Json& id, Clock::time_point received) const;
-  void jog(WsSessionState& s, WsReply& out, const Json& msg, const Json& id, Clock::time_point received) const;
-  void target(WsSessionState& s, WsReply& out, const Json& msg, const Json& id, Clock::time_point received) const;
+  // The ops with a reply of their own: it goes into `out`, or the error it returns is sent.
+  Parsed<void> joints(WsSessionState& s, WsReply& out, const Json& msg, const Json& id, Clock::time_point received) const;
+  Parsed<void> jog(WsSessionState& s, WsReply& out, const Json& msg, const Json& id, Clock::time_point received) const;
+  Parsed<void> target(WsSessionState& s, WsReply& out, const Json& msg, const Json& id, Clock::time_point received) const;
 
   const ArmDescription& arm_;
   Supervisor& supervisor_;

@@ -1,11 +1,11 @@
 #pragma once
 // The API layer: JSON on the wire (docs/protocol.md) <-> solver types. Parsing validates every
-// field (docs/protocol.md, shared shapes) and throws ApiError naming the field; building replies checks
-// that every number is finite, because nlohmann would silently write NaN as null.
+// field (docs/protocol.md, shared shapes) and returns the value or the ApiError naming the field
+// (parsed.hpp); building replies checks that every number is finite, because nlohmann would
+// silently write NaN as null. Nothing here throws for a client's input.
 #include <cstdint>
 #include <initializer_list>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -14,24 +14,16 @@
 #include "ik6r/arm_description.hpp"
 #include "ik6r/forward.hpp"
 #include "ik6r/inverse.hpp"
+#include "ik6r/wire/parsed.hpp"
 #include "ik6r/wire/pose_forms.hpp"
 
 namespace ik6r::server {
 
 using Json = nlohmann::json;
 
-// A request the server refuses: HTTP 400 / WebSocket "error". `field` is a dotted path.
-class ApiError : public std::runtime_error {
- public:
-  ApiError(std::string field, const std::string& message)
-      : std::runtime_error(message), field_(std::move(field)) {}
-  const std::string& field() const noexcept { return field_; }
-
- private:
-  std::string field_;
-};
-
+// {"error": {"field", "message"}}: the body of a 400 (and of the other refusals that name a field).
 Json errorJson(const std::string& field, const std::string& message);
+Json errorJson(const ApiError& e);
 
 // MoveIt's MoveItErrorCodes values (protocol.md "ErrorCode").
 struct ErrorCode {
@@ -52,10 +44,10 @@ inline constexpr int kMaxJsonDepth = 32;
 // Any coordinate beyond kMaxPositionMagnitude (pose_forms.hpp) is refused before IK is called.
 inline constexpr double kMaxJointMagnitude = 1000.0;     // rad
 
-// Parses a request body or WebSocket text; throws ApiError("body", ...) on text that is not
-// UTF-8, syntax errors, a key given twice in one object, number overflow, depth over
-// kMaxJsonDepth, or a top level that is not an object.
-Json parseRequest(std::string_view text);
+// Parses a request body or WebSocket text; an ApiError("body", ...) for text that is not UTF-8,
+// nested deeper than kMaxJsonDepth, a syntax error or a number overflow (anywhere in the text),
+// then a key given twice in one object (named), then a top level that is not an object.
+Parsed<Json> parseRequest(std::string_view text);
 
 // The byte offset of the first byte that breaks UTF-8 (RFC 3629: no overlongs, no surrogates,
 // nothing above U+10FFFF), or npos when all of `text` is UTF-8.
@@ -73,21 +65,21 @@ std::string toWire(const Json& j);
 // "unknown field; known here: ..."), so a typo reaches the client as an error and never as a
 // default it did not ask for (a seed ignored, limits left on or off). `field` is the object's
 // own path ("" for the top level).
-void allowOnly(const Json& obj, const std::string& field, std::initializer_list<std::string_view> known);
+Parsed<void> allowOnly(const Json& obj, const std::string& field, std::initializer_list<std::string_view> known);
 
 // An integer in [lo, hi]; anything else (a float, a string, a value past int64 that nlohmann
 // keeps as unsigned, a value out of the range) is an ApiError naming `field`, never a wrapped
 // or truncated number (4294967299 read as an int is 3).
-std::int64_t parseInteger(const Json& j, const std::string& field, std::int64_t lo, std::int64_t hi);
+Parsed<std::int64_t> parseInteger(const Json& j, const std::string& field, std::int64_t lo, std::int64_t hi);
 // Sequence numbers (`seq`): 0 .. 2^53 - 1, the integers a JavaScript number holds exactly.
 inline constexpr std::int64_t kMaxSeq = (std::int64_t{1} << 53) - 1;
 
 // A Pose in any of its forms (pose_forms.hpp: the checks and their words are poseFromForms's).
-Pose<double> parsePose(const Json& j, const std::string& field);
+Parsed<Pose<double>> parsePose(const Json& j, const std::string& field);
 // sensor_msgs/JointState: position (6), name (optional, the arm's names in any order); header,
 // velocity and effort are accepted for ROS compatibility and ignored.
-Joints<double> parseJointState(const Json& j, const std::string& field, const ArmDescription& arm);
-Options<double> parseIkOptions(const Json* j, const std::string& field);  // j may be null
+Parsed<Joints<double>> parseJointState(const Json& j, const std::string& field, const ArmDescription& arm);
+Parsed<Options<double>> parseIkOptions(const Json* j, const std::string& field);  // j may be null
 
 struct IkRequest {
   Pose<double> pose;
@@ -95,7 +87,7 @@ struct IkRequest {
   Options<double> options;
 };
 // {"pose", "seed"?, "options"?} and no other key (the body of /ik, and of /move by pose).
-IkRequest parseIkRequest(const Json& body, const ArmDescription& arm);
+Parsed<IkRequest> parseIkRequest(const Json& body, const ArmDescription& arm);
 
 struct IkAnswer {
   Solutions<double> solutions;
@@ -128,9 +120,9 @@ struct JogRequest {
   Vec3<double> angular{};        // rad, a rotation vector (axis times angle)
   JogFrame frame = JogFrame::base;
 };
-// The `joint_delta` / `cartesian` / `frame` members of a jog message; throws ApiError naming
+// The `joint_delta` / `cartesian` / `frame` members of a jog message, or the ApiError naming
 // the field (both forms, neither, a bad number, an increment over the kJogMax* bounds).
-JogRequest parseJog(const Json& msg, const ArmDescription& arm);
+Parsed<JogRequest> parseJog(const Json& msg, const ArmDescription& arm);
 
 // The previous Cartesian jog of a stream the supervisor still follows: its pose and target.
 struct JogAnchor {
@@ -165,8 +157,8 @@ Json rpyJson(const Pose<double>& pose);
 Json jointStateJson(const ArmDescription& arm, const Joints<double>& q);
 Json ikReplyJson(const ArmDescription& arm, const IkAnswer& answer);
 // The same reply serialised directly (the hot path), with the members of `extra` (an object,
-// e.g. op, id, seq) appended. Throws std::logic_error on a non-finite number.
-std::string ikReplyText(const ArmDescription& arm, const IkAnswer& answer, const Json& extra = Json());
+// e.g. op, id, seq) appended; none when a number in it is not finite (answer nonFiniteReply).
+std::optional<std::string> ikReplyText(const ArmDescription& arm, const IkAnswer& answer, const Json& extra = Json());
 Json fkReplyJson(const ArmDescription& arm, const Joints<double>& q);
 // NEAR_*_SINGULARITY warnings of the measured arm (messages start "measured arm: "), for the
 // state every client gets: an observer sees a singularity another client drove the arm into.
@@ -178,8 +170,10 @@ Json robotJson(const ArmDescription& arm);
 Json warningJson(const std::string& code, const std::string& message, std::optional<double> value = {},
                  std::optional<int> joint = {});
 
-// Throws std::logic_error when a number in `j` is not finite: the last check before a reply
-// leaves the process.
-void requireFinite(const Json& j);
+// True when every number in `j` is finite: the last check before a reply leaves the process.
+bool allFinite(const Json& j) noexcept;
+// What the server answers in place of a reply that failed that check (HTTP 500, or the
+// WebSocket error frame): a server fault, named "reply", never a null sent as a number.
+ApiError nonFiniteReply();
 
 }  // namespace ik6r::server

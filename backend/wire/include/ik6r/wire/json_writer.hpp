@@ -1,10 +1,10 @@
 #pragma once
 // A minimal streaming JSON writer for the hot replies (/ik, WebSocket `ik`): building an
 // nlohmann tree for 8 slots costs ~10x the IK itself. Numbers use the shortest round-trip
-// form (std::to_chars), so a reply parses back to exactly the doubles the solver produced;
-// a non-finite number throws (nlohmann would write it as null).
+// form (std::to_chars), so a reply parses back to exactly the doubles the solver produced.
+// A non-finite number is written as null and marks the text (allFinite() turns false): such
+// a text is no reply, and its caller answers that failure instead of sending it.
 #include <charconv>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -28,13 +28,17 @@ class JsonWriter {
   }
   JsonWriter& value(double v) {
     separator();
-    if (!(v - v == 0)) throw std::logic_error("non-finite number in a reply");
+    if (!(v - v == 0)) {
+      all_finite_ = false;
+      out_.append("null");
+      return *this;
+    }
     char buf[32];
     const auto r = std::to_chars(buf, buf + sizeof buf, v);
     std::string_view s(buf, static_cast<std::size_t>(r.ptr - buf));
     out_.append(s);
     // Keep integral doubles recognisable as floats, as nlohmann does ("1.0").
-    if (s.find_first_of(".eE") == std::string_view::npos && s != "inf") out_.append(".0");
+    if (s.find_first_of(".eE") == std::string_view::npos) out_.append(".0");
     return *this;
   }
   JsonWriter& value(long long v) {
@@ -69,6 +73,8 @@ class JsonWriter {
   }
 
   const std::string& str() const noexcept { return out_; }
+  // False once a number that is not finite was written (as null): the text is no reply.
+  bool allFinite() const noexcept { return all_finite_; }
   std::string take() noexcept { return std::move(out_); }
 
  private:
@@ -115,6 +121,7 @@ class JsonWriter {
   std::string out_;
   bool first_ = true;
   bool after_key_ = false;
+  bool all_finite_ = true;
 };
 
 }  // namespace ik6r::server

@@ -18,7 +18,7 @@
 namespace ik6r::server {
 
 // JsonWriter's interface, building an nlohmann::json. Unlike JsonWriter it keeps a non-finite
-// number (requireFinite and toWire judge the finished reply) and it never sees invalid UTF-8
+// number (allFinite and toWire judge the finished reply) and it never sees invalid UTF-8
 // as an error (toWire replaces it), which suits text a client or a port wrote.
 class JsonTreeWriter {
  public:
