@@ -17,7 +17,7 @@ namespace {
 Parsed<Vec3<double>> jogVector(const Json& cart, const char* key, const std::string& field, double limit,
                                const char* what, const char* unit) {
   const Parsed<Vec3<double>> r = xyzObject(cart[key], field);
-  if (!r) return r;
+  if (!r) return r.error();
   const double n = std::sqrt(dot(*r, *r));
   if (n > limit)
     return ApiError{field, std::string(what) + " of " + fmt(n) + " " + unit + " is over the jog limit of " + fmt(limit) +
