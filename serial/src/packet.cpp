@@ -1,6 +1,5 @@
 #include "ik6r/dxl/packet.hpp"
 
-#include <stdexcept>
 
 #include "ik6r/dxl/crc16.hpp"
 
@@ -186,13 +185,13 @@ Packet syncReadPacket(std::uint16_t address, std::uint16_t length, const std::ve
   return p;
 }
 
-Packet syncWritePacket(std::uint16_t address, std::uint16_t length,
+std::optional<Packet> syncWritePacket(std::uint16_t address, std::uint16_t length,
                        const std::vector<std::pair<std::uint8_t, std::vector<std::uint8_t>>>& entries) {
   Packet p{kBroadcastId, Instruction::sync_write, 0, {}};
   appendLe16(p.params, address);
   appendLe16(p.params, length);
   for (const auto& [id, data] : entries) {
-    if (data.size() != length) throw std::invalid_argument("sync write entry length differs from the block length");
+    if (data.size() != length) return std::nullopt;
     p.params.push_back(id);
     p.params.insert(p.params.end(), data.begin(), data.end());
   }

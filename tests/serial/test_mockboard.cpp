@@ -116,12 +116,14 @@ TEST(MockBoardCli, FaultSetsAlertAndHardwareErrorUntilReboot) {
   Reply r = bus.read(2, pro::kHardwareErrorStatus, 1);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.error & kErrorAlert, kErrorAlert);
-  EXPECT_EQ(r.data.at(0), pro::kErrorOverload);
+  ASSERT_EQ(r.data.size(), 1u);
+  EXPECT_EQ(r.data[0], pro::kErrorOverload);
   ASSERT_EQ(mock.control("reboot 2"), "ok");
   r = bus.read(2, pro::kHardwareErrorStatus, 1);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.error, 0);
-  EXPECT_EQ(r.data.at(0), 0);
+  ASSERT_EQ(r.data.size(), 1u);
+  EXPECT_EQ(r.data[0], 0);
 }
 
 TEST(MockBoardCli, UnplugClosesThePtyAndPlugMakesANewOneBehindTheLink) {

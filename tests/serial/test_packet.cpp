@@ -42,7 +42,7 @@ std::vector<Vector> vectors() {
       {"E13 clear", raw(1, I::clear, "01 44 58 4C 22"), "FF FF FD 00 01 08 00 10 01 44 58 4C 22 B1 DC"},
       {"E14 sync read", syncReadPacket(0x0084, 4, {1, 2}), "FF FF FD 00 FE 09 00 82 84 00 04 00 01 02 CE FA"},
       {"E15 sync read reply", statusPacket(2, 0, hex("1F 08 00 00")), "FF FF FD 00 02 08 00 55 00 1F 08 00 00 BA BE"},
-      {"E16 sync write", syncWritePacket(0x0074, 4, {{1, le32(150)}, {2, le32(170)}}),
+      {"E16 sync write", syncWritePacket(0x0074, 4, {{1, le32(150)}, {2, le32(170)}}).value(),
        "FF FF FD 00 FE 11 00 83 74 00 04 00 01 96 00 00 00 02 AA 00 00 00 82 87"},
       {"E17 bulk read", bulkReadPacket({{1, 0x0090, 2}, {2, 0x0092, 1}}),
        "FF FF FD 00 FE 0D 00 92 01 90 00 02 00 02 92 00 01 00 1A 05"},
@@ -70,11 +70,11 @@ std::vector<Vector> vectors() {
       {"V15 sync write goals",
        syncWritePacket(pro::kGoalPosition, 4,
                        {{1, le32(0)}, {2, le32(125000)}, {3, le32(-125000)}, {4, le32(250961)},
-                        {5, le32(-151875)}, {6, le32(151875)}}),
+                        {5, le32(-151875)}, {6, le32(151875)}}).value(),
        "FF FF FD 00 FE 25 00 83 54 02 04 00 01 00 00 00 00 02 48 E8 01 00 03 B8 17 FE FF 04 51 D4 03 00 05 "
        "BD AE FD FF 06 43 51 02 00 D4 B4"},
       {"V16 sync write torque",
-       syncWritePacket(pro::kTorqueEnable, 1, {{1, {1}}, {2, {1}}, {3, {1}}, {4, {1}}, {5, {1}}, {6, {1}}}),
+       syncWritePacket(pro::kTorqueEnable, 1, {{1, {1}}, {2, {1}}, {3, {1}}, {4, {1}}, {5, {1}}, {6, {1}}}).value(),
        "FF FF FD 00 FE 13 00 83 32 02 01 00 01 01 02 01 03 01 04 01 05 01 06 01 29 40"},
       {"V17 stuffed status", statusPacket(1, 0, le32(-131073)), "FF FF FD 00 01 09 00 55 00 FF FF FD FD FF DA 9E"},
       {"V18 data limit error", statusPacket(1, 0x06), "FF FF FD 00 01 04 00 55 06 B5 0C"},
@@ -138,7 +138,8 @@ TEST(Encode, RefusesFramesOverTheCap) {
 }
 
 TEST(Encode, SyncWriteRejectsAnEntryOfTheWrongLength) {
-  EXPECT_THROW(syncWritePacket(pro::kGoalPosition, 4, {{1, le32(0)}, {2, {1, 2}}}), std::invalid_argument);
+  EXPECT_FALSE(syncWritePacket(pro::kGoalPosition, 4, {{1, le32(0)}, {2, {1, 2}}}).has_value());
+  EXPECT_TRUE(syncWritePacket(pro::kGoalPosition, 4, {{1, le32(0)}, {2, le32(1)}}).has_value());
 }
 
 TEST(ErrorByte, NamesAndAlertBit) {

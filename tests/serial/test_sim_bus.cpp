@@ -56,7 +56,7 @@ TEST(SimBus, BroadcastWritesGetNoReply) {
   bus.handle(writePacket(kBroadcastId, pro::kTorqueEnable, {1}), replies);  // V7
   EXPECT_TRUE(replies.empty());
   EXPECT_TRUE(bus.motor(4)->torqueOn());
-  bus.handle(syncWritePacket(pro::kGoalPosition, 4, {{1, le32(5000)}}), replies);
+  bus.handle(syncWritePacket(pro::kGoalPosition, 4, {{1, le32(5000)}}).value(), replies);
   EXPECT_TRUE(replies.empty());
   EXPECT_EQ(bus.motor(1)->goalPulses(), 5000);
 }

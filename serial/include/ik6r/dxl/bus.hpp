@@ -18,7 +18,6 @@
 #include <cstdint>
 #include <cstring>
 #include <initializer_list>
-#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -77,10 +76,6 @@ class FixedBytes {
   static constexpr std::size_t capacity() noexcept { return N; }
   std::uint8_t operator[](std::size_t i) const noexcept { return bytes_[i]; }
   std::uint8_t& operator[](std::size_t i) noexcept { return bytes_[i]; }
-  std::uint8_t at(std::size_t i) const {
-    if (i >= size_) throw std::out_of_range("FixedBytes::at");
-    return bytes_[i];
-  }
   const std::uint8_t* begin() const noexcept { return bytes_.data(); }
   const std::uint8_t* end() const noexcept { return bytes_.data() + size_; }
   std::vector<std::uint8_t> vector() const { return {begin(), end()}; }

@@ -3,6 +3,7 @@
 // Pure functions: no I/O, no state. Decoding a byte stream lives in packet_parser.hpp.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -92,9 +93,9 @@ Packet readPacket(std::uint8_t id, std::uint16_t address, std::uint16_t length);
 Packet writePacket(std::uint8_t id, std::uint16_t address, const std::vector<std::uint8_t>& data);
 Packet rebootPacket(std::uint8_t id);
 Packet syncReadPacket(std::uint16_t address, std::uint16_t length, const std::vector<std::uint8_t>& ids);
-// Every entry's data must be `length` bytes long (checked by the caller's construction;
-// a mismatch throws std::invalid_argument, as it is a programming error).
-Packet syncWritePacket(std::uint16_t address, std::uint16_t length,
+// Every entry's data must be `length` bytes long: an entry of another length gives no packet
+// (a sync write's entries share one block length on the wire; a guess would move a motor).
+std::optional<Packet> syncWritePacket(std::uint16_t address, std::uint16_t length,
                        const std::vector<std::pair<std::uint8_t, std::vector<std::uint8_t>>>& entries);
 struct BulkReadItem {
   std::uint8_t id;
