@@ -17,6 +17,8 @@ const Y_AXIS = new THREE.Vector3(0, 1, 0);
 // A frame drawn more than MOTION_PAUSE_MS after the one before starts a new motion; REST_MS
 // without a frame is a view at rest (drawn again at full resolution).
 const MOTION_PAUSE_MS = 200;
+// The resolutions a slow motion steps down through, as fractions of the view's own.
+const DRAG_SCALES = [1, 0.75, 0.5, 0.35];
 const REST_MS = 250;
 
 // Links as cylinders between consecutive points, joints as spheres; all share unit geometry,
@@ -251,7 +253,7 @@ export class ArmView {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(pixelRatio);
     this.basePixelRatio = pixelRatio;
-    // Adaptive resolution while the view keeps changing (noteDragFrame): 1, 0.75 or 0.5 of
+    // Adaptive resolution while the view keeps changing (noteDragFrame): DRAG_SCALES of
     // basePixelRatio.
     this.dragScale = 1;
     this.dragFrames = new Float64Array(8);
@@ -799,7 +801,7 @@ export class ArmView {
   // scene at about 24 fps, bound by the pixels it fills, 45 fps at half the resolution), a view
   // that keeps changing (a gizmo, slider or orbit drag, a jog, an arm moved by another client)
   // and cannot keep 50 fps draws at a lower resolution until it comes to rest: each 8 frames in
-  // a row whose median interval is over 20 ms take the next step down (0.75, 0.5). At rest
+  // a row whose median interval is over 20 ms take the next step down (DRAG_SCALES). At rest
   // (settle) it draws once more at the full resolution; the next motion starts at the scale the
   // last one ended at (a slow machine stays slow), without 8 slow frames to find out again.
   // A GPU never steps down.
@@ -817,9 +819,10 @@ export class ArmView {
     if (dt > MOTION_PAUSE_MS) { this.dragFrameCount = 0; return; }
     if (this.dragFrameCount === 0 && this.restScale < this.dragScale) this.setDragScale(this.restScale);
     this.dragFrames[this.dragFrameCount++ % 8] = dt;
-    if (this.dragFrameCount < 8 || this.dragFrameCount % 8 !== 0 || this.dragScale <= 0.5) return;
+    const step = DRAG_SCALES.indexOf(this.dragScale);
+    if (this.dragFrameCount < 8 || this.dragFrameCount % 8 !== 0 || step < 0 || step + 1 >= DRAG_SCALES.length) return;
     const sorted = Array.from(this.dragFrames).sort((a, b) => a - b);
-    if ((sorted[3] + sorted[4]) / 2 > 20) this.setDragScale(this.dragScale - 0.25);
+    if ((sorted[3] + sorted[4]) / 2 > 20) this.setDragScale(DRAG_SCALES[step + 1]);
   }
 
   // Called on every animation frame: once nothing has been drawn for REST_MS (and no gizmo
