@@ -7,7 +7,6 @@
 //   node bench/web/bench_draw.mjs          (IK6R_BENCH_VP=1280x800, IK6R_BENCH_MS=2000;
 //   IK6R_BENCH_URLS=http://a,http://b measures servers already up, in turn, e.g. one serving an
 //   older web/, to compare two versions of the page in one run on the same machine)
-import fs from 'node:fs';
 import os from 'node:os';
 import { run, startServer, launchBrowser, armAndGoLive, grabGizmo } from '../../tests/e2e/lib/harness.mjs';
 import { openAt } from '../../tests/e2e/lib/viewports.mjs';

@@ -1164,9 +1164,7 @@ function streamTick() {
 let lastPlot = 0;
 // The plot is drawn only while some of it is on screen (the panel scrolls; a phone folds it).
 let plotOnScreen = true;
-if (typeof IntersectionObserver === 'function') {
-  new IntersectionObserver((entries) => { plotOnScreen = entries[entries.length - 1].isIntersecting; }).observe($('plot'));
-}
+new IntersectionObserver((entries) => { plotOnScreen = entries[entries.length - 1].isIntersecting; }).observe($('plot'));
 function tick() {
   const now = performance.now();
   if (now - lastPlot > 100) {

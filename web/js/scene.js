@@ -14,11 +14,11 @@ performance.mark('ik6r:three-evaluated');
 const UNIT_CYLINDER = new THREE.CylinderGeometry(1, 1, 1, 8, 1, false);
 const UNIT_SPHERE = new THREE.SphereGeometry(1, 10, 6);
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
-// A frame drawn more than MOTION_PAUSE_MS after the one before starts a new motion; REST_MS
-// without a frame is a view at rest (drawn again at full resolution).
-const MOTION_PAUSE_MS = 200;
-// The resolutions a slow motion steps down through, as fractions of the view's own.
+// The adaptive resolution (ArmView.setDragScale): the fractions of the view's own resolution a
+// slow motion steps down through; a frame drawn more than MOTION_PAUSE_MS after the one before
+// starts a new motion; REST_MS without a frame is a view at rest (drawn at full resolution).
 const DRAG_SCALES = [1, 0.75, 0.5, 0.35];
+const MOTION_PAUSE_MS = 200;
 const REST_MS = 250;
 
 // Links as cylinders between consecutive points, joints as spheres; all share unit geometry,
@@ -480,8 +480,8 @@ export class ArmView {
     this.gizmo.addEventListener('dragging-changed', (e) => {
       this.dragging = e.value;
       this.dragFrameCount = 0;
-      // Released: the full resolution again (settle); grabbed: the scale the last motion ended at.
-      if (!e.value) { this.restScale = this.dragScale; this.setDragScale(1); } else this.setDragScale(this.restScale);
+      // Released: at rest at once; grabbed: the scale the last motion ended at.
+      if (!e.value) this.rest(); else this.setDragScale(this.restScale);
       this.orbit.enabled = !e.value;
     });
     this.gizmo.addEventListener('change', () => { this.dirty = true; });
@@ -826,9 +826,14 @@ export class ArmView {
   }
 
   // Called on every animation frame: once nothing has been drawn for REST_MS (and no gizmo
-  // handle is held), the view is drawn again at its full resolution.
+  // handle is held), the view is at rest.
   settle(now) {
-    if (this.dragScale === 1 || this.dragging || now - this.lastRenderAt < REST_MS) return;
+    if (!this.dragging && now - this.lastRenderAt >= REST_MS) this.rest();
+  }
+
+  // At rest: drawn again at the full resolution, the scale reached kept for the next motion.
+  rest() {
+    if (this.dragScale === 1) return;
     this.restScale = this.dragScale;
     this.setDragScale(1);
   }
